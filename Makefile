@@ -1,0 +1,12 @@
+# The two commands of the README.
+.PHONY: serve test page bench reproduce
+serve:   ## set up, build the dashboard, serve it on http://127.0.0.1:8080
+	bash scripts/serve.sh
+test:    ## set up and run every test: native, wasm in headless Chromium, end-to-end
+	bash scripts/test.sh
+page:    ## release build into dist/ and print the wasm size
+	bash scripts/setup.sh && bash scripts/build-page.sh
+bench:   ## criterion benchmarks (native)
+	cargo bench -p xytune-core
+reproduce: ## the paper's Table 2 reproduction
+	cargo run --release -p xytune-rig -- reproduce
