@@ -1,0 +1,191 @@
+//! The one generic control loop: reference → feedback → controller → command, for any
+//! [`Stage`]. The simulator, the stage driver and the tests all run this code.
+
+use crate::cmac::Basis;
+use crate::control::{
+    AxisMeasurement, AxisReference, CmacSmc, ControlOutput, Controller, PidFf, Smc,
+};
+use crate::hw::{Command, Feedback, Stage, AXES};
+use crate::scenario::{ControllerKind, Scenario, ScenarioError};
+use crate::sensor::VelocityEstimator;
+use crate::timelaw::{Reference, ReferencePlan};
+
+/// Any of the per-axis controllers (an enum rather than a trait object keeps the loop
+/// allocation-free and `Clone`).
+#[derive(Debug, Clone)]
+pub enum AxisController {
+    /// DFCMACSMC or conventional CMAC SMC.
+    Cmac(CmacSmc),
+    /// PID + feed-forward.
+    Pid(PidFf),
+    /// Classic SMC.
+    Smc(Smc),
+}
+
+impl Controller for AxisController {
+    fn update(&mut self, r: &AxisReference, m: &AxisMeasurement, dt: f64) -> ControlOutput {
+        match self {
+            AxisController::Cmac(c) => c.update(r, m, dt),
+            AxisController::Pid(c) => c.update(r, m, dt),
+            AxisController::Smc(c) => c.update(r, m, dt),
+        }
+    }
+    fn reset(&mut self) {
+        match self {
+            AxisController::Cmac(c) => c.reset(),
+            AxisController::Pid(c) => c.reset(),
+            AxisController::Smc(c) => c.reset(),
+        }
+    }
+    fn set_frozen(&mut self, frozen: bool) {
+        match self {
+            AxisController::Cmac(c) => c.set_frozen(frozen),
+            AxisController::Pid(c) => c.set_frozen(frozen),
+            AxisController::Smc(c) => c.set_frozen(frozen),
+        }
+    }
+}
+
+impl AxisController {
+    /// The controller of axis `axis` (0 = X) that `scenario` asks for.
+    pub fn for_axis(scenario: &Scenario, axis: usize) -> Self {
+        let nominal = scenario.plant.axis(axis);
+        let g = &scenario.gains;
+        match scenario.controller {
+            ControllerKind::Dfcmacsmc => {
+                AxisController::Cmac(CmacSmc::new(g.cmac, Basis::Gaussian, nominal))
+            }
+            ControllerKind::CmacSmc => {
+                AxisController::Cmac(CmacSmc::new(g.cmac, Basis::Binary, nominal))
+            }
+            ControllerKind::PidFf => {
+                AxisController::Pid(PidFf::new(if axis == 0 { g.pid_x } else { g.pid_y }))
+            }
+            ControllerKind::Smc => AxisController::Smc(Smc::new(g.smc, nominal)),
+        }
+    }
+}
+
+/// What one cycle did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CycleRecord {
+    /// Cycle time, s.
+    pub t: f64,
+    /// The reference at this time.
+    pub reference: Reference,
+    /// Curve parameter of the reference (a hint for the contour error).
+    pub param: f64,
+    /// What the stage reported.
+    pub feedback: Feedback,
+    /// Estimated velocities, m/s.
+    pub velocity: [f64; AXES],
+    /// The controller's outputs, term by term.
+    pub output: [ControlOutput; AXES],
+    /// The command written to the stage.
+    pub command: Command,
+}
+
+/// The loop's state: reference plan, controllers and velocity estimators.
+#[derive(Debug, Clone)]
+pub struct ControlLoop {
+    plan: ReferencePlan,
+    controllers: [AxisController; AXES],
+    estimators: [VelocityEstimator; AXES],
+    period: f64,
+    cycle: u64,
+}
+
+impl ControlLoop {
+    /// A loop for `scenario` (validated here).
+    pub fn new(scenario: &Scenario) -> Result<Self, ScenarioError> {
+        scenario.validate()?;
+        let curve = scenario.contour.build().map_err(|e| ScenarioError {
+            field: "contour".into(),
+            message: e.to_string(),
+        })?;
+        let plan = ReferencePlan::new(curve, &scenario.time_law).map_err(|e| ScenarioError {
+            field: "time_law".into(),
+            message: e.to_string(),
+        })?;
+        let ts = scenario.control_period;
+        let cutoff = scenario.sensing.velocity_cutoff;
+        Ok(ControlLoop {
+            plan,
+            controllers: [
+                AxisController::for_axis(scenario, 0),
+                AxisController::for_axis(scenario, 1),
+            ],
+            estimators: [
+                VelocityEstimator::new(cutoff, ts),
+                VelocityEstimator::new(cutoff, ts),
+            ],
+            period: ts,
+            cycle: 0,
+        })
+    }
+
+    /// The reference plan.
+    pub fn plan(&self) -> &ReferencePlan {
+        &self.plan
+    }
+
+    /// Control period, s.
+    pub fn period(&self) -> f64 {
+        self.period
+    }
+
+    /// Cycles run so far.
+    pub fn cycles(&self) -> u64 {
+        self.cycle
+    }
+
+    /// Freeze or release adaptation in both axes.
+    pub fn set_frozen(&mut self, frozen: bool) {
+        self.controllers
+            .iter_mut()
+            .for_each(|c| c.set_frozen(frozen));
+    }
+
+    /// Read feedback and compute this cycle's command, without writing it (the caller,
+    /// or [`ControlLoop::cycle`], passes it through the supervisor and to the stage).
+    pub fn compute(&mut self, feedback: Feedback) -> CycleRecord {
+        let t = self.cycle as f64 * self.period;
+        let reference = self.plan.sample(t);
+        let mut velocity = [0.0; AXES];
+        let mut output = [ControlOutput::default(); AXES];
+        for i in 0..AXES {
+            velocity[i] = self.estimators[i].update(feedback.pos[i], self.period);
+            let r = AxisReference {
+                pos: reference.pos[i],
+                vel: reference.vel[i],
+                acc: reference.acc[i],
+            };
+            let m = AxisMeasurement {
+                pos: feedback.pos[i],
+                vel: velocity[i],
+            };
+            output[i] = self.controllers[i].update(&r, &m, self.period);
+        }
+        self.cycle += 1;
+        CycleRecord {
+            t,
+            reference,
+            param: self.plan.param_at(t),
+            feedback,
+            velocity,
+            output,
+            command: Command {
+                current: [output[0].u, output[1].u],
+                enable: true,
+            },
+        }
+    }
+
+    /// One full cycle on `stage` with no supervisor.
+    pub fn cycle<S: Stage>(&mut self, stage: &mut S) -> Result<CycleRecord, S::Error> {
+        let fb = stage.read_feedback()?;
+        let rec = self.compute(fb);
+        stage.write_command(&rec.command)?;
+        Ok(rec)
+    }
+}

@@ -1,0 +1,26 @@
+//! xytune-core: the pure numerics of xytune.
+//!
+//! A two-axis PMSM stage model, NURBS reference contours, cerebellar model articulation
+//! controllers (CMAC, here "cerebellar" networks, not the cipher) inside sliding-mode
+//! controllers, performance metrics, scenarios and a deterministic simulation runner.
+//! No I/O, no clocks, no web-sys: the browser, the command line and the stage driver all
+//! call the same code. SI units throughout (m, s, kg, N, A).
+
+pub mod cmac;
+pub mod control;
+pub mod control_loop;
+pub mod disturbance;
+pub mod hw;
+pub mod metrics;
+pub mod noise;
+pub mod nurbs;
+pub mod plant;
+pub mod presets;
+pub mod scenario;
+pub mod sensor;
+pub mod sim;
+pub mod sim_stage;
+pub mod timelaw;
+
+/// A 2-D vector in metres (or m/s, m/s², depending on context).
+pub type Vec2 = nalgebra::Vector2<f64>;

@@ -1,0 +1,116 @@
+//! Performance indices over a trace (SPEC §4, paper eq. 35–36) and more.
+
+use serde::{Deserialize, Serialize};
+
+use crate::nurbs::Nurbs;
+use crate::sim::Trace;
+
+/// Summary of a run. Errors in m, currents in A.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Metrics {
+    /// Average tracking error ATE = (1/K) Σ E(k), E(k) = √(e_x² + e_y²), m.
+    pub ate: f64,
+    /// Tracking error standard deviation TESD = √((1/K) Σ (E(k) − ATE)²), m.
+    pub tesd: f64,
+    /// Largest E(k), m.
+    pub max: f64,
+    /// RMS of E(k), m.
+    pub rms: f64,
+    /// Mean contour error (distance to the nearest point of the path), m.
+    pub contour_mean: f64,
+    /// Largest contour error, m.
+    pub contour_max: f64,
+    /// Control effort: RMS of the current vector √(u_x² + u_y²), A.
+    pub effort: f64,
+    /// Chattering index: total variation of the commands per second, Σ|Δu|/T, A/s.
+    pub chattering: f64,
+    /// Number of samples K.
+    pub samples: usize,
+}
+
+impl Metrics {
+    /// Compute every index of `trace`; `curve` gives the contour error.
+    pub fn of(trace: &Trace, curve: &Nurbs) -> Metrics {
+        let k = trace.len();
+        if k == 0 {
+            return Metrics::default();
+        }
+        let kf = k as f64;
+        let e: Vec<f64> = trace
+            .ex
+            .iter()
+            .zip(&trace.ey)
+            .map(|(x, y)| x.hypot(*y))
+            .collect();
+        let ate = e.iter().sum::<f64>() / kf;
+        let tesd = (e.iter().map(|v| (v - ate).powi(2)).sum::<f64>() / kf).sqrt();
+        let max = e.iter().copied().fold(0.0, f64::max);
+        let rms = (e.iter().map(|v| v * v).sum::<f64>() / kf).sqrt();
+        let (lo, hi) = curve.domain();
+        let window = 0.05 * (hi - lo);
+        let mut c_sum = 0.0;
+        let mut c_max: f64 = 0.0;
+        for i in 0..k {
+            let p = crate::Vec2::new(trace.x[i], trace.y[i]);
+            let d = curve.closest_point_near(p, trace.param[i], window).distance;
+            c_sum += d;
+            c_max = c_max.max(d);
+        }
+        let effort = (trace
+            .ux
+            .iter()
+            .zip(&trace.uy)
+            .map(|(a, b)| a * a + b * b)
+            .sum::<f64>()
+            / kf)
+            .sqrt();
+        let tv: f64 = [&trace.ux, &trace.uy]
+            .iter()
+            .map(|u| u.windows(2).map(|w| (w[1] - w[0]).abs()).sum::<f64>())
+            .sum();
+        let span = (trace.t[k - 1] - trace.t[0]).max(f64::MIN_POSITIVE);
+        Metrics {
+            ate,
+            tesd,
+            max,
+            rms,
+            contour_mean: c_sum / kf,
+            contour_max: c_max,
+            effort,
+            chattering: tv / span,
+            samples: k,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nurbs::ContourPreset;
+
+    #[test]
+    fn ate_and_tesd_of_known_errors() {
+        // E = 3, 4, 5 (as 3-4-5 pairs): ATE = 4, TESD = √(2/3).
+        let mut t = Trace::default();
+        for (i, (ex, ey)) in [(3.0, 0.0), (0.0, 4.0), (3.0, 4.0)].into_iter().enumerate() {
+            t.t.push(i as f64);
+            t.ex.push(ex);
+            t.ey.push(ey);
+            t.x.push(0.025);
+            t.y.push(0.0);
+            t.ux.push(i as f64);
+            t.uy.push(0.0);
+            t.param.push(0.0);
+        }
+        let m = Metrics::of(&t, &ContourPreset::Circle.curve());
+        assert!((m.ate - 4.0).abs() < 1e-12);
+        assert!((m.tesd - (2.0f64 / 3.0).sqrt()).abs() < 1e-12);
+        assert_eq!(m.max, 5.0);
+        assert!((m.rms - (50.0f64 / 3.0).sqrt()).abs() < 1e-12);
+        assert!(
+            m.contour_max < 1e-9,
+            "points on the circle have no contour error"
+        );
+        assert!((m.chattering - 1.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,88 @@
+//! Preset scenarios, including the reproduction preset of the paper's Table 2.
+
+use crate::cmac::CmacLayout;
+use crate::control::{CmacSmcGains, PidFf, PidGains, SmcGains, Switching};
+use crate::disturbance::DisturbanceSpec;
+use crate::nurbs::ContourPreset;
+use crate::plant::AxisParams;
+use crate::scenario::{ControllerGains, ControllerKind, Scenario, VERSION};
+use crate::sensor::SensingSpec;
+use crate::sim_stage::PlantSpec;
+use crate::timelaw::TimeLaw;
+
+/// The CMAC sliding-mode gains of the reproduction preset (shared by DFCMACSMC and the
+/// conventional CMAC SMC). See the README for how they map to the paper's r₁, c₁, η.
+pub fn cmac_gains() -> CmacSmcGains {
+    CmacSmcGains {
+        c1: 300.0,
+        eta: 100.0,
+        r1: 0.5,
+        e_range: 10e-3,
+        edot_range: 1.0,
+        layout: CmacLayout {
+            layers: 4,
+            blocks: 9,
+            mean: 0.5,
+            sigma: 1.0,
+        },
+        switching: Switching::Boundary { phi: 0.15 },
+        weight_bound: 2.0,
+        leakage: 0.0,
+    }
+}
+
+/// PID + FF gains for one axis, with feed-forward from the nominal model.
+pub fn pid_gains(nominal: &AxisParams) -> PidGains {
+    let (ff1, ff2, ff_friction, bias) = PidFf::feedforward_from(nominal);
+    PidGains {
+        kp: 2000.0,
+        ki: 50_000.0,
+        kd: 2.0,
+        ff1,
+        ff2,
+        ff_friction,
+        bias,
+        i_limit: 1.0,
+    }
+}
+
+/// The reproduction preset: SPEC §5 conditions (1 ms control period, contour traced once in
+/// 10 s with the paper's u = t/T law, 0.1 ms sub-step, constant load, paper plant,
+/// 0.5 µm encoder) on the circle with DFCMACSMC. `xytune reproduce` swaps contour and
+/// controller.
+pub fn reproduction() -> Scenario {
+    let plant = PlantSpec::paper();
+    Scenario {
+        version: VERSION,
+        name: "reproduction — circle — dfcmacsmc".into(),
+        contour: ContourPreset::Circle.spec(),
+        time_law: TimeLaw::Paper { period: 10.0 },
+        plant,
+        disturbance: DisturbanceSpec::default(),
+        sensing: SensingSpec {
+            resolution: 0.5e-6,
+            noise: 0.0,
+            velocity_cutoff: 0.0,
+        },
+        controller: ControllerKind::Dfcmacsmc,
+        gains: ControllerGains {
+            cmac: cmac_gains(),
+            pid_x: pid_gains(&plant.x),
+            pid_y: pid_gains(&plant.y),
+            smc: SmcGains {
+                c1: 100.0,
+                eta: 100.0,
+                phi: 0.15,
+            },
+        },
+        control_period: 1e-3,
+        substep: 1e-4,
+        duration: 10.0,
+        seed: 1,
+    }
+}
+
+/// The dashboard's starting scenario for a contour preset (reproduction conditions).
+pub fn for_contour(preset: ContourPreset) -> Scenario {
+    reproduction().with_contour(preset)
+}

@@ -1,0 +1,492 @@
+//! The one versioned description of a run (SPEC §6): contour, time law, plant, sensing,
+//! disturbances, controller and its gains, timing and seed. A run is a pure function of
+//! its scenario. Scenarios round-trip through JSON and through the compact share token
+//! `xy1.<base64url(deflate(json))>` that the browser, the command line and the stage driver
+//! all accept.
+
+use base64::Engine as _;
+use serde::{Deserialize, Serialize};
+
+use crate::cmac::{CmacLayout, MAX_BLOCKS, MAX_LAYERS};
+use crate::control::{CmacSmcGains, PidGains, SmcGains, Switching};
+use crate::disturbance::DisturbanceSpec;
+use crate::nurbs::{ContourPreset, NurbsSpec};
+use crate::plant::AxisParams;
+use crate::sensor::SensingSpec;
+use crate::sim_stage::PlantSpec;
+use crate::timelaw::TimeLaw;
+
+/// The scenario format version this build writes and reads.
+pub const VERSION: u32 = 1;
+/// Prefix of a share token of [`VERSION`].
+pub const TOKEN_PREFIX: &str = "xy1.";
+/// Longest share token accepted, characters.
+pub const MAX_TOKEN_LEN: usize = 16 * 1024;
+/// Largest decompressed scenario accepted, bytes.
+pub const MAX_JSON_LEN: usize = 256 * 1024;
+/// Longest run accepted, control periods (keeps a hostile link from freezing a page).
+pub const MAX_STEPS: f64 = 200_000.0;
+
+/// Which controller runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControllerKind {
+    /// The paper's direct fuzzy CMAC sliding-mode controller (Gaussian basis).
+    Dfcmacsmc,
+    /// The conventional CMAC sliding-mode controller (binary basis), the paper's baseline.
+    CmacSmc,
+    /// PID with velocity/acceleration/friction feed-forward.
+    PidFf,
+    /// Classic model-based SMC with a boundary layer.
+    Smc,
+}
+
+impl ControllerKind {
+    /// All kinds, in display order.
+    pub const ALL: [ControllerKind; 4] = [
+        ControllerKind::Dfcmacsmc,
+        ControllerKind::CmacSmc,
+        ControllerKind::PidFf,
+        ControllerKind::Smc,
+    ];
+
+    /// The identifier used in JSON, CSV and on the command line.
+    pub fn id(self) -> &'static str {
+        match self {
+            ControllerKind::Dfcmacsmc => "dfcmacsmc",
+            ControllerKind::CmacSmc => "cmac_smc",
+            ControllerKind::PidFf => "pid_ff",
+            ControllerKind::Smc => "smc",
+        }
+    }
+
+    /// A human-readable name.
+    pub fn label(self) -> &'static str {
+        match self {
+            ControllerKind::Dfcmacsmc => "DFCMACSMC (fuzzy CMAC SMC)",
+            ControllerKind::CmacSmc => "Conventional CMAC SMC",
+            ControllerKind::PidFf => "PID + feed-forward",
+            ControllerKind::Smc => "Sliding mode (boundary layer)",
+        }
+    }
+
+    /// Parse an [`ControllerKind::id`].
+    pub fn from_id(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.id() == s)
+    }
+}
+
+/// Gains of every controller; the scenario's `controller` picks which one runs. The two
+/// CMAC controllers read the same `cmac` gains: they differ only in the basis.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ControllerGains {
+    /// DFCMACSMC and conventional CMAC SMC.
+    pub cmac: CmacSmcGains,
+    /// PID + FF, X axis.
+    pub pid_x: PidGains,
+    /// PID + FF, Y axis.
+    pub pid_y: PidGains,
+    /// Classic SMC.
+    pub smc: SmcGains,
+}
+
+/// A complete, versioned run description. SI units.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Scenario {
+    /// Format version, [`VERSION`].
+    pub version: u32,
+    /// A label for humans.
+    pub name: String,
+    /// The reference contour (metres).
+    pub contour: NurbsSpec,
+    /// How the contour is traversed in time.
+    pub time_law: TimeLaw,
+    /// The stage.
+    pub plant: PlantSpec,
+    /// External disturbances.
+    pub disturbance: DisturbanceSpec,
+    /// Encoder and velocity estimation.
+    pub sensing: SensingSpec,
+    /// The controller that runs.
+    pub controller: ControllerKind,
+    /// Gains of every controller.
+    pub gains: ControllerGains,
+    /// Control period Ts, s.
+    pub control_period: f64,
+    /// Largest plant integration sub-step, s (≤ Ts).
+    pub substep: f64,
+    /// Run length, s.
+    pub duration: f64,
+    /// Seed of every random source.
+    pub seed: u64,
+}
+
+/// Why a scenario was rejected: which field, and what is wrong with it.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{field}: {message}")]
+pub struct ScenarioError {
+    /// Dotted path of the offending field, e.g. `plant.x.mass` or `contour.knots[4]`.
+    pub field: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl ScenarioError {
+    fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
+        ScenarioError {
+            field: field.into(),
+            message: message.into(),
+        }
+    }
+}
+
+struct Check {
+    first: Option<ScenarioError>,
+}
+
+impl Check {
+    fn fail(&mut self, field: &str, msg: String) {
+        if self.first.is_none() {
+            self.first = Some(ScenarioError::new(field, msg));
+        }
+    }
+    fn finite(&mut self, field: &str, v: f64) -> bool {
+        if v.is_finite() {
+            true
+        } else {
+            self.fail(field, format!("{v} is not a finite number"));
+            false
+        }
+    }
+    fn range(&mut self, field: &str, v: f64, lo: f64, hi: f64, unit: &str) {
+        if self.finite(field, v) && !(lo..=hi).contains(&v) {
+            self.fail(
+                field,
+                format!("{v} {unit} is outside the valid range [{lo}, {hi}] {unit}"),
+            );
+        }
+    }
+    fn positive(&mut self, field: &str, v: f64, hi: f64, unit: &str) {
+        if self.finite(field, v) && (v <= 0.0 || v > hi) {
+            self.fail(
+                field,
+                format!("{v} {unit} must be positive and at most {hi} {unit}"),
+            );
+        }
+    }
+}
+
+impl Scenario {
+    /// Check every field; the first problem found is returned, naming its field.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        if self.version != VERSION {
+            return Err(ScenarioError::new(
+                "version",
+                format!(
+                    "unknown scenario version {} (this build reads version {VERSION})",
+                    self.version
+                ),
+            ));
+        }
+        if self.name.len() > 200 {
+            return Err(ScenarioError::new("name", "longer than 200 characters"));
+        }
+        self.contour
+            .build()
+            .map_err(|e| ScenarioError::new("contour", e.to_string()))?;
+        let mut c = Check { first: None };
+        match self.time_law {
+            TimeLaw::Paper { period } => c.positive("time_law.period", period, 3600.0, "s"),
+            TimeLaw::Feedrate { feed, accel, jerk } => {
+                c.positive("time_law.feed", feed, 10.0, "m/s");
+                c.positive("time_law.accel", accel, 1e4, "m/s²");
+                c.positive("time_law.jerk", jerk, 1e7, "m/s³");
+            }
+        }
+        for (name, a) in [("plant.x", &self.plant.x), ("plant.y", &self.plant.y)] {
+            check_axis(&mut c, name, a);
+        }
+        let m = &self.plant.mismatch;
+        c.range("plant.mismatch.mass", m.mass, 0.1, 10.0, "×");
+        c.range("plant.mismatch.friction", m.friction, 0.0, 10.0, "×");
+        c.range("plant.mismatch.kt", m.kt, 0.1, 10.0, "×");
+        c.range("plant.coupling", self.plant.coupling, -0.5, 0.5, "");
+        c.positive("plant.current_limit", self.plant.current_limit, 100.0, "A");
+        let d = &self.disturbance;
+        for i in 0..2 {
+            let ax = ["x", "y"][i];
+            c.range(
+                &format!("disturbance.step_force.{ax}"),
+                d.step_force[i],
+                -10.0,
+                10.0,
+                "N",
+            );
+            c.range(
+                &format!("disturbance.sine_amplitude.{ax}"),
+                d.sine_amplitude[i],
+                -10.0,
+                10.0,
+                "N",
+            );
+            c.range(
+                &format!("disturbance.noise_std.{ax}"),
+                d.noise_std[i],
+                0.0,
+                10.0,
+                "N",
+            );
+        }
+        c.range("disturbance.step_time", d.step_time, 0.0, 1e6, "s");
+        c.range(
+            "disturbance.sine_frequency",
+            d.sine_frequency,
+            0.0,
+            1e4,
+            "Hz",
+        );
+        c.range(
+            "disturbance.noise_bandwidth",
+            d.noise_bandwidth,
+            0.0,
+            1e4,
+            "Hz",
+        );
+        c.range(
+            "sensing.resolution",
+            self.sensing.resolution,
+            0.0,
+            1e-3,
+            "m",
+        );
+        c.range("sensing.noise", self.sensing.noise, 0.0, 1e-3, "m");
+        c.range(
+            "sensing.velocity_cutoff",
+            self.sensing.velocity_cutoff,
+            0.0,
+            1e5,
+            "Hz",
+        );
+        check_cmac(&mut c, &self.gains.cmac);
+        for (name, p) in [
+            ("gains.pid_x", &self.gains.pid_x),
+            ("gains.pid_y", &self.gains.pid_y),
+        ] {
+            check_pid(&mut c, name, p);
+        }
+        let s = &self.gains.smc;
+        c.range("gains.smc.c1", s.c1, 0.0, 1e5, "1/s");
+        c.range("gains.smc.eta", s.eta, 0.0, 1e6, "m/s²");
+        c.positive("gains.smc.phi", s.phi, 1e3, "m/s");
+        c.range("control_period", self.control_period, 1e-5, 0.1, "s");
+        if c.finite("substep", self.substep) {
+            if self.substep <= 0.0 || self.substep > self.control_period {
+                c.fail(
+                    "substep",
+                    format!(
+                        "{} s must be positive and at most control_period",
+                        self.substep
+                    ),
+                );
+            } else if self.control_period / self.substep > 1000.0 {
+                c.fail(
+                    "substep",
+                    format!("{} s is over 1000 sub-steps per period", self.substep),
+                );
+            }
+        }
+        if c.finite("duration", self.duration) {
+            if self.duration <= 0.0 {
+                c.fail("duration", format!("{} s must be positive", self.duration));
+            } else if self.control_period > 0.0 && self.duration / self.control_period > MAX_STEPS {
+                c.fail(
+                    "duration",
+                    format!("{} s is over {MAX_STEPS} control periods", self.duration),
+                );
+            }
+        }
+        match c.first {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+
+    /// Parse and validate a JSON scenario.
+    pub fn from_json(text: &str) -> Result<Self, ScenarioError> {
+        if text.len() > MAX_JSON_LEN {
+            return Err(ScenarioError::new(
+                "(file)",
+                format!("larger than {MAX_JSON_LEN} bytes"),
+            ));
+        }
+        let s: Scenario = serde_json::from_str(text).map_err(|e| json_error(&e))?;
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// Pretty JSON.
+    pub fn to_json(&self) -> String {
+        // Serialising plain data with finite floats cannot fail; non-finite floats become
+        // `null`, which `from_json` then rejects with the field's name.
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// The compact URL-safe share token.
+    pub fn to_token(&self) -> String {
+        let json = serde_json::to_vec(self).unwrap_or_default();
+        let packed = miniz_oxide::deflate::compress_to_vec(&json, 9);
+        format!(
+            "{TOKEN_PREFIX}{}",
+            base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(packed)
+        )
+    }
+
+    /// Decode and validate a share token.
+    pub fn from_token(token: &str) -> Result<Self, ScenarioError> {
+        let token = token.trim();
+        if token.len() > MAX_TOKEN_LEN {
+            return Err(ScenarioError::new(
+                "token",
+                format!("longer than {MAX_TOKEN_LEN} characters"),
+            ));
+        }
+        let Some(body) = token.strip_prefix(TOKEN_PREFIX) else {
+            let shown: String = token.chars().take(8).collect();
+            return Err(ScenarioError::new(
+                "token",
+                format!("unknown token version (expected it to start with {TOKEN_PREFIX:?}, got {shown:?})"),
+            ));
+        };
+        let packed = base64::engine::general_purpose::URL_SAFE_NO_PAD
+            .decode(body)
+            .map_err(|e| ScenarioError::new("token", format!("not valid base64url: {e}")))?;
+        let json = miniz_oxide::inflate::decompress_to_vec_with_limit(&packed, MAX_JSON_LEN)
+            .map_err(|e| {
+                ScenarioError::new(
+                    "token",
+                    format!("corrupt or truncated data ({:?})", e.status),
+                )
+            })?;
+        let text = std::str::from_utf8(&json)
+            .map_err(|_| ScenarioError::new("token", "payload is not UTF-8 text"))?;
+        Scenario::from_json(text)
+    }
+
+    /// A scenario from either a share token or JSON text.
+    pub fn from_token_or_json(input: &str) -> Result<Self, ScenarioError> {
+        let t = input.trim();
+        if t.starts_with('{') {
+            Scenario::from_json(t)
+        } else {
+            Scenario::from_token(t)
+        }
+    }
+
+    /// The same scenario on another preset contour.
+    pub fn with_contour(mut self, preset: ContourPreset) -> Self {
+        self.contour = preset.spec();
+        self.name = format!("{} — {}", preset.name(), self.controller.id());
+        self
+    }
+
+    /// The same scenario with another controller.
+    pub fn with_controller(mut self, kind: ControllerKind) -> Self {
+        self.controller = kind;
+        self
+    }
+
+    /// Number of control periods in the run.
+    pub fn steps(&self) -> usize {
+        (self.duration / self.control_period).round().max(0.0) as usize
+    }
+}
+
+fn json_error(e: &serde_json::Error) -> ScenarioError {
+    // serde_json names the missing/unknown field in its message; keep line and column.
+    let msg = e.to_string();
+    let field = msg
+        .split('`')
+        .nth(1)
+        .filter(|_| msg.contains("field"))
+        .map(str::to_string)
+        .unwrap_or_else(|| "(json)".to_string());
+    ScenarioError::new(field, msg)
+}
+
+fn check_axis(c: &mut Check, name: &str, a: &AxisParams) {
+    c.positive(&format!("{name}.kt"), a.kt, 1e3, "N/A");
+    c.positive(&format!("{name}.mass"), a.mass, 1e4, "kg");
+    c.range(&format!("{name}.viscous"), a.viscous, 0.0, 1e4, "N·s/m");
+    c.range(&format!("{name}.load"), a.load, -1e3, 1e3, "N");
+    c.range(&format!("{name}.coulomb"), a.coulomb, 0.0, 1e3, "N");
+    c.range(&format!("{name}.stiction"), a.stiction, 0.0, 1e3, "N");
+    c.positive(
+        &format!("{name}.stribeck_velocity"),
+        a.stribeck_velocity,
+        1e3,
+        "m/s",
+    );
+    c.range(&format!("{name}.backlash"), a.backlash, 0.0, 10.0, "A");
+    if a.stiction.is_finite() && a.coulomb.is_finite() && a.stiction < a.coulomb {
+        c.fail(
+            &format!("{name}.stiction"),
+            format!(
+                "{} N is below the Coulomb friction {} N",
+                a.stiction, a.coulomb
+            ),
+        );
+    }
+}
+
+fn check_cmac(c: &mut Check, g: &CmacSmcGains) {
+    c.range("gains.cmac.c1", g.c1, 0.0, 1e5, "1/s");
+    c.range("gains.cmac.eta", g.eta, 0.0, 1e6, "m/s²");
+    c.range("gains.cmac.r1", g.r1, 0.0, 1e6, "");
+    c.positive("gains.cmac.e_range", g.e_range, 1.0, "m");
+    c.positive("gains.cmac.edot_range", g.edot_range, 10.0, "m/s");
+    check_layout(c, &g.layout);
+    if let Switching::Boundary { phi } = g.switching {
+        c.positive("gains.cmac.switching.phi", phi, 1e3, "m/s");
+    }
+    if g.weight_bound.is_nan() || g.weight_bound <= 0.0 {
+        c.fail(
+            "gains.cmac.weight_bound",
+            format!("{} A must be positive", g.weight_bound),
+        );
+    }
+    c.range("gains.cmac.leakage", g.leakage, 0.0, 0.5, "per update");
+}
+
+fn check_layout(c: &mut Check, l: &CmacLayout) {
+    if !(1..=MAX_LAYERS).contains(&l.layers) {
+        c.fail(
+            "gains.cmac.layout.layers",
+            format!("{} is outside [1, {MAX_LAYERS}]", l.layers),
+        );
+    }
+    if !(2..=MAX_BLOCKS).contains(&l.blocks) {
+        c.fail(
+            "gains.cmac.layout.blocks",
+            format!("{} is outside [2, {MAX_BLOCKS}]", l.blocks),
+        );
+    }
+    c.range("gains.cmac.layout.mean", l.mean, 0.0, 1.0, "block");
+    c.positive("gains.cmac.layout.sigma", l.sigma, 10.0, "block");
+}
+
+fn check_pid(c: &mut Check, name: &str, p: &PidGains) {
+    c.range(&format!("{name}.kp"), p.kp, 0.0, 1e7, "A/m");
+    c.range(&format!("{name}.ki"), p.ki, 0.0, 1e9, "A/(m·s)");
+    c.range(&format!("{name}.kd"), p.kd, 0.0, 1e5, "A·s/m");
+    c.range(&format!("{name}.ff1"), p.ff1, -1e3, 1e3, "A·s/m");
+    c.range(&format!("{name}.ff2"), p.ff2, -1e3, 1e3, "A·s²/m");
+    c.range(
+        &format!("{name}.ff_friction"),
+        p.ff_friction,
+        -100.0,
+        100.0,
+        "A",
+    );
+    c.range(&format!("{name}.bias"), p.bias, -100.0, 100.0, "A");
+    c.range(&format!("{name}.i_limit"), p.i_limit, 0.0, 100.0, "A");
+}

@@ -1,0 +1,131 @@
+//! Sensing: encoder quantisation and noise, and the drive-style velocity estimate.
+
+use serde::{Deserialize, Serialize};
+
+use crate::noise::NoiseSource;
+
+/// How positions are measured and velocities estimated.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SensingSpec {
+    /// Encoder resolution, m (0.5 µm = 5e-7). 0 = ideal.
+    pub resolution: f64,
+    /// Standard deviation of position noise before quantisation, m.
+    pub noise: f64,
+    /// Corner frequency of the first-order filter on the differenced position, Hz
+    /// (0 = raw backward difference).
+    pub velocity_cutoff: f64,
+}
+
+impl Default for SensingSpec {
+    fn default() -> Self {
+        SensingSpec {
+            resolution: 5e-7,
+            noise: 0.0,
+            velocity_cutoff: 0.0,
+        }
+    }
+}
+
+/// The encoder of one or more axes: quantises (noisy) true positions.
+#[derive(Debug, Clone)]
+pub struct Encoder {
+    spec: SensingSpec,
+    noise: NoiseSource,
+}
+
+impl Encoder {
+    /// An encoder whose noise stream is derived from `seed`.
+    pub fn new(spec: SensingSpec, seed: u64) -> Self {
+        Encoder {
+            spec,
+            noise: NoiseSource::new(seed, 0xE4C0),
+        }
+    }
+
+    /// The measured value of true position `x`, m.
+    pub fn measure(&mut self, x: f64) -> f64 {
+        let noisy = if self.spec.noise > 0.0 {
+            x + self.noise.gaussian() * self.spec.noise
+        } else {
+            x
+        };
+        quantise(noisy, self.spec.resolution)
+    }
+}
+
+/// Round `x` to the nearest multiple of `resolution` (no-op for resolution ≤ 0).
+pub fn quantise(x: f64, resolution: f64) -> f64 {
+    if resolution > 0.0 {
+        (x / resolution).round() * resolution
+    } else {
+        x
+    }
+}
+
+/// Velocity from successive measured positions, as a drive computes it: backward difference
+/// over the control period, optionally low-pass filtered.
+#[derive(Debug, Clone, Copy)]
+pub struct VelocityEstimator {
+    alpha: f64,
+    last: Option<f64>,
+    vel: f64,
+}
+
+impl VelocityEstimator {
+    /// An estimator sampled every `dt` s with first-order corner `cutoff` Hz (0 = none).
+    pub fn new(cutoff: f64, dt: f64) -> Self {
+        let alpha = if cutoff > 0.0 {
+            1.0 - (-std::f64::consts::TAU * cutoff * dt).exp()
+        } else {
+            1.0
+        };
+        VelocityEstimator {
+            alpha,
+            last: None,
+            vel: 0.0,
+        }
+    }
+
+    /// Feed the position measured this period; returns the velocity estimate, m/s.
+    pub fn update(&mut self, pos: f64, dt: f64) -> f64 {
+        if let Some(prev) = self.last {
+            let raw = (pos - prev) / dt;
+            self.vel += self.alpha * (raw - self.vel);
+        }
+        self.last = Some(pos);
+        self.vel
+    }
+
+    /// Forget history (after a stop or a feedback gap).
+    pub fn reset(&mut self) {
+        self.last = None;
+        self.vel = 0.0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantisation_rounds_to_resolution() {
+        assert!((quantise(1.26e-6, 5e-7) - 1.5e-6).abs() < 1e-18);
+        assert!((quantise(-0.24e-6, 5e-7)).abs() < 1e-18);
+        assert_eq!(quantise(0.123, 0.0), 0.123);
+    }
+
+    #[test]
+    fn velocity_of_a_ramp_is_its_slope() {
+        let mut v = VelocityEstimator::new(0.0, 1e-3);
+        let mut last = 0.0;
+        for k in 0..10 {
+            last = v.update(0.01 * k as f64 * 1e-3, 1e-3);
+        }
+        assert!((last - 0.01).abs() < 1e-12);
+        let mut f = VelocityEstimator::new(100.0, 1e-3);
+        for k in 0..1000 {
+            last = f.update(0.01 * k as f64 * 1e-3, 1e-3);
+        }
+        assert!((last - 0.01).abs() < 1e-9);
+    }
+}
