@@ -1,5 +1,5 @@
 # The two commands of the README.
-.PHONY: serve test page bench reproduce
+.PHONY: serve test page bench reproduce presets
 serve:   ## set up, build the dashboard, serve it on http://127.0.0.1:8080
 	bash scripts/serve.sh
 test:    ## set up and run every test: native, wasm in headless Chromium, end-to-end
@@ -10,3 +10,6 @@ bench:   ## criterion benchmarks (native)
 	cargo bench -p xytune-core
 reproduce: ## the paper's Table 2 reproduction
 	cargo run --release -p xytune-rig -- reproduce
+presets: ## regenerate assets/scenarios/*.json from the code's presets
+	for n in reproduction circle bowknot heart star; do \
+	  cargo run -q --release -p xytune-rig -- preset $$n > assets/scenarios/$$n.json; done

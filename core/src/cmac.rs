@@ -138,17 +138,24 @@ impl Cmac {
             match self.basis {
                 Basis::Binary => self.active.push((base + b[0] * side + b[1], 1.0)),
                 Basis::Gaussian => {
-                    let range = |bi: usize| {
-                        bi.saturating_sub(GAUSSIAN_REACH)..=(bi + GAUSSIAN_REACH).min(n)
-                    };
-                    let member = |qi: f64, j: usize| {
-                        let d = (qi - (j as f64 + self.layout.mean)) / self.layout.sigma;
-                        (-d * d).exp()
-                    };
-                    for j0 in range(b[0]) {
-                        let m0 = member(q[0], j0);
-                        for j1 in range(b[1]) {
-                            self.active.push((base + j0 * side + j1, m0 * member(q[1], j1)));
+                    // Memberships of each input's neighbouring blocks, then their products.
+                    let mut member = [[0.0; 2 * GAUSSIAN_REACH + 1]; 2];
+                    let mut first = [0usize; 2];
+                    let mut count = [0usize; 2];
+                    for i in 0..2 {
+                        first[i] = b[i].saturating_sub(GAUSSIAN_REACH);
+                        let last = (b[i] + GAUSSIAN_REACH).min(n);
+                        count[i] = last - first[i] + 1;
+                        for (k, m) in member[i][..count[i]].iter_mut().enumerate() {
+                            let centre = (first[i] + k) as f64 + self.layout.mean;
+                            let d = (q[i] - centre) / self.layout.sigma;
+                            *m = (-d * d).exp();
+                        }
+                    }
+                    for (k0, m0) in member[0][..count[0]].iter().enumerate() {
+                        let row = base + (first[0] + k0) * side + first[1];
+                        for (k1, m1) in member[1][..count[1]].iter().enumerate() {
+                            self.active.push((row + k1, m0 * m1));
                         }
                     }
                 }
@@ -227,7 +234,12 @@ mod tests {
                 prev = y;
             }
         }
-        assert!(jumps[1] < 0.25 * jumps[0], "binary {} gaussian {}", jumps[0], jumps[1]);
+        assert!(
+            jumps[1] < 0.25 * jumps[0],
+            "binary {} gaussian {}",
+            jumps[0],
+            jumps[1]
+        );
     }
 
     #[test]

@@ -52,7 +52,7 @@ impl Metrics {
         let mut c_max: f64 = 0.0;
         for i in 0..k {
             let p = crate::Vec2::new(trace.x[i], trace.y[i]);
-            let d = curve.closest_point_near(p, trace.param[i], window).distance;
+            let d = contour_distance(curve, p, trace.param[i], window);
             c_sum += d;
             c_max = c_max.max(d);
         }
@@ -81,6 +81,32 @@ impl Metrics {
             samples: k,
         }
     }
+}
+
+/// Distance from `p` to the curve, searching near parameter `hint` (the reference's):
+/// Newton's method on (C(u) − p)·C'(u) = 0 from the hint, which converges in a few steps
+/// when the point tracks the reference; the robust windowed search otherwise.
+pub fn contour_distance(curve: &Nurbs, p: crate::Vec2, hint: f64, window: f64) -> f64 {
+    let (lo, hi) = curve.domain();
+    let mut u = hint.clamp(lo, hi);
+    for _ in 0..6 {
+        let d = curve.derivatives(u);
+        let r = d.point - p;
+        let g1 = r.dot(&d.d1);
+        let g2 = d.d1.dot(&d.d1) + r.dot(&d.d2);
+        if g2.is_nan() || g2 <= 0.0 {
+            break;
+        }
+        let step = g1 / g2;
+        u = (u - step).clamp(lo, hi);
+        if step.abs() < 1e-12 * (hi - lo) {
+            if (u - hint).abs() <= window && u > lo && u < hi {
+                return (curve.point(u) - p).norm();
+            }
+            break;
+        }
+    }
+    curve.closest_point_near(p, hint, window).distance
 }
 
 #[cfg(test)]
@@ -112,5 +138,24 @@ mod tests {
             "points on the circle have no contour error"
         );
         assert!((m.chattering - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn newton_contour_distance_agrees_with_the_robust_search() {
+        for preset in ContourPreset::ALL {
+            let c = preset.curve();
+            for k in 1..200 {
+                let u = k as f64 / 200.0;
+                let d = c.derivatives(u);
+                let n = crate::Vec2::new(-d.d1.y, d.d1.x).normalize();
+                let p = d.point + n * 3e-5;
+                let fast = contour_distance(&c, p, u, 0.05);
+                let slow = c.closest_point_near(p, u, 0.05).distance;
+                assert!(
+                    (fast - slow).abs() < 1e-9,
+                    "{preset:?} u={u}: {fast} vs {slow}"
+                );
+            }
+        }
     }
 }

@@ -319,7 +319,10 @@ impl Scenario {
                 format!("larger than {MAX_JSON_LEN} bytes"),
             ));
         }
-        let s: Scenario = serde_json::from_str(text).map_err(|e| json_error(&e))?;
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let s: Scenario = serde_path_to_error::deserialize(&mut *de).map_err(|e| json_error(&e))?;
+        de.end()
+            .map_err(|e| ScenarioError::new("(json)", format!("trailing characters: {e}")))?;
         s.validate()?;
         Ok(s)
     }
@@ -401,16 +404,28 @@ impl Scenario {
     }
 }
 
-fn json_error(e: &serde_json::Error) -> ScenarioError {
-    // serde_json names the missing/unknown field in its message; keep line and column.
-    let msg = e.to_string();
-    let field = msg
-        .split('`')
-        .nth(1)
-        .filter(|_| msg.contains("field"))
-        .map(str::to_string)
-        .unwrap_or_else(|| "(json)".to_string());
-    ScenarioError::new(field, msg)
+fn json_error(e: &serde_path_to_error::Error<serde_json::Error>) -> ScenarioError {
+    let path = e.path().to_string();
+    let inner = e.inner().to_string();
+    // serde_json names a missing field in its message, not in the path.
+    let field = if inner.starts_with("missing field") {
+        let missing = inner.split('`').nth(1).unwrap_or("?");
+        if path == "." {
+            missing.to_string()
+        } else {
+            format!("{path}.{missing}")
+        }
+    } else if path == "." {
+        "(json)".to_string()
+    } else {
+        path
+    };
+    let message = if inner.contains("null") && inner.contains("f64") {
+        format!("not a finite number ({inner})")
+    } else {
+        inner
+    };
+    ScenarioError::new(field, message)
 }
 
 fn check_axis(c: &mut Check, name: &str, a: &AxisParams) {

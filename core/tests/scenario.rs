@@ -28,7 +28,12 @@ fn presets_are_valid_and_round_trip() {
 fn token_is_url_safe_and_compact() {
     let t = presets::reproduction().to_token();
     assert!(t.starts_with("xy1."));
-    assert!(t[4..].chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_'), "{t}");
+    assert!(
+        t[4..]
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_'),
+        "{t}"
+    );
     assert!(t.len() < 2000, "token is {} chars", t.len());
 }
 
@@ -39,7 +44,10 @@ fn rejects_non_finite_numbers_naming_the_field() {
     assert_eq!(field_of(&s), "plant.x.mass");
     // Through JSON, NaN serialises as null, which the loader rejects.
     let err = Scenario::from_json(&s.to_json()).expect_err("NaN rejected");
-    assert!(err.to_string().contains("mass") || err.field.contains("mass"), "{err}");
+    assert!(
+        err.to_string().contains("mass") || err.field.contains("mass"),
+        "{err}"
+    );
     let mut s = presets::reproduction();
     s.gains.cmac.r1 = f64::INFINITY;
     assert_eq!(field_of(&s), "gains.cmac.r1");
@@ -76,8 +84,14 @@ fn rejects_non_positive_weights() {
 fn rejects_out_of_range_gains_and_timing() {
     let cases: Vec<(Box<dyn Fn(&mut Scenario)>, &str)> = vec![
         (Box::new(|s| s.gains.cmac.c1 = -1.0), "gains.cmac.c1"),
-        (Box::new(|s| s.gains.cmac.layout.layers = 0), "gains.cmac.layout.layers"),
-        (Box::new(|s| s.gains.cmac.layout.blocks = 10_000), "gains.cmac.layout.blocks"),
+        (
+            Box::new(|s| s.gains.cmac.layout.layers = 0),
+            "gains.cmac.layout.layers",
+        ),
+        (
+            Box::new(|s| s.gains.cmac.layout.blocks = 10_000),
+            "gains.cmac.layout.blocks",
+        ),
         (Box::new(|s| s.gains.pid_x.kp = -5.0), "gains.pid_x.kp"),
         (Box::new(|s| s.gains.smc.phi = 0.0), "gains.smc.phi"),
         (Box::new(|s| s.plant.y.kt = 0.0), "plant.y.kt"),
@@ -85,7 +99,10 @@ fn rejects_out_of_range_gains_and_timing() {
         (Box::new(|s| s.control_period = 0.0), "control_period"),
         (Box::new(|s| s.substep = 2e-3), "substep"),
         (Box::new(|s| s.duration = 1e9), "duration"),
-        (Box::new(|s| s.sensing.resolution = -1e-6), "sensing.resolution"),
+        (
+            Box::new(|s| s.sensing.resolution = -1e-6),
+            "sensing.resolution",
+        ),
     ];
     for (edit, field) in cases {
         let mut s = presets::reproduction();
@@ -104,7 +121,10 @@ fn rejects_oversized_arrays_and_tokens() {
     let e = Scenario::from_json(&s.to_json()).expect_err("too big");
     assert!(!e.to_string().is_empty());
     let long = format!("xy1.{}", "A".repeat(MAX_TOKEN_LEN + 1));
-    assert_eq!(Scenario::from_token(&long).expect_err("long").field, "token");
+    assert_eq!(
+        Scenario::from_token(&long).expect_err("long").field,
+        "token"
+    );
     let mut s = presets::reproduction();
     s.contour.points = vec![[0.0, 0.0]; 300];
     s.contour.weights = vec![1.0; 300];
@@ -134,7 +154,8 @@ fn rejects_unknown_versions_and_corrupt_tokens() {
 
 #[test]
 fn json_errors_name_missing_fields() {
-    let mut v: serde_json::Value = serde_json::from_str(&presets::reproduction().to_json()).expect("json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&presets::reproduction().to_json()).expect("json");
     v.as_object_mut().expect("object").remove("seed");
     let e = Scenario::from_json(&v.to_string()).expect_err("missing");
     assert_eq!(e.field, "seed", "{e}");

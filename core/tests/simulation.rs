@@ -45,7 +45,11 @@ fn every_controller_tracks_every_contour() {
             let s = presets::for_contour(p).with_controller(kind);
             let t = sim::run(&s).expect("run");
             let m = Metrics::of(&t, &p.curve());
-            assert!(m.ate.is_finite() && m.ate < 200e-6, "{p:?} {kind:?}: ATE {} µm", m.ate * 1e6);
+            assert!(
+                m.ate.is_finite() && m.ate < 200e-6,
+                "{p:?} {kind:?}: ATE {} µm",
+                m.ate * 1e6
+            );
             assert!(t.ux.iter().chain(&t.uy).all(|u| u.is_finite()));
         }
     }
