@@ -86,3 +86,33 @@ pub fn reproduction() -> Scenario {
 pub fn for_contour(preset: ContourPreset) -> Scenario {
     reproduction().with_contour(preset)
 }
+
+/// The robustness preset: the reproduction conditions plus what a real stage adds — the
+/// plant departs from the controllers' nominal model (mass ×1.5, friction ×1.3, K_t ×0.9),
+/// a 0.02 A input backlash, a 2 Hz 0.02 N sine and 0.005 N band-limited (50 Hz) noise
+/// force on each axis.
+pub fn robustness() -> Scenario {
+    let mut s = reproduction();
+    s.name = "robustness — circle — dfcmacsmc".into();
+    s.plant.mismatch = crate::plant::Mismatch { mass: 1.5, friction: 1.3, kt: 0.9 };
+    s.plant.x.backlash = 0.02;
+    s.plant.y.backlash = 0.02;
+    s.disturbance = DisturbanceSpec {
+        sine_amplitude: [0.02, 0.02],
+        sine_frequency: 2.0,
+        noise_std: [0.005, 0.005],
+        noise_bandwidth: 50.0,
+        ..DisturbanceSpec::default()
+    };
+    s
+}
+
+/// The reproduction preset with the paper's reaching law unchanged: sgn(s) with η = 1
+/// instead of the boundary layer (a sensitivity study; see the README).
+pub fn paper_switching() -> Scenario {
+    let mut s = reproduction();
+    s.name = "paper switching — circle — dfcmacsmc".into();
+    s.gains.cmac.switching = Switching::Sign;
+    s.gains.cmac.eta = 1.0;
+    s
+}
