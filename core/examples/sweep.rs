@@ -52,7 +52,9 @@ fn run(args: &[String]) -> Result<String, String> {
     let mut g = presets::cmac_gains();
     let mut vc = 0.0;
     for a in args {
-        let (k, v) = a.split_once('=').ok_or(format!("{a}: expected key=value"))?;
+        let (k, v) = a
+            .split_once('=')
+            .ok_or(format!("{a}: expected key=value"))?;
         let v: f64 = v.parse().map_err(|_| format!("{a}: not a number"))?;
         match k {
             "c1" => g.c1 = v,

@@ -93,6 +93,8 @@ pub struct ControlLoop {
     estimators: [VelocityEstimator; AXES],
     period: f64,
     cycle: u64,
+    stale: u32,
+    velocity: [f64; AXES],
 }
 
 impl ControlLoop {
@@ -121,6 +123,8 @@ impl ControlLoop {
             ],
             period: ts,
             cycle: 0,
+            stale: 0,
+            velocity: [0.0; AXES],
         })
     }
 
@@ -153,8 +157,16 @@ impl ControlLoop {
         let reference = self.plan.sample(t);
         let mut velocity = [0.0; AXES];
         let mut output = [ControlOutput::default(); AXES];
+        // A stale sample (lost frame) carries no new information about the velocity: hold
+        // the estimate, and difference the next fresh sample over the whole gap, so a
+        // few lost frames do not become a velocity spike.
+        let gap = self.period * (f64::from(self.stale) + 1.0);
         for i in 0..AXES {
-            velocity[i] = self.estimators[i].update(feedback.pos[i], self.period);
+            velocity[i] = if feedback.fresh {
+                self.estimators[i].update(feedback.pos[i], gap)
+            } else {
+                self.velocity[i]
+            };
             let r = AxisReference {
                 pos: reference.pos[i],
                 vel: reference.vel[i],
@@ -166,6 +178,12 @@ impl ControlLoop {
             };
             output[i] = self.controllers[i].update(&r, &m, self.period);
         }
+        self.velocity = velocity;
+        self.stale = if feedback.fresh {
+            0
+        } else {
+            self.stale.saturating_add(1)
+        };
         self.cycle += 1;
         CycleRecord {
             t,

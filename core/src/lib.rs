@@ -16,10 +16,12 @@ pub mod noise;
 pub mod nurbs;
 pub mod plant;
 pub mod presets;
+pub mod safety;
 pub mod scenario;
 pub mod sensor;
 pub mod sim;
 pub mod sim_stage;
+pub mod supervised;
 pub mod timelaw;
 
 /// A 2-D vector in metres (or m/s, m/s², depending on context).

@@ -94,7 +94,11 @@ pub fn for_contour(preset: ContourPreset) -> Scenario {
 pub fn robustness() -> Scenario {
     let mut s = reproduction();
     s.name = "robustness — circle — dfcmacsmc".into();
-    s.plant.mismatch = crate::plant::Mismatch { mass: 1.5, friction: 1.3, kt: 0.9 };
+    s.plant.mismatch = crate::plant::Mismatch {
+        mass: 1.5,
+        friction: 1.3,
+        kt: 0.9,
+    };
     s.plant.x.backlash = 0.02;
     s.plant.y.backlash = 0.02;
     s.disturbance = DisturbanceSpec {

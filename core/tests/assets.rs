@@ -1,5 +1,7 @@
 //! The scenario files shipped in assets/scenarios are the code's presets (regenerate them
 //! with `make presets` after changing a preset), and each loads and validates.
+#![cfg(not(target_arch = "wasm32"))]
+#![allow(clippy::expect_used, clippy::unwrap_used)]
 
 use xytune_core::nurbs::ContourPreset;
 use xytune_core::presets;

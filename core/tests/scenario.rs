@@ -1,4 +1,6 @@
 //! Scenario JSON and token round-trips, and validation of every bad case of SPEC §6.
+#![cfg(not(target_arch = "wasm32"))]
+#![allow(clippy::expect_used, clippy::unwrap_used)]
 
 use proptest::prelude::*;
 use xytune_core::nurbs::ContourPreset;
@@ -82,7 +84,8 @@ fn rejects_non_positive_weights() {
 
 #[test]
 fn rejects_out_of_range_gains_and_timing() {
-    let cases: Vec<(Box<dyn Fn(&mut Scenario)>, &str)> = vec![
+    type Edit = Box<dyn Fn(&mut Scenario)>;
+    let cases: Vec<(Edit, &str)> = vec![
         (Box::new(|s| s.gains.cmac.c1 = -1.0), "gains.cmac.c1"),
         (
             Box::new(|s| s.gains.cmac.layout.layers = 0),

@@ -1,4 +1,6 @@
 //! Whole-run properties: determinism, finite outputs, the circle preset geometry.
+#![cfg(not(target_arch = "wasm32"))]
+#![allow(clippy::expect_used, clippy::unwrap_used)]
 
 use proptest::prelude::*;
 use xytune_core::control::{AxisMeasurement, AxisReference, Controller as _};

@@ -1,0 +1,1189 @@
+//! The safety supervisor: a pure state machine run every control cycle after the
+//! controller and before the stage, shared by the simulator, the stage driver and the tests.
+//!
+//! Each cycle it checks, in this order:
+//!
+//! 1. the feedback: positions and velocity estimates finite, no drive fault, no encoder
+//!    jump (a fresh sample far from where the last one and its velocity predict) —
+//!    category 0 in the same cycle;
+//! 2. the requested command: **finite first** (Rust's `f64::clamp` and `max`/`min` pass a NaN
+//!    through or turn it into a bound, and `NaN as i32` is 0, so a non-finite command must
+//!    stop the stage rather than become full force or zero) — category 0;
+//! 3. the motion, on fresh samples only (a stale sample is an extrapolation, not a
+//!    measurement; the link's error counter bounds how many there can be): speed limit, a
+//!    following-error limit that grows with the reference speed, soft position limits with
+//!    a braking look-ahead — category 1;
+//! 4. the output: current clamp and slew limit; saturation held longer than
+//!    [`SafetyLimits::saturation_time`] — category 1.
+//!
+//! Stops are latched until [`Supervisor::reset`], which is refused while force is applied
+//! or an e-stop is pressed; after a reset the supervisor is [`SafetyState::Disabled`] and
+//! nothing moves until an explicit [`Supervisor::enable`]. Category 1 brakes along the
+//! velocity with a ramp at [`SafetyLimits::decel`] and then removes force; category 2 brakes
+//! the same way and then holds position. A more severe stop escalates a latched one.
+//!
+//! Whatever its inputs, the output command is finite and within the current limit.
+
+use core::fmt;
+
+use serde::{Deserialize, Serialize};
+
+use crate::hw::{Command, ErrorKind, Feedback, StopCategory, AXES};
+use crate::scenario::Scenario;
+use crate::timelaw::ReferencePlan;
+
+/// Braking and holding model of one axis, from its nominal parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AxisBrake {
+    /// Current per unit acceleration, M/K_t, A·s²/m.
+    pub current_per_accel: f64,
+    /// Current that balances the constant load, F_L/K_t, A.
+    pub hold_current: f64,
+}
+
+/// The limits the supervisor enforces. SI units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SafetyLimits {
+    /// Largest current command per axis, A.
+    pub current_limit: [f64; AXES],
+    /// Largest rate of change of a current command, A/s.
+    pub slew_rate: f64,
+    /// Saturation (a request beyond the current limit) held longer than this stops, s.
+    pub saturation_time: f64,
+    /// Following-error limit at standstill, m.
+    pub following_error_min: f64,
+    /// Growth of the following-error limit with the reference speed, s:
+    /// limit = `following_error_min` + `following_error_lag` · |ẋ_d|.
+    pub following_error_lag: f64,
+    /// Largest estimated speed (vector norm), m/s.
+    pub velocity_limit: f64,
+    /// Lower soft position limit per axis, m.
+    pub soft_min: [f64; AXES],
+    /// Upper soft position limit per axis, m.
+    pub soft_max: [f64; AXES],
+    /// Braking deceleration of category 1 and 2 stops and of the look-ahead, m/s².
+    pub decel: f64,
+    /// Look-ahead allowance for detection and actuation delay, s.
+    pub reaction_time: f64,
+    /// Time constant of the braking velocity loop and the holding loop, s.
+    pub brake_time_constant: f64,
+    /// A braking axis slower than this counts as stopped, m/s.
+    pub still_speed: f64,
+    /// Time allowed beyond the braking ramp before force is removed anyway, s.
+    pub brake_timeout: f64,
+    /// Largest distance between a fresh position and its prediction, m.
+    pub encoder_jump: f64,
+    /// Category of an e-stop.
+    pub estop_category: StopCategory,
+    /// Nominal braking model per axis.
+    pub brake: [AxisBrake; AXES],
+}
+
+/// Why a [`SafetyLimits`] is unusable.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("safety limits: {field}: {message}")]
+pub struct LimitsError {
+    /// The offending field.
+    pub field: &'static str,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl SafetyLimits {
+    /// Limits derived from a scenario and its reference plan: the drive's current limit,
+    /// a full-scale swing per millisecond, 200 ms of saturation, a following error of
+    /// 200 µm plus max(2 ms, 2·Ts) of lag, 3× the peak reference speed (at least +50 mm/s),
+    /// soft limits 10 % of the span (at least 5 mm) outside the contour's bounding box,
+    /// braking at half the weakest axis's net acceleration.
+    pub fn for_scenario(s: &Scenario, plan: &ReferencePlan) -> Self {
+        let ts = s.control_period;
+        let limit = s.plant.current_limit;
+        let mut lo = [f64::INFINITY; AXES];
+        let mut hi = [f64::NEG_INFINITY; AXES];
+        let mut v_peak: f64 = 0.0;
+        let duration = plan.duration().max(0.0);
+        let n = 2000;
+        for k in 0..=n {
+            let r = plan.sample(duration * k as f64 / n as f64);
+            // A degenerate plan may produce non-finite samples (the supervisor stops on
+            // them at run time); the limits use the finite ones and stay finite.
+            for i in 0..AXES {
+                if r.pos[i].is_finite() {
+                    lo[i] = lo[i].min(r.pos[i].clamp(-1e6, 1e6));
+                    hi[i] = hi[i].max(r.pos[i].clamp(-1e6, 1e6));
+                }
+            }
+            let v = r.vel.norm();
+            if v.is_finite() {
+                v_peak = v_peak.max(v.min(1e6));
+            }
+        }
+        let mut brake = [AxisBrake {
+            current_per_accel: 0.0,
+            hold_current: 0.0,
+        }; AXES];
+        let mut a_net = f64::INFINITY;
+        for (i, b) in brake.iter_mut().enumerate() {
+            let p = s.plant.axis(i);
+            b.current_per_accel = p.mass / p.kt;
+            b.hold_current = p.load / p.kt;
+            a_net = a_net.min((p.kt * limit - p.load.abs() - p.stiction) / p.mass);
+        }
+        let decel = (0.5 * a_net).max(0.1);
+        let tau = (3.0 * ts).max(2e-3);
+        let mut soft_min = [0.0; AXES];
+        let mut soft_max = [0.0; AXES];
+        for i in 0..AXES {
+            let (l, h) = if lo[i].is_finite() && hi[i].is_finite() {
+                (lo[i], hi[i])
+            } else {
+                (0.0, 0.0)
+            };
+            let margin = (0.1 * (h - l)).max(5e-3);
+            soft_min[i] = l - margin;
+            soft_max[i] = h + margin;
+        }
+        let velocity_limit = (3.0 * v_peak).max(v_peak + 50e-3);
+        let a_max = brake
+            .iter()
+            .map(|b| limit / b.current_per_accel)
+            .fold(0.0, f64::max);
+        SafetyLimits {
+            current_limit: [limit; AXES],
+            slew_rate: limit / 1e-3,
+            saturation_time: 0.2,
+            following_error_min: 200e-6,
+            following_error_lag: (2.0 * ts).max(2e-3),
+            velocity_limit,
+            soft_min,
+            soft_max,
+            decel,
+            reaction_time: 2.0 * ts + tau,
+            brake_time_constant: tau,
+            still_speed: (2.0 * s.sensing.resolution / ts).max(1e-3),
+            brake_timeout: (20.0 * ts).max(0.05),
+            encoder_jump: (0.5 * a_max * ts * ts + 0.5 * velocity_limit * ts)
+                .max(50.0 * s.sensing.resolution)
+                .max(100e-6),
+            estop_category: StopCategory::Cat0,
+            brake,
+        }
+    }
+
+    /// Check every limit is finite and sensible.
+    pub fn validate(&self) -> Result<(), LimitsError> {
+        let bad = |field: &'static str, v: f64| LimitsError {
+            field,
+            message: format!("{v} must be finite and positive"),
+        };
+        let positive = [
+            ("slew_rate", self.slew_rate),
+            ("saturation_time", self.saturation_time),
+            ("following_error_min", self.following_error_min),
+            ("velocity_limit", self.velocity_limit),
+            ("decel", self.decel),
+            ("brake_time_constant", self.brake_time_constant),
+            ("still_speed", self.still_speed),
+            ("brake_timeout", self.brake_timeout),
+            ("encoder_jump", self.encoder_jump),
+        ];
+        for (field, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(field, v));
+            }
+        }
+        for (field, v) in [
+            ("following_error_lag", self.following_error_lag),
+            ("reaction_time", self.reaction_time),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(LimitsError {
+                    field,
+                    message: format!("{v} must be finite and not negative"),
+                });
+            }
+        }
+        for i in 0..AXES {
+            if !(self.current_limit[i].is_finite() && self.current_limit[i] > 0.0) {
+                return Err(bad("current_limit", self.current_limit[i]));
+            }
+            let (lo, hi) = (self.soft_min[i], self.soft_max[i]);
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return Err(LimitsError {
+                    field: "soft_min",
+                    message: format!("axis {i}: [{lo}, {hi}] is not a finite interval"),
+                });
+            }
+            let b = self.brake[i];
+            if !(b.current_per_accel.is_finite() && b.current_per_accel > 0.0) {
+                return Err(bad("brake.current_per_accel", b.current_per_accel));
+            }
+            if !b.hold_current.is_finite() {
+                return Err(bad("brake.hold_current", b.hold_current));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Why the supervisor stopped the stage.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "reason", rename_all = "snake_case")]
+pub enum StopReason {
+    /// The controller asked for a NaN or infinite current.
+    NonFiniteCommand {
+        /// Axis (0 = X).
+        axis: usize,
+    },
+    /// A position or velocity estimate is NaN or infinite.
+    NonFiniteFeedback {
+        /// Axis (0 = X).
+        axis: usize,
+    },
+    /// The reference is NaN or infinite.
+    NonFiniteReference,
+    /// A fresh position is too far from its prediction.
+    EncoderJump {
+        /// Axis (0 = X).
+        axis: usize,
+        /// Distance from the prediction, m.
+        jump: f64,
+        /// Allowed distance, m.
+        limit: f64,
+    },
+    /// The drive reported a latched fault.
+    DriveFault,
+    /// The stage (transport) failed.
+    Stage {
+        /// The error's kind.
+        kind: ErrorKind,
+    },
+    /// Following error beyond its speed-dependent limit.
+    FollowingError {
+        /// |x_d − x|, m.
+        error: f64,
+        /// The limit at this reference speed, m.
+        limit: f64,
+    },
+    /// Estimated speed beyond the limit.
+    OverSpeed {
+        /// Speed, m/s.
+        speed: f64,
+        /// Limit, m/s.
+        limit: f64,
+    },
+    /// Position outside a soft limit.
+    SoftLimit {
+        /// Axis (0 = X).
+        axis: usize,
+        /// Position, m.
+        position: f64,
+    },
+    /// The braking distance at this speed would cross a soft limit.
+    SoftLimitAhead {
+        /// Axis (0 = X).
+        axis: usize,
+        /// Position, m.
+        position: f64,
+        /// Where a stop begun now would end, m.
+        stop_at: f64,
+        /// The limit, m.
+        limit: f64,
+    },
+    /// The output was saturated for too long.
+    Saturation {
+        /// How long, s.
+        duration: f64,
+    },
+    /// The real-time loop missed its deadline too many times in a row.
+    Overrun {
+        /// Consecutive overruns.
+        count: u32,
+    },
+    /// The operator asked for a stop (Ctrl-C).
+    Operator,
+    /// The e-stop input.
+    EStop,
+}
+
+impl fmt::Display for StopReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let ax = |a: &usize| if *a == 0 { 'X' } else { 'Y' };
+        match self {
+            StopReason::NonFiniteCommand { axis } => {
+                write!(f, "non-finite current command on {}", ax(axis))
+            }
+            StopReason::NonFiniteFeedback { axis } => {
+                write!(f, "non-finite position or velocity on {}", ax(axis))
+            }
+            StopReason::NonFiniteReference => write!(f, "non-finite reference"),
+            StopReason::EncoderJump { axis, jump, limit } => write!(
+                f,
+                "encoder jump on {}: {:.1} µm from the prediction (limit {:.1} µm)",
+                ax(axis),
+                jump * 1e6,
+                limit * 1e6
+            ),
+            StopReason::DriveFault => write!(f, "drive fault"),
+            StopReason::Stage { kind } => write!(f, "stage error: {kind:?}"),
+            StopReason::FollowingError { error, limit } => write!(
+                f,
+                "following error {:.1} µm over the limit {:.1} µm",
+                error * 1e6,
+                limit * 1e6
+            ),
+            StopReason::OverSpeed { speed, limit } => write!(
+                f,
+                "speed {:.1} mm/s over the limit {:.1} mm/s",
+                speed * 1e3,
+                limit * 1e3
+            ),
+            StopReason::SoftLimit { axis, position } => write!(
+                f,
+                "{} at {:.3} mm is outside its soft limits",
+                ax(axis),
+                position * 1e3
+            ),
+            StopReason::SoftLimitAhead {
+                axis,
+                position,
+                stop_at,
+                limit,
+            } => write!(
+                f,
+                "{} at {:.3} mm would stop at {:.3} mm, beyond the soft limit {:.3} mm",
+                ax(axis),
+                position * 1e3,
+                stop_at * 1e3,
+                limit * 1e3
+            ),
+            StopReason::Saturation { duration } => {
+                write!(f, "output saturated for {:.0} ms", duration * 1e3)
+            }
+            StopReason::Overrun { count } => {
+                write!(f, "{count} real-time overruns in a row")
+            }
+            StopReason::Operator => write!(f, "operator stop"),
+            StopReason::EStop => write!(f, "e-stop"),
+        }
+    }
+}
+
+/// A latched stop: its category, its reason and the cycle it happened in.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StopEvent {
+    /// Stop category.
+    pub category: StopCategory,
+    /// Why.
+    pub reason: StopReason,
+    /// Supervisor cycle (0 = the first [`Supervisor::supervise`] call).
+    pub cycle: u64,
+}
+
+impl fmt::Display for StopEvent {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} stop at cycle {}: {}",
+            self.category, self.cycle, self.reason
+        )
+    }
+}
+
+/// Where the supervisor is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SafetyState {
+    /// No force; waiting for [`Supervisor::enable`].
+    Disabled,
+    /// Commands pass (clamped and slew-limited).
+    Running,
+    /// A category 1 or 2 stop is braking.
+    Braking(StopCategory),
+    /// A category 2 stop holds position.
+    Holding,
+    /// Force removed; latched until [`Supervisor::reset`].
+    Stopped,
+}
+
+impl SafetyState {
+    /// Whether the output may apply force.
+    pub fn applies_force(self) -> bool {
+        matches!(
+            self,
+            SafetyState::Running | SafetyState::Braking(_) | SafetyState::Holding
+        )
+    }
+}
+
+/// What the supervisor sees in one cycle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SupervisorInput {
+    /// The stage's feedback (stale samples have `fresh == false`).
+    pub feedback: Feedback,
+    /// Estimated velocity, m/s.
+    pub velocity: [f64; AXES],
+    /// Reference position, m.
+    pub reference: [f64; AXES],
+    /// Reference speed |ẋ_d|, m/s.
+    pub reference_speed: f64,
+    /// What the controller asks for.
+    pub requested: Command,
+}
+
+/// What the supervisor decided in one cycle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SupervisorOutput {
+    /// The command to write: finite and within the current limit, always.
+    pub command: Command,
+    /// State after this cycle.
+    pub state: SafetyState,
+    /// Whether the request was clamped (saturated) on any axis.
+    pub saturated: bool,
+    /// Whether adaptation should be frozen next cycle (stale feedback, saturated output,
+    /// or not running).
+    pub freeze: bool,
+    /// A stop latched or escalated this cycle.
+    pub event: Option<StopEvent>,
+    /// Force was removed this cycle with this category: tell the stage
+    /// ([`crate::hw::Stage::stop`]).
+    pub remove_force: Option<StopCategory>,
+}
+
+/// Why [`Supervisor::reset`] or [`Supervisor::enable`] was refused.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum Refused {
+    /// Reset only with force removed.
+    #[error("reset refused: force is still applied")]
+    ForceApplied,
+    /// Reset refused while the e-stop is pressed.
+    #[error("reset refused: the e-stop is pressed")]
+    EStopPressed,
+    /// Enable only from the disabled state (after a reset).
+    #[error("enable refused: the supervisor is not disabled (reset a latched stop first)")]
+    NotDisabled,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Brake {
+    v0: [f64; AXES],
+    ramp: f64,
+    elapsed: f64,
+    still_cycles: u32,
+}
+
+/// The supervisor's state. See the module docs.
+#[derive(Debug, Clone)]
+pub struct Supervisor {
+    limits: SafetyLimits,
+    period: f64,
+    state: SafetyState,
+    latched: Option<StopEvent>,
+    pending: Option<(StopCategory, StopReason)>,
+    pending_remove: Option<StopCategory>,
+    estop: bool,
+    cycle: u64,
+    last_output: [f64; AXES],
+    saturated_cycles: u32,
+    last_fresh: Option<([f64; AXES], [f64; AXES])>,
+    since_fresh: u32,
+    brake: Option<Brake>,
+    hold_at: [f64; AXES],
+}
+
+impl Supervisor {
+    /// A supervisor for control period `period` (s), starting [`SafetyState::Disabled`].
+    pub fn new(limits: SafetyLimits, period: f64) -> Result<Self, LimitsError> {
+        limits.validate()?;
+        if !(period.is_finite() && period > 0.0) {
+            return Err(LimitsError {
+                field: "period",
+                message: format!("{period} s must be finite and positive"),
+            });
+        }
+        Ok(Supervisor {
+            limits,
+            period,
+            state: SafetyState::Disabled,
+            latched: None,
+            pending: None,
+            pending_remove: None,
+            estop: false,
+            cycle: 0,
+            last_output: [0.0; AXES],
+            saturated_cycles: 0,
+            last_fresh: None,
+            since_fresh: 0,
+            brake: None,
+            hold_at: [0.0; AXES],
+        })
+    }
+
+    /// The limits.
+    pub fn limits(&self) -> &SafetyLimits {
+        &self.limits
+    }
+
+    /// The current state.
+    pub fn state(&self) -> SafetyState {
+        self.state
+    }
+
+    /// The latched stop, if any (kept until [`Supervisor::reset`]).
+    pub fn latched(&self) -> Option<&StopEvent> {
+        self.latched.as_ref()
+    }
+
+    /// Cycles supervised so far.
+    pub fn cycles(&self) -> u64 {
+        self.cycle
+    }
+
+    /// Go from [`SafetyState::Disabled`] to [`SafetyState::Running`].
+    pub fn enable(&mut self) -> Result<(), Refused> {
+        if self.state != SafetyState::Disabled || self.estop {
+            return Err(Refused::NotDisabled);
+        }
+        self.state = SafetyState::Running;
+        self.saturated_cycles = 0;
+        Ok(())
+    }
+
+    /// End a normal run: remove force without a stop event.
+    pub fn disable(&mut self) {
+        if self.state.applies_force() {
+            self.state = if self.latched.is_some() {
+                SafetyState::Stopped
+            } else {
+                SafetyState::Disabled
+            };
+            self.brake = None;
+        }
+        self.last_output = [0.0; AXES];
+    }
+
+    /// Clear a latched stop. Refused while force is applied or the e-stop is pressed.
+    /// Afterwards the supervisor is disabled: nothing moves until [`Supervisor::enable`].
+    pub fn reset(&mut self) -> Result<(), Refused> {
+        if self.estop {
+            return Err(Refused::EStopPressed);
+        }
+        if self.state.applies_force() {
+            return Err(Refused::ForceApplied);
+        }
+        self.state = SafetyState::Disabled;
+        self.latched = None;
+        self.pending = None;
+        self.pending_remove = None;
+        self.brake = None;
+        self.saturated_cycles = 0;
+        self.last_output = [0.0; AXES];
+        Ok(())
+    }
+
+    /// The e-stop input level. Pressing it stops with
+    /// [`SafetyLimits::estop_category`]; releasing it does nothing: the stop stays latched.
+    pub fn set_estop(&mut self, pressed: bool) {
+        if pressed && !self.estop {
+            self.request_stop(self.limits.estop_category, StopReason::EStop);
+        }
+        self.estop = pressed;
+    }
+
+    /// Ask for a stop, applied at the next [`Supervisor::supervise`].
+    pub fn request_stop(&mut self, category: StopCategory, reason: StopReason) {
+        match self.pending {
+            Some((c, _)) if c <= category => {}
+            _ => self.pending = Some((category, reason)),
+        }
+    }
+
+    /// Latch a stop now; returns the event if it latched or escalated.
+    fn trip(&mut self, category: StopCategory, reason: StopReason) -> Option<StopEvent> {
+        let event = StopEvent {
+            category,
+            reason,
+            cycle: self.cycle,
+        };
+        let escalate = match self.state {
+            SafetyState::Disabled | SafetyState::Stopped => {
+                // Already without force: record the first reason only.
+                if self.latched.is_none() {
+                    self.latched = Some(event);
+                    self.state = SafetyState::Stopped;
+                    return Some(event);
+                }
+                return None;
+            }
+            SafetyState::Running => true,
+            SafetyState::Braking(c) => category < c,
+            SafetyState::Holding => category < StopCategory::Cat2,
+        };
+        if !escalate {
+            return None;
+        }
+        self.latched = Some(event);
+        self.state = match (category, self.state) {
+            (StopCategory::Cat0, _) => {
+                self.brake = None;
+                self.pending_remove = Some(StopCategory::Cat0);
+                SafetyState::Stopped
+            }
+            (c, SafetyState::Holding) => {
+                self.pending_remove = Some(c);
+                SafetyState::Stopped
+            }
+            (c, SafetyState::Running) => {
+                self.brake = None;
+                SafetyState::Braking(c)
+            }
+            // Braking already: keep the ramp, change what happens at its end.
+            (c, _) => SafetyState::Braking(c),
+        };
+        Some(event)
+    }
+
+    /// One cycle: check `input` and return the command to write.
+    pub fn supervise(&mut self, input: &SupervisorInput) -> SupervisorOutput {
+        let mut event = None;
+        let note = |e: Option<StopEvent>, ev: &mut Option<StopEvent>| {
+            if e.is_some() {
+                *ev = e;
+            }
+        };
+        if let Some((c, r)) = self.pending.take() {
+            note(self.trip(c, r), &mut event);
+        }
+        if self.estop && self.latched.is_none() {
+            note(
+                self.trip(self.limits.estop_category, StopReason::EStop),
+                &mut event,
+            );
+        }
+        let fb = &input.feedback;
+        if let Some(reason) = self.check_feedback(input) {
+            note(self.trip(StopCategory::Cat0, reason), &mut event);
+        }
+        let mut saturated = false;
+        let command = match self.state {
+            SafetyState::Disabled | SafetyState::Stopped => self.zero(),
+            SafetyState::Running => {
+                if let Some(reason) = self.check_request(input) {
+                    note(self.trip(StopCategory::Cat0, reason), &mut event);
+                } else if let Some(reason) = input
+                    .feedback
+                    .fresh
+                    .then(|| self.check_motion(input))
+                    .flatten()
+                {
+                    note(self.trip(StopCategory::Cat1, reason), &mut event);
+                }
+                match self.state {
+                    SafetyState::Running => {
+                        let (cmd, sat) = self.shape(input.requested.current);
+                        saturated = sat;
+                        self.saturated_cycles = if sat {
+                            self.saturated_cycles.saturating_add(1)
+                        } else {
+                            0
+                        };
+                        if self.saturated_cycles > self.saturation_cycles() {
+                            let duration = f64::from(self.saturated_cycles) * self.period;
+                            note(
+                                self.trip(StopCategory::Cat1, StopReason::Saturation { duration }),
+                                &mut event,
+                            );
+                            self.stop_output(input)
+                        } else {
+                            cmd
+                        }
+                    }
+                    _ => self.stop_output(input),
+                }
+            }
+            SafetyState::Braking(_) | SafetyState::Holding => self.stop_output(input),
+        };
+        // Track the last good sample for the encoder-jump prediction.
+        if fb.fresh && fb.pos.iter().chain(&input.velocity).all(|v| v.is_finite()) {
+            self.last_fresh = Some((fb.pos, input.velocity));
+            self.since_fresh = 0;
+        } else {
+            self.since_fresh = self.since_fresh.saturating_add(1);
+        }
+        self.cycle += 1;
+        let state = self.state;
+        SupervisorOutput {
+            command,
+            state,
+            saturated,
+            freeze: saturated || !fb.fresh || state != SafetyState::Running,
+            event,
+            remove_force: self.pending_remove.take(),
+        }
+    }
+
+    /// Saturated cycles allowed before a stop.
+    fn saturation_cycles(&self) -> u32 {
+        let n = (self.limits.saturation_time / self.period).round();
+        if n >= f64::from(u32::MAX) {
+            u32::MAX
+        } else {
+            n as u32
+        }
+    }
+
+    fn zero(&mut self) -> Command {
+        self.last_output = [0.0; AXES];
+        Command {
+            current: [0.0; AXES],
+            enable: false,
+        }
+    }
+
+    fn check_feedback(&self, input: &SupervisorInput) -> Option<StopReason> {
+        let fb = &input.feedback;
+        for axis in 0..AXES {
+            if !fb.pos[axis].is_finite() || !input.velocity[axis].is_finite() {
+                return Some(StopReason::NonFiniteFeedback { axis });
+            }
+        }
+        if !self.state.applies_force() {
+            return None;
+        }
+        if fb.faulted {
+            return Some(StopReason::DriveFault);
+        }
+        if fb.fresh {
+            if let Some((pos, vel)) = self.last_fresh {
+                let n = f64::from(self.since_fresh) + 1.0;
+                let limit = self.limits.encoder_jump * n;
+                for axis in 0..AXES {
+                    let predicted = pos[axis] + vel[axis] * self.period * n;
+                    let jump = (fb.pos[axis] - predicted).abs();
+                    if jump > limit {
+                        return Some(StopReason::EncoderJump { axis, jump, limit });
+                    }
+                }
+            }
+        }
+        None
+    }
+
+    fn check_request(&self, input: &SupervisorInput) -> Option<StopReason> {
+        if let Some(axis) = (0..AXES).find(|&i| !input.requested.current[i].is_finite()) {
+            return Some(StopReason::NonFiniteCommand { axis });
+        }
+        if !input.reference.iter().all(|v| v.is_finite()) || !input.reference_speed.is_finite() {
+            return Some(StopReason::NonFiniteReference);
+        }
+        None
+    }
+
+    fn check_motion(&self, input: &SupervisorInput) -> Option<StopReason> {
+        let l = &self.limits;
+        let pos = input.feedback.pos;
+        let v = input.velocity;
+        let speed = v[0].hypot(v[1]);
+        if speed > l.velocity_limit {
+            return Some(StopReason::OverSpeed {
+                speed,
+                limit: l.velocity_limit,
+            });
+        }
+        let error = (input.reference[0] - pos[0]).hypot(input.reference[1] - pos[1]);
+        let limit = l.following_error_min + l.following_error_lag * input.reference_speed.abs();
+        if error > limit {
+            return Some(StopReason::FollowingError { error, limit });
+        }
+        for axis in 0..AXES {
+            let x = pos[axis];
+            if x < l.soft_min[axis] || x > l.soft_max[axis] {
+                return Some(StopReason::SoftLimit { axis, position: x });
+            }
+            let d = self.stopping_distance(v, axis);
+            if v[axis] > 0.0 && x + d >= l.soft_max[axis] {
+                return Some(StopReason::SoftLimitAhead {
+                    axis,
+                    position: x,
+                    stop_at: x + d,
+                    limit: l.soft_max[axis],
+                });
+            }
+            if v[axis] < 0.0 && x - d <= l.soft_min[axis] {
+                return Some(StopReason::SoftLimitAhead {
+                    axis,
+                    position: x,
+                    stop_at: x - d,
+                    limit: l.soft_min[axis],
+                });
+            }
+        }
+        None
+    }
+
+    /// Distance axis `axis` travels if a stop began now: the reaction allowance at the
+    /// present speed plus the ramp along the velocity at `decel`.
+    pub fn stopping_distance(&self, v: [f64; AXES], axis: usize) -> f64 {
+        let speed = v[0].hypot(v[1]);
+        let va = v[axis].abs();
+        va * self.limits.reaction_time + va * speed / (2.0 * self.limits.decel)
+    }
+
+    /// Clamp and slew-limit a finite request; returns the command and whether it was
+    /// clamped.
+    fn shape(&mut self, want: [f64; AXES]) -> (Command, bool) {
+        let mut out = [0.0; AXES];
+        let mut saturated = false;
+        let step = self.limits.slew_rate * self.period;
+        for i in 0..AXES {
+            let lim = self.limits.current_limit[i];
+            // Only finite values reach here; keep the guard so the output is finite anyway.
+            let w = if want[i].is_finite() { want[i] } else { 0.0 };
+            if w.abs() > lim {
+                saturated = true;
+            }
+            let clamped = w.clamp(-lim, lim);
+            let prev = self.last_output[i];
+            let slewed = clamped.clamp(prev - step, prev + step);
+            out[i] = if slewed.is_finite() {
+                slewed.clamp(-lim, lim)
+            } else {
+                0.0
+            };
+        }
+        self.last_output = out;
+        (
+            Command {
+                current: out,
+                enable: true,
+            },
+            saturated,
+        )
+    }
+
+    /// The braking or holding output of a latched category 1 or 2 stop.
+    fn stop_output(&mut self, input: &SupervisorInput) -> Command {
+        let l = self.limits;
+        let v = input.velocity;
+        let pos = input.feedback.pos;
+        let tau = l.brake_time_constant;
+        match self.state {
+            SafetyState::Braking(category) => {
+                let period = self.period;
+                let b = self.brake.get_or_insert_with(|| {
+                    let speed = v[0].hypot(v[1]);
+                    Brake {
+                        v0: v,
+                        // At least two periods: the ramp's deceleration is applied for whole
+                        // periods, and must not reverse the motion within one.
+                        ramp: (speed / l.decel).max(2.0 * period),
+                        elapsed: 0.0,
+                        still_cycles: 0,
+                    }
+                });
+                let t = b.elapsed;
+                let frac = if b.ramp > 0.0 {
+                    (1.0 - t / b.ramp).max(0.0)
+                } else {
+                    0.0
+                };
+                let mut want = [0.0; AXES];
+                for i in 0..AXES {
+                    let a_r = if t < b.ramp { -b.v0[i] / b.ramp } else { 0.0 };
+                    let v_r = b.v0[i] * frac;
+                    want[i] = l.brake[i].current_per_accel * (a_r + (v_r - v[i]) / tau)
+                        + l.brake[i].hold_current;
+                }
+                b.elapsed += self.period;
+                let speed = v[0].hypot(v[1]);
+                if t >= b.ramp && speed < l.still_speed {
+                    b.still_cycles += 1;
+                } else {
+                    b.still_cycles = 0;
+                }
+                let done = b.still_cycles >= 2 || t >= b.ramp + l.brake_timeout;
+                if done {
+                    self.brake = None;
+                    if category == StopCategory::Cat2 {
+                        self.state = SafetyState::Holding;
+                        self.hold_at = pos;
+                    } else {
+                        self.state = SafetyState::Stopped;
+                        self.pending_remove = Some(category);
+                        return self.zero();
+                    }
+                }
+                self.shape(want).0
+            }
+            SafetyState::Holding => {
+                let w = 1.0 / tau;
+                let mut want = [0.0; AXES];
+                for i in 0..AXES {
+                    want[i] = l.brake[i].current_per_accel
+                        * (w * w * (self.hold_at[i] - pos[i]) - 2.0 * w * v[i])
+                        + l.brake[i].hold_current;
+                }
+                self.shape(want).0
+            }
+            _ => self.zero(),
+        }
+    }
+}
+
+#[cfg(all(test, not(target_arch = "wasm32")))]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+    use crate::presets;
+
+    fn limits() -> SafetyLimits {
+        let s = presets::reproduction();
+        let plan = crate::control_loop::ControlLoop::new(&s)
+            .unwrap()
+            .plan()
+            .clone();
+        SafetyLimits::for_scenario(&s, &plan)
+    }
+
+    fn running() -> Supervisor {
+        let mut s = Supervisor::new(limits(), 1e-3).unwrap();
+        s.enable().unwrap();
+        s
+    }
+
+    fn input(pos: [f64; 2], current: [f64; 2]) -> SupervisorInput {
+        SupervisorInput {
+            feedback: Feedback {
+                pos,
+                enabled: true,
+                faulted: false,
+                fresh: true,
+            },
+            velocity: [0.0; 2],
+            reference: pos,
+            reference_speed: 0.0,
+            requested: Command {
+                current,
+                enable: true,
+            },
+        }
+    }
+
+    #[test]
+    fn derived_limits_are_valid() {
+        let l = limits();
+        l.validate().unwrap();
+        assert_eq!(l.current_limit, [3.0, 3.0]);
+        assert!(l.soft_min[0] < -0.025 && l.soft_max[0] > 0.025);
+    }
+
+    #[test]
+    fn non_finite_command_is_a_category_0_stop_not_a_bound() {
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut s = running();
+            let out = s.supervise(&input([0.0; 2], [bad, 0.1]));
+            assert_eq!(out.command.current, [0.0, 0.0]);
+            assert!(!out.command.enable);
+            assert_eq!(out.state, SafetyState::Stopped);
+            assert_eq!(out.remove_force, Some(StopCategory::Cat0));
+            let ev = out.event.unwrap();
+            assert_eq!(ev.category, StopCategory::Cat0);
+            assert_eq!(ev.reason, StopReason::NonFiniteCommand { axis: 0 });
+        }
+    }
+
+    #[test]
+    fn huge_finite_command_is_clamped_and_slewed() {
+        let mut s = running();
+        let out = s.supervise(&input([0.0; 2], [1e300, -1e300]));
+        assert!(out.saturated);
+        assert_eq!(out.state, SafetyState::Running);
+        // One period of slew from zero is the full 3 A here (3 A per ms).
+        assert_eq!(out.command.current, [3.0, -3.0]);
+        let out = s.supervise(&input([0.0; 2], [-1e300, 0.0]));
+        assert_eq!(out.command.current, [0.0, 0.0], "slew: 3 A per cycle");
+    }
+
+    #[test]
+    fn saturation_held_over_200_ms_stops() {
+        let mut s = running();
+        let mut stopped_at = None;
+        for k in 0..400 {
+            let out = s.supervise(&input([0.0; 2], [10.0, 0.0]));
+            if let Some(ev) = out.event {
+                assert!(matches!(ev.reason, StopReason::Saturation { .. }));
+                assert_eq!(ev.category, StopCategory::Cat1);
+                stopped_at = Some(k);
+                break;
+            }
+        }
+        assert_eq!(stopped_at, Some(200));
+    }
+
+    #[test]
+    fn nan_position_is_category_0_in_the_same_cycle() {
+        let mut s = running();
+        s.supervise(&input([0.0; 2], [0.1, 0.1]));
+        let out = s.supervise(&input([f64::NAN, 0.0], [0.1, 0.1]));
+        assert_eq!(out.event.unwrap().category, StopCategory::Cat0);
+        assert_eq!(out.command.current, [0.0; 2]);
+    }
+
+    #[test]
+    fn encoder_jump_is_category_0() {
+        let mut s = running();
+        s.supervise(&input([0.0; 2], [0.0; 2]));
+        let mut i = input([5e-3, 0.0], [0.0; 2]);
+        i.reference = [5e-3, 0.0];
+        let out = s.supervise(&i);
+        let ev = out.event.unwrap();
+        assert_eq!(ev.category, StopCategory::Cat0);
+        assert!(matches!(ev.reason, StopReason::EncoderJump { axis: 0, .. }));
+    }
+
+    #[test]
+    fn latched_until_reset_and_enable() {
+        let mut s = running();
+        s.set_estop(true);
+        let out = s.supervise(&input([0.0; 2], [1.0, 1.0]));
+        assert_eq!(out.event.unwrap().reason, StopReason::EStop);
+        assert_eq!(s.reset(), Err(Refused::EStopPressed));
+        s.set_estop(false);
+        for _ in 0..10 {
+            let out = s.supervise(&input([0.0; 2], [1.0, 1.0]));
+            assert_eq!(out.command.current, [0.0; 2]);
+            assert!(!out.command.enable);
+        }
+        s.reset().unwrap();
+        let out = s.supervise(&input([0.0; 2], [1.0, 1.0]));
+        assert_eq!(out.state, SafetyState::Disabled);
+        assert!(!out.command.enable);
+        s.enable().unwrap();
+        let out = s.supervise(&input([0.0; 2], [1.0, 1.0]));
+        assert!(out.command.enable && out.command.current[0] > 0.0);
+    }
+
+    #[test]
+    fn category_2_brakes_then_holds() {
+        let mut s = running();
+        s.request_stop(StopCategory::Cat2, StopReason::Operator);
+        let mut i = input([0.0; 2], [0.0; 2]);
+        i.velocity = [0.01, 0.0];
+        let out = s.supervise(&i);
+        assert_eq!(out.state, SafetyState::Braking(StopCategory::Cat2));
+        let hold = s.limits().brake[0].hold_current;
+        assert!(
+            out.command.current[0] < hold,
+            "brakes against the motion (below the load's holding current)"
+        );
+        i.velocity = [0.0; 2];
+        let mut state = out.state;
+        for _ in 0..10 {
+            state = s.supervise(&i).state;
+        }
+        assert_eq!(state, SafetyState::Holding);
+        assert_eq!(s.reset(), Err(Refused::ForceApplied));
+        s.disable();
+        s.reset().unwrap();
+    }
+
+    mod properties {
+        use super::*;
+        use crate::noise::NoiseSource;
+        use proptest::prelude::*;
+        use std::sync::OnceLock;
+
+        fn shared_limits() -> SafetyLimits {
+            static L: OnceLock<SafetyLimits> = OnceLock::new();
+            *L.get_or_init(limits)
+        }
+
+        /// A cheap stream of awkward numbers: mostly plausible values, with NaN, ±∞,
+        /// ±f64::MAX, subnormals and arbitrary bit patterns mixed in.
+        struct Wild(NoiseSource);
+
+        impl Wild {
+            fn next(&mut self) -> f64 {
+                let u = self.0.uniform();
+                let k = (u * 16.0) as u32;
+                let r = self.0.uniform() * 2.0 - 1.0;
+                match k {
+                    0..=6 => 0.05 * r,
+                    7..=9 => 10.0 * r,
+                    10 => f64::NAN,
+                    11 => f64::INFINITY * r.signum(),
+                    12 => f64::MAX * r.signum(),
+                    13 => f64::MIN_POSITIVE * 0.5 * r,
+                    14 => f64::from_bits((self.0.uniform() * u64::MAX as f64) as u64),
+                    _ => 1e6 * r,
+                }
+            }
+            fn flag(&mut self, p: f64) -> bool {
+                self.0.uniform() < p
+            }
+        }
+
+        /// Random inputs per case; cases come from XYTUNE_SAFETY_CASES (default 10 000, so
+        /// 1 000 000 supervisor inputs per run).
+        const STEPS: usize = 100;
+
+        fn cases() -> u32 {
+            std::env::var("XYTUNE_SAFETY_CASES")
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(10_000)
+        }
+
+        proptest! {
+            #![proptest_config(ProptestConfig { cases: cases(), ..ProptestConfig::default() })]
+
+            /// Whatever the feedback, reference, request and operator actions, the output
+            /// is finite, within the current limit, and zero whenever it is disabled.
+            #[test]
+            fn output_is_always_finite_and_within_limits(seed in any::<u64>(), calm in 0.0..1.0f64) {
+                let l = shared_limits();
+                let mut w = Wild(NoiseSource::new(seed, 7));
+                let mut s = Supervisor::new(l, 1e-3).unwrap();
+                let _ = s.enable();
+                for _ in 0..STEPS {
+                    // `calm` of the steps reuse plausible values so stops are reached by
+                    // motion checks too, not only by non-finite inputs.
+                    let mut v = || if w.flag(calm) { 0.01 * (w.0.uniform() - 0.5) } else { w.next() };
+                    let pos = [v(), v()];
+                    let vel = [v(), v()];
+                    let reference = [v(), v()];
+                    let speed = v();
+                    let cmd = [v(), v()];
+                    let fresh = w.flag(0.9);
+                    let faulted = w.flag(0.01);
+                    match (w.0.uniform() * 64.0) as u32 {
+                        0 => { let _ = s.reset(); }
+                        1 => { let _ = s.enable(); }
+                        2 => s.request_stop(StopCategory::Cat1, StopReason::Operator),
+                        3 => s.request_stop(StopCategory::Cat2, StopReason::Operator),
+                        4 => s.set_estop(fresh),
+                        5 => s.disable(),
+                        _ => {}
+                    }
+                    let out = s.supervise(&SupervisorInput {
+                        feedback: Feedback { pos, enabled: true, faulted, fresh },
+                        velocity: vel,
+                        reference,
+                        reference_speed: speed,
+                        requested: Command { current: cmd, enable: true },
+                    });
+                    for i in 0..2 {
+                        let c = out.command.current[i];
+                        prop_assert!(c.is_finite(), "non-finite output {}", c);
+                        prop_assert!(c.abs() <= l.current_limit[i], "{} beyond the limit", c);
+                    }
+                    if !out.command.enable {
+                        prop_assert_eq!(out.command.current, [0.0; 2]);
+                    }
+                    if !out.state.applies_force() {
+                        prop_assert!(!out.command.enable);
+                    }
+                }
+            }
+        }
+    }
+}

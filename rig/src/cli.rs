@@ -1,0 +1,101 @@
+//! Command-line interface.
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+/// Tune and validate XY-stage trajectory controllers: headless runs and the stage driver.
+#[derive(Debug, Parser)]
+#[command(name = "xytune", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run the paper's Table 2 reproduction: four contours × (conventional CMAC SMC,
+    /// DFCMACSMC, PID+FF) and print ATE/TESD in µm next to the paper's figures.
+    Reproduce {
+        /// Print a JSON array instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Reproduction scenario to start from (default: the built-in preset).
+        #[arg(long)]
+        scenario: Option<String>,
+    },
+    /// Run one scenario and print its metrics.
+    Sim {
+        /// A scenario JSON file or a share token.
+        #[arg(long)]
+        scenario: String,
+        /// Write the trace as CSV (SI units: s, m, A).
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Print metrics as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print a preset scenario as JSON: reproduction, robustness, paper-switching, circle, bowknot, heart or star.
+    Preset {
+        /// Preset name.
+        name: String,
+    },
+    /// Print the share token of a scenario file (or re-encode a token).
+    Token {
+        /// A scenario JSON file or a share token.
+        scenario: String,
+    },
+    /// Serve the simulated stage behind the UDP drive protocol (docs/wire-protocol.md),
+    /// with the drive's 5 ms command watchdog and fault latches. Prints
+    /// `listening on ADDR` once bound, then runs until killed or Ctrl-C.
+    Emulate {
+        /// Address to listen on, e.g. 127.0.0.1:5005 (port 0 picks a free one).
+        #[arg(long)]
+        listen: String,
+        /// Scenario whose plant, sensing and period to emulate (default: the reproduction
+        /// preset); the stage starts at rest at the start of its reference.
+        #[arg(long)]
+        scenario: Option<String>,
+        /// Override the servo period, ms.
+        #[arg(long)]
+        period_ms: Option<f64>,
+        /// Command watchdog, ms (default: 5 ms, or 5.5 periods when longer).
+        #[arg(long)]
+        watchdog_ms: Option<f64>,
+        /// Ask for SCHED_FIFO and locked memory (ignored with a warning where not permitted).
+        #[arg(long)]
+        realtime: bool,
+    },
+    /// Run a scenario's contour on a stage in real time with its controller and the safety
+    /// supervisor; print the metrics of `xytune sim` and the loop's jitter. Exit status 0
+    /// when done, 3 on a safety stop (its reason and cycle are printed), 2 on invalid
+    /// input. Ctrl-C performs a category 1 stop (a second Ctrl-C: category 0).
+    Run {
+        /// `sim` (the simulated stage in-process) or `udp://HOST:PORT` (a drive, or
+        /// `xytune emulate`).
+        #[arg(long)]
+        stage: String,
+        /// A scenario JSON file or a share token.
+        #[arg(long)]
+        scenario: String,
+        /// Write the run's log (scenario token, trace CSV, events, summary) into a new
+        /// directory under DIR.
+        #[arg(long)]
+        log: Option<PathBuf>,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Safety limits as JSON (default: derived from the scenario).
+        #[arg(long)]
+        limits: Option<PathBuf>,
+        /// Ask for SCHED_FIFO and locked memory (ignored with a warning where not permitted).
+        #[arg(long)]
+        realtime: bool,
+        /// With `--stage sim`: run on a virtual clock, as fast as possible.
+        #[arg(long)]
+        lockstep: bool,
+    },
+}

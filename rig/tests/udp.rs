@@ -1,0 +1,251 @@
+//! Over real UDP on 127.0.0.1: `xytune emulate` as a separate process, `xytune run` against
+//! it, at a 5 ms period (this VM is not real-time: both ask for SCHED_FIFO, which is
+//! ignored with a warning where not permitted).
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use std::io::{BufRead as _, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
+use xytune_core::scenario::Scenario;
+use xytune_core::sim::Trace;
+use xytune_core::timelaw::TimeLaw;
+
+const BIN: &str = env!("CARGO_BIN_EXE_xytune");
+
+/// One UDP test at a time: they pace real time and must not compete for the two cores.
+static SERIAL: Mutex<()> = Mutex::new(());
+
+/// The circle at a 5 ms period, traced once with an S-curve at 60 mm/s (≈2.8 s), on a
+/// stage without a stiction peak (static = Coulomb friction) and with PID gains that are
+/// well damped at 5 ms: a loop this slow on the paper's 3 g stage otherwise sits in a
+/// stick-slip limit cycle, where one late cycle on a loaded VM changes the run.
+fn scenario_5ms() -> Scenario {
+    let mut s = common::scenario(3.0, 3.2);
+    s.time_law = TimeLaw::Feedrate {
+        feed: 0.06,
+        accel: 0.5,
+        jerk: 20.0,
+    };
+    s.control_period = 5e-3;
+    for a in [&mut s.plant.x, &mut s.plant.y] {
+        a.stiction = a.coulomb;
+    }
+    for g in [&mut s.gains.pid_x, &mut s.gains.pid_y] {
+        g.kp = 100.0;
+        g.ki = 1000.0;
+        g.kd = 0.5;
+    }
+    s.validate().unwrap();
+    s
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("xytune-udp-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Kills the child on drop, so a failing test leaves no emulator behind.
+struct Killed(Child);
+
+impl Drop for Killed {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn emulator(scenario: &Path) -> (Killed, String) {
+    let mut child = Command::new(BIN)
+        .args([
+            "emulate",
+            "--listen",
+            "127.0.0.1:0",
+            "--realtime",
+            "--scenario",
+        ])
+        .arg(scenario)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let addr = line
+        .trim()
+        .strip_prefix("listening on ")
+        .unwrap_or_else(|| panic!("unexpected emulator output {line:?}"))
+        .to_string();
+    (Killed(child), addr)
+}
+
+fn run_args(stage: &str, scenario: &Path) -> Command {
+    let mut c = Command::new(BIN);
+    c.args([
+        "run",
+        "--json",
+        "--realtime",
+        "--stage",
+        stage,
+        "--scenario",
+    ])
+    .arg(scenario);
+    c
+}
+
+fn json_of(out: &std::process::Output) -> Value {
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!(
+            "{e}: stdout {:?} stderr {:?}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        )
+    })
+}
+
+#[test]
+fn a_whole_contour_over_udp_matches_the_in_process_simulation() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = temp_dir("contour");
+    let s = scenario_5ms();
+    let file = dir.join("scenario.json");
+    std::fs::write(&file, s.to_json()).unwrap();
+
+    let sim = run_args("sim", &file).arg("--lockstep").output().unwrap();
+    assert_eq!(sim.status.code(), Some(0), "{sim:?}");
+    let sim = json_of(&sim);
+
+    // This VM is not real-time: a reply the loaded host did not get in 4 ms is a bad
+    // cycle, handled correctly but changing the run. Compare metrics on a run without bad
+    // cycles (up to three attempts, each on a fresh emulator); every attempt must complete.
+    let logs = dir.join("logs");
+    let mut udp = Value::Null;
+    for attempt in 0..3 {
+        let (_emu, addr) = emulator(&file);
+        let out = run_args(&format!("udp://{addr}"), &file)
+            .arg("--log")
+            .arg(&logs)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(0), "{out:?}");
+        udp = json_of(&out);
+        eprintln!(
+            "attempt {attempt}: sim {}\nudp {}",
+            sim["metrics"], udp["metrics"]
+        );
+        eprintln!("udp jitter {} link {}", udp["jitter"], udp["link"]);
+        assert_eq!(udp["completed"], true);
+        assert_eq!(udp["cycles"].as_u64(), Some(s.steps() as u64));
+        assert!(udp["link"]["max_error_counter"].as_u64().unwrap() < 10);
+        if udp["link"]["bad"] == 0 {
+            break;
+        }
+    }
+    let clean = udp["link"]["bad"] == 0;
+    let m = |v: &Value, k: &str| v["metrics"][k].as_f64().unwrap();
+    for k in ["ate_um", "rms_um", "contour_mean_um"] {
+        let (a, b) = (m(&sim, k), m(&udp, k));
+        let tol = if clean { 0.2 * a + 1.0 } else { 0.2 * a + 30.0 };
+        assert!((a - b).abs() <= tol, "{k}: sim {a} vs udp {b}");
+    }
+
+    // The run log: four complete files, the trace in `xytune sim --csv` columns.
+    let run_dir = PathBuf::from(udp["log"].as_str().unwrap());
+    let mut names: Vec<String> = std::fs::read_dir(&run_dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        ["events.csv", "scenario.token", "summary.json", "trace.csv"]
+    );
+    let trace =
+        Trace::from_csv(&std::fs::read_to_string(run_dir.join("trace.csv")).unwrap()).unwrap();
+    assert_eq!(trace.len(), s.steps());
+    let token = std::fs::read_to_string(run_dir.join("scenario.token")).unwrap();
+    assert_eq!(Scenario::from_token(&token).unwrap(), s);
+    let events = std::fs::read_to_string(run_dir.join("events.csv")).unwrap();
+    assert!(events.starts_with("cycle,t,kind,detail"));
+    assert!(events.contains(",end,completed"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn killing_the_emulator_mid_run_ends_the_run_with_exit_3_within_a_few_cycles() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = temp_dir("kill");
+    let file = dir.join("scenario.json");
+    let s = scenario_5ms();
+    std::fs::write(&file, s.to_json()).unwrap();
+    let (mut emu, addr) = emulator(&file);
+    let run = run_args(&format!("udp://{addr}"), &file)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut run = Killed(run);
+    std::thread::sleep(Duration::from_millis(1000));
+    emu.0.kill().unwrap();
+    emu.0.wait().unwrap();
+    // Generous bound so a hung driver fails the test instead of hanging it.
+    let give_up = Instant::now() + Duration::from_secs(20);
+    while run.0.try_wait().unwrap().is_none() {
+        assert!(Instant::now() < give_up, "xytune run did not stop");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let child = std::mem::replace(
+        &mut run.0,
+        Command::new(BIN).arg("--version").spawn().unwrap(),
+    );
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(3), "{out:?}");
+    let v = json_of(&out);
+    assert_eq!(v["completed"], false);
+    assert_eq!(v["stop"]["category"], "Cat0", "{}", v["stop_message"]);
+    assert_eq!(v["stop"]["reason"]["reason"], "stage");
+    assert_eq!(v["stop"]["reason"]["kind"], "link_lost");
+    let cycles = v["cycles"].as_u64().unwrap();
+    assert!(
+        (100..s.steps() as u64 - 10).contains(&cycles),
+        "stopped mid-run at {cycles}"
+    );
+    // The stop came on the fifth bad cycle after the last good reply.
+    assert_eq!(v["link"]["max_bad_run"], 5);
+    assert_eq!(v["stop"]["cycle"].as_u64().unwrap() + 1, cycles);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("safety stop: category 0 stop at cycle"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn invalid_input_exits_2() {
+    let out = Command::new(BIN)
+        .args(["run", "--stage", "sim", "--scenario", "xy1.notatoken"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let dir = temp_dir("invalid");
+    let file = dir.join("s.json");
+    std::fs::write(&file, scenario_5ms().to_json()).unwrap();
+    let out = Command::new(BIN)
+        .args(["run", "--stage", "serial:/dev/ttyS0", "--scenario"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&dir);
+}
