@@ -21,7 +21,7 @@ cargo test --offline -p xytune-core -p xytune-rig
 done_stage "native tests"
 
 stage "wasm tests in headless Chromium (wasm-pack)"
-wasm-pack test --headless --chrome . -- --offline
+wasm-pack test --headless --chrome . --offline
 done_stage "wasm tests"
 
 stage "release page build (trunk + wasm-opt)"

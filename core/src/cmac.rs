@@ -124,6 +124,13 @@ impl Cmac {
     /// σ = 1 Gaussian is below 0.2 %), each with the product of its Gaussian memberships —
     /// overlapping receptive fields, so the output is smooth in the input.
     pub fn predict(&mut self, z: [f64; 2]) -> f64 {
+        self.associate(z);
+        self.output()
+    }
+
+    /// Compute and remember ξ for scaled inputs `z` without forming the output (see
+    /// [`Cmac::predict`]).
+    pub fn associate(&mut self, z: [f64; 2]) {
         let n = self.layout.blocks;
         let side = n + 1;
         let per_layer = side * side;
@@ -146,10 +153,25 @@ impl Cmac {
                         first[i] = b[i].saturating_sub(GAUSSIAN_REACH);
                         let last = (b[i] + GAUSSIAN_REACH).min(n);
                         count[i] = last - first[i] + 1;
-                        for (k, m) in member[i][..count[i]].iter_mut().enumerate() {
-                            let centre = (first[i] + k) as f64 + self.layout.mean;
-                            let d = (q[i] - centre) / self.layout.sigma;
-                            *m = (-d * d).exp();
+                        let a = 1.0 / self.layout.sigma;
+                        let d0 = (q[i] - (first[i] as f64 + self.layout.mean)) * a;
+                        if a <= 2.0 {
+                            // exp(−d²) for d = d0, d0 − a, d0 − 2a, …: each is the previous
+                            // times exp(2a·d − a²), a ratio that shrinks by exp(−2a²) per
+                            // step — two exponentials per input instead of five.
+                            let mut m = (-d0 * d0).exp();
+                            let mut ratio = (2.0 * a * d0 - a * a).exp();
+                            let shrink = (-2.0 * a * a).exp();
+                            for slot in member[i][..count[i]].iter_mut() {
+                                *slot = m;
+                                m *= ratio;
+                                ratio *= shrink;
+                            }
+                        } else {
+                            for (k, slot) in member[i][..count[i]].iter_mut().enumerate() {
+                                let d = d0 - k as f64 * a;
+                                *slot = (-d * d).exp();
+                            }
                         }
                     }
                     for (k0, m0) in member[0][..count[0]].iter().enumerate() {
@@ -161,7 +183,6 @@ impl Cmac {
                 }
             }
         }
-        self.output()
     }
 
     /// ξᵀθ for the ξ of the last [`Cmac::predict`] with the current weights.
@@ -190,6 +211,21 @@ impl Cmac {
             let w = &mut self.weights[k];
             *w = ((*w * (1.0 - leak)) + gain * s).clamp(-bound, bound);
         }
+    }
+
+    /// [`Cmac::adapt`] and [`Cmac::output`] in one pass over the active hypercubes.
+    pub fn adapt_and_output(&mut self, gain: f64, bound: f64, leak: f64) -> f64 {
+        if !gain.is_finite() {
+            return self.output();
+        }
+        let keep = 1.0 - leak;
+        let mut y = 0.0;
+        for &(k, s) in &self.active {
+            let w = &mut self.weights[k];
+            *w = (*w * keep + gain * s).clamp(-bound, bound);
+            y += s * *w;
+        }
+        y
     }
 
     /// Classic supervised CMAC training (paper eq. 9): move the output towards `target`
@@ -301,6 +337,53 @@ mod tests {
         assert!(c.weights().iter().all(|w| w.abs() <= 1.5));
         c.adapt(f64::NAN, 1.5, 0.0);
         assert!(c.weights().iter().all(|w| w.is_finite()));
+    }
+
+    #[test]
+    fn recurrence_memberships_match_direct_exponentials() {
+        // σ ≤ 0.5 blocks uses direct exponentials, wider fields the recurrence: both must
+        // give the same ξ as exp(−d²) computed directly.
+        for sigma in [0.6, 1.0, 2.5] {
+            let layout = CmacLayout {
+                sigma,
+                ..CmacLayout::default()
+            };
+            let mut c = Cmac::new(layout, Basis::Gaussian);
+            for z in [[0.0, 0.0], [0.37, -0.81], [-1.0, 1.0], [0.99, 0.01]] {
+                c.associate(z);
+                let n = layout.blocks;
+                let side = n + 1;
+                for &(k, s) in &c.active {
+                    let layer = k / (side * side);
+                    let (b0, b1) = ((k % (side * side)) / side, k % side);
+                    let shift = (layer as f64 + 0.5) / layout.layers as f64;
+                    let m = |zi: f64, b: usize| {
+                        let q = (zi + 1.0) * 0.5 * n as f64 + shift;
+                        let d = (q - (b as f64 + layout.mean)) / sigma;
+                        (-d * d).exp()
+                    };
+                    let want = m(z[0], b0) * m(z[1], b1);
+                    assert!(
+                        (s - want).abs() < 1e-12 * want.max(1e-300) + 1e-15,
+                        "{s} vs {want}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn adapt_and_output_equals_adapt_then_output() {
+        let mut a = Cmac::new(CmacLayout::default(), Basis::Gaussian);
+        let mut b = a.clone();
+        for k in 0..50 {
+            let z = [(k as f64 * 0.13).sin(), (k as f64 * 0.07).cos()];
+            a.associate(z);
+            b.associate(z);
+            let ya = a.adapt_and_output(0.01 * k as f64, 1.0, 0.001);
+            b.adapt(0.01 * k as f64, 1.0, 0.001);
+            assert!((ya - b.output()).abs() < 1e-12);
+        }
     }
 
     #[test]

@@ -147,15 +147,16 @@ impl Controller for CmacSmc {
         let edot = r.vel - m.vel;
         let s = -(g.c1 * e + edot);
         let z = [e / g.e_range, edot / g.edot_range];
-        let mut adaptive = self.net.predict(z);
+        self.net.associate(z);
         let switching = -g.eta * g.switching.apply(s) / self.b;
-        if !self.frozen {
-            // θ̇ = −r₁·s·b·ξ, integrated over one period (explicit Euler), and applied in
-            // this period's output so the learned term carries no extra sample of delay.
+        // θ̇ = −r₁·s·b·ξ, integrated over one period (explicit Euler), and applied in this
+        // period's output so the learned term carries no extra sample of delay.
+        let adaptive = if self.frozen {
+            self.net.output()
+        } else {
             self.net
-                .adapt(-g.r1 * s * self.b * dt, g.weight_bound, g.leakage);
-            adaptive = self.net.output();
-        }
+                .adapt_and_output(-g.r1 * s * self.b * dt, g.weight_bound, g.leakage)
+        };
         ControlOutput {
             u: adaptive + switching,
             switching,

@@ -1,0 +1,238 @@
+//! Comparison: pin a run as the baseline (overlaid on the plots, differences of every
+//! index), and the paper's one-click comparison of conventional CMAC SMC and DFCMACSMC on
+//! the current scenario.
+
+use std::sync::Arc;
+
+use leptos::html;
+use leptos::prelude::*;
+use xytune_core::scenario::ControllerKind;
+
+use crate::indices::{format_percent, INDICES};
+use crate::plots::decimate;
+use crate::plots::palette::{css, Palette};
+use crate::plots::surface;
+use crate::plots::timeseries::{self, Series};
+use crate::plots::transform::TimeWindow;
+use crate::state::{improvement, paper_comparison, AppState, NoticeKind, PaperComparison};
+
+/// The comparison card.
+#[component]
+pub fn ComparisonPanel() -> impl IntoView {
+    let st = expect_context::<AppState>();
+    let canvas = NodeRef::<html::Canvas>::new();
+
+    let run_paper = move |_| {
+        let s = st.scenario.get_untracked();
+        match paper_comparison(&s) {
+            Ok(c) => st.comparison.set(Some(Arc::new(c))),
+            Err(e) => st.report(
+                NoticeKind::Edit,
+                format!("The paper comparison failed: {e}."),
+            ),
+        }
+    };
+    let outdated = move || {
+        let Some(c) = st.comparison.get() else {
+            return false;
+        };
+        st.scenario.with(|s| {
+            s.clone().with_controller(ControllerKind::CmacSmc)
+                != c.scenario.clone().with_controller(ControllerKind::CmacSmc)
+        })
+    };
+
+    Effect::new(move |_| {
+        st.layout_tick.track();
+        let pal = Palette::of(st.theme.get());
+        let Some(c) = st.comparison.get() else { return };
+        // One frame later: the card has un-hidden the canvas by then.
+        request_animation_frame(move || draw_paper(canvas, &c, &pal));
+    });
+    let baseline_view = move || {
+        let base = st.baseline.get()?;
+        let rows = INDICES
+            .iter()
+            .map(|ix| {
+                let b = ix.value(&base.metrics);
+                let cur = st.run.with(|r| r.as_ref().ok().map(|r| ix.value(&r.metrics)));
+                let (c_text, d_text, p_text, class) = match cur {
+                    Some(c) => (
+                        ix.format_value(c),
+                        ix.format_delta(c - b),
+                        improvement(b, c).map(|p| format_percent(-p)).unwrap_or_else(|| "—".into()),
+                        if c < b { "better" } else if c > b { "worse" } else { "" },
+                    ),
+                    None => ("—".into(), "—".into(), "—".into(), ""),
+                };
+                view! {
+                    <tr>
+                        <th scope="row">{ix.label}</th>
+                        <td>{ix.format_value(b)}</td>
+                        <td>{c_text}</td>
+                        <td class=class data-testid=format!("baseline-delta-{}", ix.id)>{d_text}</td>
+                        <td class=class>{p_text}</td>
+                    </tr>
+                }
+            })
+            .collect_view();
+        Some(view! {
+            <p class="hint" data-testid="baseline-label">
+                {format!("Baseline: {} — {}", base.scenario.controller.label(), base.scenario.name)}
+            </p>
+            <table class="data-table" data-testid="baseline-table">
+                <thead>
+                    <tr>
+                        <th scope="col">"Index"</th>
+                        <th scope="col">"Baseline"</th>
+                        <th scope="col">"Current"</th>
+                        <th scope="col">"Δ"</th>
+                        <th scope="col">"Δ %"</th>
+                    </tr>
+                </thead>
+                <tbody>{rows}</tbody>
+            </table>
+        })
+    };
+
+    let paper_view = move || {
+        let c = st.comparison.get()?;
+        let pal = Palette::of(st.theme.get());
+        let rows = INDICES
+            .iter()
+            .map(|ix| {
+                let a = ix.value(&c.cmac.metrics);
+                let b = ix.value(&c.dfc.metrics);
+                let imp = improvement(a, b);
+                let class = match imp {
+                    Some(p) if p > 0.0 => "better",
+                    Some(p) if p < 0.0 => "worse",
+                    _ => "",
+                };
+                view! {
+                    <tr>
+                        <th scope="row">{ix.label}</th>
+                        <td>{ix.format_value(a)}</td>
+                        <td>{ix.format_value(b)}</td>
+                        <td class=class data-testid=format!("improve-{}", ix.id)>
+                            {imp.map(format_percent).unwrap_or_else(|| "—".into())}
+                        </td>
+                    </tr>
+                }
+            })
+            .collect_view();
+        Some(view! {
+            <p class="hint stale" hidden=move || !outdated()>
+                "The scenario changed since this comparison: run it again to update."
+            </p>
+            <table class="data-table" data-testid="paper-table">
+                <thead>
+                    <tr>
+                        <th scope="col">"Index"</th>
+                        <th scope="col">"CMAC SMC"</th>
+                        <th scope="col">"DFCMACSMC"</th>
+                        <th scope="col">"Improvement"</th>
+                    </tr>
+                </thead>
+                <tbody>{rows}</tbody>
+            </table>
+            <div class="legend" aria-hidden="true">
+                <span class="legend-item static">
+                    <span class="swatch" style=format!("background:{}", css(pal.series[1]))></span>
+                    "|E| CMAC SMC (µm)"
+                </span>
+                <span class="legend-item static">
+                    <span class="swatch" style=format!("background:{}", css(pal.series[0]))></span>
+                    "|E| DFCMACSMC (µm)"
+                </span>
+            </div>
+        })
+    };
+
+    view! {
+        <section class="card compare-card" aria-labelledby="compare-title">
+            <div class="card-head">
+                <h2 id="compare-title">"Comparison"</h2>
+                <div class="button-row">
+                    <button type="button" data-testid="pin-baseline" on:click=move |_| st.pin_baseline()>
+                        "Pin run as baseline"
+                    </button>
+                    <button
+                        type="button"
+                        data-testid="clear-baseline"
+                        disabled=move || st.baseline.get().is_none()
+                        on:click=move |_| st.baseline.set(None)
+                    >
+                        "Clear baseline"
+                    </button>
+                    <button type="button" class="primary" data-testid="paper-compare" on:click=run_paper>
+                        "Paper comparison"
+                    </button>
+                </div>
+            </div>
+            <div class="compare-body">
+                <div class="compare-col" data-testid="baseline-panel">
+                    <h3>"Baseline"</h3>
+                    {move || {
+                        if st.baseline.get().is_none() {
+                            Some(view! {
+                                <p class="hint">"Pin a run to overlay it on the plots and compare every index."</p>
+                            })
+                        } else {
+                            None
+                        }
+                    }}
+                    {baseline_view}
+                </div>
+                <div class="compare-col" data-testid="paper-panel">
+                    <h3>"Conventional CMAC SMC vs DFCMACSMC"</h3>
+                    {move || {
+                        if st.comparison.get().is_none() {
+                            Some(view! {
+                                <p class="hint">"Runs both controllers on the current scenario and reports the improvement of DFCMACSMC."</p>
+                            })
+                        } else {
+                            None
+                        }
+                    }}
+                    {paper_view}
+                    <div class="canvas-wrap plot" hidden=move || st.comparison.get().is_none()>
+                        <canvas node_ref=canvas data-testid="paper-canvas" role="img" aria-label="Tracking error of both controllers over time"></canvas>
+                    </div>
+                </div>
+            </div>
+        </section>
+    }
+}
+
+fn draw_paper(canvas: NodeRef<html::Canvas>, c: &PaperComparison, pal: &Palette) {
+    let Some(el) = canvas.get_untracked() else {
+        return;
+    };
+    let Some(surf) = surface::fit(&el) else {
+        return;
+    };
+    let tr = [&c.cmac.trace, &c.dfc.trace];
+    let end = tr[0].t.last().copied().unwrap_or(1.0);
+    let window = TimeWindow::new(tr[0].t.first().copied().unwrap_or(0.0), end);
+    let cols = timeseries::area(&surf).width.round() as usize;
+    let series: Vec<Series> = tr
+        .iter()
+        .zip([pal.series[1], pal.series[0]])
+        .map(|(t, color)| Series {
+            color,
+            width: 1.3,
+            dashed: false,
+            points: decimate::min_max(
+                &t.t,
+                |i| t.ex[i].hypot(t.ey[i]) * 1e6,
+                window.t0,
+                window.t1,
+                cols,
+            ),
+        })
+        .collect();
+    if let Err(e) = timeseries::draw(&el, &surf, window, &series, pal) {
+        leptos::logging::error!("comparison plot failed: {e}");
+    }
+}

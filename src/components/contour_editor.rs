@@ -1,0 +1,394 @@
+//! The contour editor: the reference path, its control polygon and points on a canvas;
+//! drag points with mouse, pen or touch (pointer events), double-click to add a point, the
+//! keyboard to select, move, add and remove; the actual path coloured by tracking error.
+
+use leptos::html;
+use leptos::prelude::*;
+use xytune_core::Vec2;
+
+use crate::components::point_editor::PointEditor;
+use crate::components::time_law::TimeLawEditor;
+use crate::fields::format_sig;
+use crate::plots::contour::{self, ContourScene};
+use crate::plots::palette::{error_gradient_css, error_scale, Palette};
+use crate::plots::surface::{self, Surface};
+use crate::plots::transform::PlotTransform;
+use crate::state::AppState;
+
+/// Largest coordinate a point can be dragged to, mm.
+pub const LIMIT_MM: f64 = 1000.0;
+
+/// Distance from `p` to the segment `a`–`b` (any units).
+pub fn segment_distance(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let len2 = dx * dx + dy * dy;
+    let t = if len2 > 0.0 {
+        (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p.0 - a.0 - t * dx).hypot(p.1 - a.1 - t * dy)
+}
+
+fn local(ev: &web_sys::MouseEvent, el: &web_sys::HtmlCanvasElement) -> (f64, f64) {
+    let r = el.get_bounding_client_rect();
+    (
+        f64::from(ev.client_x()) - r.left(),
+        f64::from(ev.client_y()) - r.top(),
+    )
+}
+
+/// Move point `i` of the scenario's contour to `(x, y)` mm.
+pub fn move_point(st: AppState, i: usize, x_mm: f64, y_mm: f64) -> bool {
+    let (x, y) = (
+        x_mm.clamp(-LIMIT_MM, LIMIT_MM) * 1e-3,
+        y_mm.clamp(-LIMIT_MM, LIMIT_MM) * 1e-3,
+    );
+    st.edit_curve(|c| c.with_point_moved(i, Vec2::new(x, y)))
+}
+
+/// Insert a point after `i` (midway to the next); it becomes the selection.
+pub fn insert_after(st: AppState, i: usize) -> bool {
+    let ok = st.edit_curve(|c| c.with_point_inserted(i));
+    if ok {
+        st.selected_point.set(Some(i + 1));
+    }
+    ok
+}
+
+/// Remove point `i`; the selection moves to its predecessor.
+pub fn remove_point(st: AppState, i: usize) -> bool {
+    let ok = st.edit_curve(|c| c.with_point_removed(i));
+    if ok {
+        st.selected_point.set(Some(i.saturating_sub(1)));
+    }
+    ok
+}
+
+/// The contour card.
+#[component]
+pub fn ContourEditor() -> impl IntoView {
+    let st = expect_context::<AppState>();
+    let canvas = NodeRef::<html::Canvas>::new();
+    let overlay = NodeRef::<html::Canvas>::new();
+    let transform = StoredValue::new(None::<PlotTransform>);
+    let surf = StoredValue::new(None::<Surface>);
+    let dragging = StoredValue::new(None::<usize>);
+    let hover = RwSignal::new(false);
+
+    let scale = Memo::new(move |_| {
+        st.run.with(|r| match r {
+            Ok(run) => Some(error_scale(
+                run.trace
+                    .ex
+                    .iter()
+                    .zip(&run.trace.ey)
+                    .map(|(x, y)| x.hypot(*y)),
+                0.98,
+            )),
+            Err(_) => None,
+        })
+    });
+    let draw_overlay = move || {
+        let (Some(el), Some(s), Some(t)) = (
+            overlay.get_untracked(),
+            surf.get_value(),
+            transform.get_value(),
+        ) else {
+            return;
+        };
+        let pal = Palette::of(st.theme.get_untracked());
+        let k = st.exaggeration.get_untracked();
+        let marks = st.cursor.get_untracked().and_then(|c| {
+            st.run.with_untracked(|r| {
+                let run = r.as_ref().ok()?;
+                let tr = &run.trace;
+                if tr.is_empty() {
+                    return None;
+                }
+                let i =
+                    tr.t.partition_point(|&x| x <= c)
+                        .saturating_sub(1)
+                        .min(tr.len() - 1);
+                Some((
+                    (tr.xd[i] * 1e3, tr.yd[i] * 1e3),
+                    contour::shown_point(tr, i, k),
+                ))
+            })
+        });
+        contour::draw_cursor(&el, &s, &t, marks, &pal);
+    };
+
+    Effect::new(move |_| {
+        let Some(el) = canvas.get() else { return };
+        st.layout_tick.track();
+        let pal = Palette::of(st.theme.get());
+        let Some(s) = surface::fit(&el) else { return };
+        let run = st.run.get();
+        let baseline = st.baseline.get();
+        let log = st.imported.get();
+        let selected = st.selected_point.get();
+        let view = st.frozen_view.get();
+        let k = st.exaggeration.get();
+        st.curve.with(|curve| {
+            let trace = run.as_ref().ok().map(|r| &r.trace);
+            let error_max = scale.get().unwrap_or(1e-9);
+            let scene = ContourScene {
+                curve,
+                trace,
+                error_max,
+                baseline: baseline.as_deref().map(|b| &b.trace),
+                log: log.as_deref().map(|l| &l.trace),
+                exaggeration: k,
+                selected,
+                view,
+                palette: &pal,
+            };
+            match contour::draw(&el, &s, &scene) {
+                Ok(t) => {
+                    let handles: Vec<String> = contour::points_mm(curve)
+                        .iter()
+                        .map(|&(x, y)| {
+                            let (px, py) = t.to_pixel(x, y);
+                            format!("{px:.1},{py:.1}")
+                        })
+                        .collect();
+                    let _ = el.set_attribute("data-handles", &handles.join(";"));
+                    transform.set_value(Some(t));
+                    surf.set_value(Some(s));
+                }
+                Err(e) => leptos::logging::error!("contour plot failed: {e}"),
+            }
+        });
+        draw_overlay();
+        st.timer.mark_drawn();
+    });
+    Effect::new(move |_| {
+        st.cursor.track();
+        draw_overlay();
+    });
+
+    let hit = move |px: f64, py: f64, radius: f64| -> Option<usize> {
+        let t = transform.get_value()?;
+        st.curve
+            .with_untracked(|c| t.hit(&contour::points_mm(c), px, py, radius))
+    };
+    let on_down = move |ev: leptos::ev::PointerEvent| {
+        let Some(el) = canvas.get_untracked() else {
+            return;
+        };
+        if ev.button() != 0 {
+            return;
+        }
+        let (px, py) = local(&ev, &el);
+        let radius = if ev.pointer_type() == "mouse" {
+            10.0
+        } else {
+            22.0
+        };
+        if let Some(i) = hit(px, py, radius) {
+            ev.prevent_default();
+            let _ = el.focus();
+            st.selected_point.set(Some(i));
+            dragging.set_value(Some(i));
+            if let Some(t) = transform.get_value() {
+                st.frozen_view.set(Some((t.x, t.y)));
+            }
+            let _ = el.set_pointer_capture(ev.pointer_id());
+        }
+    };
+    let on_move = move |ev: leptos::ev::PointerEvent| {
+        let Some(el) = canvas.get_untracked() else {
+            return;
+        };
+        let (px, py) = local(&ev, &el);
+        match dragging.get_value() {
+            Some(i) => {
+                if let Some(t) = transform.get_value() {
+                    let (x, y) = t.to_data(px, py);
+                    move_point(st, i, x, y);
+                }
+            }
+            None => {
+                if ev.pointer_type() == "mouse" {
+                    let over = hit(px, py, 10.0).is_some();
+                    if hover.get_untracked() != over {
+                        hover.set(over);
+                    }
+                }
+            }
+        }
+    };
+    let on_up = move |ev: leptos::ev::PointerEvent| {
+        if dragging.get_value().is_some() {
+            dragging.set_value(None);
+            st.frozen_view.set(None);
+            if let Some(el) = canvas.get_untracked() {
+                let _ = el.release_pointer_capture(ev.pointer_id());
+            }
+        }
+    };
+    let on_dblclick = move |ev: leptos::ev::MouseEvent| {
+        let (Some(el), Some(t)) = (canvas.get_untracked(), transform.get_value()) else {
+            return;
+        };
+        let (px, py) = local(&ev, &el);
+        if hit(px, py, 10.0).is_some() {
+            return;
+        }
+        let pts = st.curve.with_untracked(contour::points_mm);
+        let best = pts
+            .windows(2)
+            .enumerate()
+            .map(|(i, w)| {
+                let a = t.to_pixel(w[0].0, w[0].1);
+                let b = t.to_pixel(w[1].0, w[1].1);
+                (i, segment_distance((px, py), a, b))
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((i, _)) = best {
+            let (x, y) = t.to_data(px, py);
+            if insert_after(st, i) {
+                move_point(st, i + 1, x, y);
+            }
+        }
+    };
+    let on_key = move |ev: leptos::ev::KeyboardEvent| {
+        let n = st.curve.with_untracked(|c| c.points().len());
+        if n == 0 {
+            return;
+        }
+        let sel = st.selected_point.get_untracked();
+        let step = if ev.shift_key() {
+            5.0
+        } else if ev.alt_key() {
+            0.05
+        } else {
+            0.5
+        };
+        let handled = match ev.key().as_str() {
+            "]" | "PageDown" | "n" => {
+                st.selected_point
+                    .set(Some(sel.map(|i| (i + 1) % n).unwrap_or(0)));
+                true
+            }
+            "[" | "PageUp" | "p" => {
+                st.selected_point
+                    .set(Some(sel.map(|i| (i + n - 1) % n).unwrap_or(n - 1)));
+                true
+            }
+            "Escape" => {
+                st.selected_point.set(None);
+                true
+            }
+            k @ ("ArrowLeft" | "ArrowRight" | "ArrowUp" | "ArrowDown") => match sel {
+                Some(i) => {
+                    let (dx, dy) = match k {
+                        "ArrowLeft" => (-step, 0.0),
+                        "ArrowRight" => (step, 0.0),
+                        "ArrowUp" => (0.0, step),
+                        _ => (0.0, -step),
+                    };
+                    if let Some(&(x, y)) = st.curve.with_untracked(contour::points_mm).get(i) {
+                        move_point(st, i, x + dx, y + dy);
+                    }
+                    true
+                }
+                None => false,
+            },
+            "Delete" | "Backspace" => {
+                if let Some(i) = sel {
+                    remove_point(st, i);
+                }
+                sel.is_some()
+            }
+            "Insert" | "+" => {
+                if let Some(i) = sel {
+                    insert_after(st, i.min(n.saturating_sub(2)));
+                }
+                sel.is_some()
+            }
+            _ => false,
+        };
+        if handled {
+            ev.prevent_default();
+        }
+    };
+
+    let count = move || st.curve.with(|c| c.points().len());
+    let max_err = move || match scale.get() {
+        Some(s) => format!("≥ {} µm", format_sig(s * 1e6, 3)),
+        None => "—".into(),
+    };
+
+    view! {
+        <section class="card contour-card" aria-labelledby="contour-title">
+            <div class="card-head">
+                <h2 id="contour-title">"Contour"</h2>
+                <span class="muted" data-testid="point-count">
+                    {move || format!("{} control points", count())}
+                </span>
+            </div>
+            <div class="canvas-wrap square">
+                <canvas
+                    data-testid="contour-canvas"
+                    node_ref=canvas
+                    class="contour-canvas"
+                    class:grab=move || hover.get()
+                    tabindex="0"
+                    role="application"
+                    aria-roledescription="contour editor"
+                    aria-label="Contour editor: reference path, control polygon and control points"
+                    aria-describedby="contour-help"
+                    on:pointerdown=on_down
+                    on:pointermove=on_move
+                    on:pointerup=on_up
+                    on:pointercancel=on_up
+                    on:dblclick=on_dblclick
+                    on:keydown=on_key
+                ></canvas>
+                <canvas class="overlay" node_ref=overlay aria-hidden="true"></canvas>
+            </div>
+            <p id="contour-help" class="hint">
+                "Drag a point to move it; double-click the polygon to add one. Keyboard: [ and ] select, arrows move (Shift ×10), + inserts, Delete removes."
+            </p>
+            <div class="contour-legend">
+                <div
+                    class="colorbar"
+                    title="Colour of the actual path: tracking error; the top colour is the 98th percentile and above"
+                >
+                    <span>"0"</span>
+                    <span class="bar" style=format!("background:{}", error_gradient_css())></span>
+                    <span data-testid="error-scale">{max_err}</span>
+                </div>
+                <label class="inline">
+                    "Error ×"
+                    <select
+                        data-testid="exaggeration"
+                        on:change=move |ev| {
+                            if let Ok(k) = event_target_value(&ev).parse::<f64>() {
+                                st.exaggeration.set(k);
+                            }
+                        }
+                    >
+                        {[1.0, 10.0, 100.0, 1000.0]
+                            .into_iter()
+                            .map(|k| {
+                                view! {
+                                    <option
+                                        value=k.to_string()
+                                        prop:selected=move || st.exaggeration.get() == k
+                                    >
+                                        {format!("{k}")}
+                                    </option>
+                                }
+                            })
+                            .collect_view()}
+                    </select>
+                </label>
+            </div>
+            <PointEditor />
+            <TimeLawEditor />
+        </section>
+    }
+}

@@ -1,0 +1,136 @@
+//! Gains of the selected controller: the CMAC sliding-mode gains (shared by DFCMACSMC and
+//! the conventional CMAC SMC), PID + feed-forward per axis, or the classic SMC.
+
+use leptos::prelude::*;
+use xytune_core::control::{PidFf, Switching};
+use xytune_core::scenario::ControllerKind;
+
+use crate::components::number_field::NumberField;
+use crate::fields::{Field, CMAC, CMAC_PHI, PID_X, PID_Y, SMC};
+use crate::state::AppState;
+
+/// A table of X/Y pairs: one row per parameter.
+#[component]
+pub fn PairTable(
+    x: &'static [Field],
+    y: &'static [Field],
+    #[prop(optional, into)] caption: Option<String>,
+) -> impl IntoView {
+    view! {
+        <div class="pair-table" role="group" aria-label=caption.clone().unwrap_or_default()>
+            <div class="pair-head" aria-hidden="true">
+                <span></span>
+                <span>"X axis"</span>
+                <span>"Y axis"</span>
+            </div>
+            {x.iter()
+                .zip(y)
+                .map(|(fx, fy)| {
+                    let unit = if fx.unit.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" ({})", fx.unit)
+                    };
+                    let name = format!("{}{unit}", fx.label);
+                    view! {
+                        <div class="pair-row">
+                            <span
+                                class="pair-label"
+                                title=format!("valid {} {}", fx.range_text(), fx.unit)
+                            >
+                                {fx.label}
+                                <span class="unit">{unit.clone()}</span>
+                            </span>
+                            <NumberField field=*fx compact=true label=format!("X axis: {name}") />
+                            <NumberField field=*fy compact=true label=format!("Y axis: {name}") />
+                        </div>
+                    }
+                })
+                .collect_view()}
+        </div>
+    }
+}
+
+/// The controller tab.
+#[component]
+pub fn ControllerPanel() -> impl IntoView {
+    let st = expect_context::<AppState>();
+    let kind = Memo::new(move |_| st.scenario.with(|s| s.controller));
+    let boundary = Memo::new(move |_| {
+        st.scenario
+            .with(|s| matches!(s.gains.cmac.switching, Switching::Boundary { .. }))
+    });
+    let is_cmac = move || {
+        matches!(
+            kind.get(),
+            ControllerKind::Dfcmacsmc | ControllerKind::CmacSmc
+        )
+    };
+    let on_switching = move |ev: leptos::ev::Event| {
+        let v = event_target_value(&ev);
+        st.edit(|s| {
+            s.gains.cmac.switching = match (v.as_str(), s.gains.cmac.switching) {
+                ("boundary", Switching::Sign) => Switching::Boundary { phi: 5e-3 },
+                ("sign", _) => Switching::Sign,
+                (_, other) => other,
+            };
+            Ok(())
+        });
+    };
+    let ff_from_model = move |_| {
+        st.edit(|s| {
+            for (g, a) in [
+                (&mut s.gains.pid_x, s.plant.x),
+                (&mut s.gains.pid_y, s.plant.y),
+            ] {
+                let (ff1, ff2, ff_friction, bias) = PidFf::feedforward_from(&a);
+                g.ff1 = ff1;
+                g.ff2 = ff2;
+                g.ff_friction = ff_friction;
+                g.bias = bias;
+            }
+            Ok(())
+        });
+    };
+
+    view! {
+        <div class="panel-body">
+            <p class="lead" data-testid="controller-label">
+                {move || kind.get().label()}
+            </p>
+            <fieldset hidden=move || !is_cmac()>
+                <legend>"Sliding surface and CMAC network"</legend>
+                <p class="hint">
+                    {move || match kind.get() {
+                        ControllerKind::Dfcmacsmc => "Gaussian (fuzzy) receptive fields; the same gains drive the conventional CMAC SMC.",
+                        _ => "Binary receptive fields; the same gains drive DFCMACSMC.",
+                    }}
+                </p>
+                <div class="field-grid">
+                    {CMAC.into_iter().map(|f| view! { <NumberField field=f /> }).collect_view()}
+                    <div class="field">
+                        <label for="switching-kind">"Switching term"</label>
+                        <select id="switching-kind" data-testid="switching-kind" on:change=on_switching>
+                            <option value="sign" prop:selected=move || !boundary.get()>"sgn(s) (paper)"</option>
+                            <option value="boundary" prop:selected=move || boundary.get()>"boundary layer sat(s/Φ)"</option>
+                        </select>
+                    </div>
+                    <NumberField field=CMAC_PHI hidden=Signal::derive(move || !boundary.get()) />
+                </div>
+            </fieldset>
+            <fieldset hidden=move || kind.get() != ControllerKind::PidFf>
+                <legend>"PID + feed-forward"</legend>
+                <PairTable x=&PID_X y=&PID_Y caption="PID gains per axis" />
+                <button type="button" data-testid="ff-from-model" on:click=ff_from_model>
+                    "Feed-forward from the nominal model"
+                </button>
+            </fieldset>
+            <fieldset hidden=move || kind.get() != ControllerKind::Smc>
+                <legend>"Sliding mode with boundary layer"</legend>
+                <div class="field-grid">
+                    {SMC.into_iter().map(|f| view! { <NumberField field=f /> }).collect_view()}
+                </div>
+            </fieldset>
+        </div>
+    }
+}

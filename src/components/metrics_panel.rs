@@ -1,0 +1,72 @@
+//! The performance indices of the current run, with differences to the pinned baseline.
+
+use leptos::prelude::*;
+
+use crate::fields::format_sig;
+use crate::indices::{format_percent, INDICES};
+use crate::state::{improvement, AppState};
+
+/// The metrics card.
+#[component]
+pub fn MetricsPanel() -> impl IntoView {
+    let st = expect_context::<AppState>();
+    let summary = move || {
+        st.run.with(|r| match r {
+            Ok(run) => format!(
+                "{} · {} samples · {} s",
+                run.scenario.controller.label(),
+                run.trace.len(),
+                format_sig(run.scenario.duration, 4)
+            ),
+            Err(e) => format!("The run failed: {e}"),
+        })
+    };
+    view! {
+        <section class="card metrics-card" aria-labelledby="metrics-title">
+            <div class="card-head">
+                <h2 id="metrics-title">"Performance"</h2>
+                <span class="muted" data-testid="run-summary">{summary}</span>
+            </div>
+            <div class="metrics-grid">
+                {INDICES
+                    .iter()
+                    .map(|ix| {
+                        let value = move || {
+                            st.run.with(|r| match r {
+                                Ok(run) => ix.format(&run.metrics),
+                                Err(_) => "—".into(),
+                            })
+                        };
+                        let delta = move || {
+                            let base = st.baseline.get()?;
+                            st.run.with(|r| {
+                                let run = r.as_ref().ok()?;
+                                let (b, c) = (ix.value(&base.metrics), ix.value(&run.metrics));
+                                let pct = improvement(b, c).map(|p| format!(" ({})", format_percent(-p))).unwrap_or_default();
+                                let class = if c < b { "delta better" } else if c > b { "delta worse" } else { "delta" };
+                                Some(view! {
+                                    <span class=class data-testid=format!("delta-{}", ix.id)>
+                                        {format!("{}{pct} vs baseline", ix.format_delta(c - b))}
+                                    </span>
+                                })
+                            })
+                        };
+                        view! {
+                            <div class="metric" title=ix.help>
+                                <span class="metric-label" id=format!("ml-{}", ix.id)>{ix.label}</span>
+                                <span
+                                    class="metric-value"
+                                    data-testid=format!("metric-{}", ix.id)
+                                    aria-labelledby=format!("ml-{}", ix.id)
+                                >
+                                    {value}
+                                </span>
+                                {delta}
+                            </div>
+                        }
+                    })
+                    .collect_view()}
+            </div>
+        </section>
+    }
+}

@@ -1,0 +1,17 @@
+//! The dashboard's components, one per file.
+
+pub mod comparison_panel;
+pub mod contour_editor;
+pub mod controller_panel;
+pub mod disturbance_panel;
+pub mod error_banner;
+pub mod header;
+pub mod metrics_panel;
+pub mod number_field;
+pub mod plant_panel;
+pub mod plot_card;
+pub mod plots_panel;
+pub mod point_editor;
+pub mod run_panel;
+pub mod settings_tabs;
+pub mod time_law;

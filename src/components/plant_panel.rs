@@ -1,0 +1,33 @@
+//! The stage: both axes' nominal parameters, model mismatch, coupling, drive limit and the
+//! encoder (µm in the UI, SI inside).
+
+use leptos::prelude::*;
+
+use crate::components::controller_panel::PairTable;
+use crate::components::number_field::NumberField;
+use crate::fields::{AXIS_X, AXIS_Y, PLANT_OTHER, SENSING};
+
+/// The plant tab.
+#[component]
+pub fn PlantPanel() -> impl IntoView {
+    view! {
+        <div class="panel-body">
+            <fieldset>
+                <legend>"Nominal axes"</legend>
+                <PairTable x=&AXIS_X y=&AXIS_Y caption="Axis parameters" />
+            </fieldset>
+            <fieldset>
+                <legend>"Simulated plant versus model"</legend>
+                <div class="field-grid">
+                    {PLANT_OTHER.into_iter().map(|f| view! { <NumberField field=f /> }).collect_view()}
+                </div>
+            </fieldset>
+            <fieldset>
+                <legend>"Encoder and velocity estimate"</legend>
+                <div class="field-grid">
+                    {SENSING.into_iter().map(|f| view! { <NumberField field=f /> }).collect_view()}
+                </div>
+            </fieldset>
+        </div>
+    }
+}

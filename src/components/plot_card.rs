@@ -1,0 +1,276 @@
+//! One live time plot: canvas + cursor overlay, an HTML legend that toggles lines and shows
+//! values at the cursor, PNG download. Wheel zooms the time axis, drag pans, double-click
+//! resets, hovering moves the time cursor (shared by all plots).
+
+use leptos::html;
+use leptos::prelude::*;
+
+use crate::fields::format_sig;
+use crate::io;
+use crate::plots::defs::{self, is_hidden, PlotKind, Sources};
+use crate::plots::palette::{css, Palette};
+use crate::plots::surface::{self, Surface};
+use crate::plots::timeseries;
+use crate::plots::transform::{PlotTransform, TimeWindow};
+use crate::state::{AppState, NoticeKind};
+
+#[derive(Debug, Clone, Copy)]
+struct Drag {
+    x: f64,
+    window: TimeWindow,
+    moved: bool,
+}
+
+fn local_x(ev: &web_sys::MouseEvent, el: &web_sys::HtmlCanvasElement) -> (f64, f64) {
+    let r = el.get_bounding_client_rect();
+    (
+        f64::from(ev.client_x()) - r.left(),
+        f64::from(ev.client_y()) - r.top(),
+    )
+}
+
+/// Save the canvas with `data-testid` `testid` as a PNG.
+pub fn save_png(st: AppState, canvas: &web_sys::HtmlCanvasElement, name: &str) {
+    match canvas.to_data_url() {
+        Ok(url) => {
+            if let Err(e) = io::download_url(&format!("xytune-{name}.png"), &url) {
+                st.report(NoticeKind::Import, format!("PNG export failed: {e}."));
+            }
+        }
+        Err(e) => st.report(NoticeKind::Import, format!("PNG export failed: {e:?}.")),
+    }
+}
+
+/// A time plot card.
+#[component]
+pub fn PlotCard(kind: PlotKind) -> impl IntoView {
+    let st = expect_context::<AppState>();
+    let canvas = NodeRef::<html::Canvas>::new();
+    let overlay = NodeRef::<html::Canvas>::new();
+    let transform = StoredValue::new(None::<PlotTransform>);
+    let surf = StoredValue::new(None::<Surface>);
+    let hidden = RwSignal::new(0u32);
+    let drag = StoredValue::new(None::<Drag>);
+
+    let draw_overlay = move || {
+        let (Some(el), Some(s), Some(t)) = (
+            overlay.get_untracked(),
+            surf.get_value(),
+            transform.get_value(),
+        ) else {
+            return;
+        };
+        let pal = Palette::of(st.theme.get_untracked());
+        timeseries::draw_cursor(&el, &s, &t, st.cursor.get_untracked(), &pal);
+    };
+
+    Effect::new(move |_| {
+        let Some(el) = canvas.get() else { return };
+        st.layout_tick.track();
+        let pal = Palette::of(st.theme.get());
+        let Some(s) = surface::fit(&el) else { return };
+        let run = st.run.get();
+        let base = st.baseline.get();
+        let log = st.imported.get();
+        let window = st.window();
+        let hid = hidden.get();
+        let sources = Sources {
+            run: run.as_ref().ok().map(|r| &r.trace),
+            baseline: base.as_deref().map(|b| &b.trace),
+            log: log.as_deref().map(|l| &l.trace),
+        };
+        let cols = timeseries::area(&s).width.round().max(1.0) as usize;
+        let series = defs::series(kind, &sources, hid, window, cols, &pal);
+        match timeseries::draw(&el, &s, window, &series, &pal) {
+            Ok(t) => {
+                transform.set_value(Some(t));
+                surf.set_value(Some(s));
+            }
+            Err(e) => leptos::logging::error!("{} plot failed: {e}", kind.id()),
+        }
+        draw_overlay();
+        st.timer.mark_drawn();
+    });
+    Effect::new(move |_| {
+        st.cursor.track();
+        draw_overlay();
+    });
+
+    let time_at = move |px: f64| transform.get_value().map(|t| t.to_data(px, 0.0).0);
+    let on_wheel = move |ev: leptos::ev::WheelEvent| {
+        let Some(el) = canvas.get_untracked() else {
+            return;
+        };
+        ev.prevent_default();
+        let (px, _) = local_x(&ev, &el);
+        let Some(about) = time_at(px) else { return };
+        let factor = if ev.delta_y() > 0.0 { 1.25 } else { 0.8 };
+        let full = st.full_window();
+        let w = st.window().zoom(factor, about, full);
+        st.time_view.set((!w.covers(full)).then_some(w));
+    };
+    let on_down = move |ev: leptos::ev::PointerEvent| {
+        let Some(el) = canvas.get_untracked() else {
+            return;
+        };
+        if ev.button() != 0 {
+            return;
+        }
+        let (px, _) = local_x(&ev, &el);
+        drag.set_value(Some(Drag {
+            x: px,
+            window: st.window(),
+            moved: false,
+        }));
+        let _ = el.set_pointer_capture(ev.pointer_id());
+    };
+    let on_move = move |ev: leptos::ev::PointerEvent| {
+        let Some(el) = canvas.get_untracked() else {
+            return;
+        };
+        let (px, py) = local_x(&ev, &el);
+        match drag.get_value() {
+            Some(d) => {
+                let dx = px - d.x;
+                if d.moved || dx.abs() > 3.0 {
+                    drag.set_value(Some(Drag { moved: true, ..d }));
+                    if let Some(t) = transform.get_value() {
+                        let full = st.full_window();
+                        let dt = -dx * d.window.span() / t.area.width;
+                        let w = d.window.pan(dt, full);
+                        st.time_view.set((!w.covers(full)).then_some(w));
+                    }
+                }
+            }
+            None => {
+                if let Some(t) = transform.get_value() {
+                    if t.area.contains(px, py) {
+                        st.cursor.set(time_at(px));
+                    }
+                }
+            }
+        }
+    };
+    let on_up = move |ev: leptos::ev::PointerEvent| {
+        let Some(el) = canvas.get_untracked() else {
+            return;
+        };
+        if let Some(d) = drag.get_value() {
+            if !d.moved {
+                let (px, _) = local_x(&ev, &el);
+                st.cursor.set(time_at(px));
+            }
+        }
+        drag.set_value(None);
+        let _ = el.release_pointer_capture(ev.pointer_id());
+    };
+    let on_key = move |ev: leptos::ev::KeyboardEvent| {
+        let full = st.full_window();
+        let w = st.window();
+        let c = st.cursor.get_untracked().unwrap_or(0.5 * (w.t0 + w.t1));
+        let step = w.span() / if ev.shift_key() { 10.0 } else { 100.0 };
+        match ev.key().as_str() {
+            "ArrowLeft" => st.cursor.set(Some((c - step).max(full.t0))),
+            "ArrowRight" => st.cursor.set(Some((c + step).min(full.t1))),
+            "+" | "=" => {
+                let z = w.zoom(0.5, c, full);
+                st.time_view.set((!z.covers(full)).then_some(z));
+            }
+            "-" => {
+                let z = w.zoom(2.0, c, full);
+                st.time_view.set((!z.covers(full)).then_some(z));
+            }
+            "0" | "Home" => st.time_view.set(None),
+            _ => return,
+        }
+        ev.prevent_default();
+    };
+    let save = move |_| {
+        if let Some(el) = canvas.get_untracked() {
+            save_png(st, &el, kind.id());
+        }
+    };
+
+    let legend = move || {
+        let pal = Palette::of(st.theme.get());
+        let run = st.run.get();
+        let base = st.baseline.get();
+        let log = st.imported.get();
+        let cursor = st.cursor.get();
+        let hid = hidden.get();
+        let sources = Sources {
+            run: run.as_ref().ok().map(|r| &r.trace),
+            baseline: base.as_deref().map(|b| &b.trace),
+            log: log.as_deref().map(|l| &l.trace),
+        };
+        kind.lines()
+            .iter()
+            .enumerate()
+            .filter_map(|(i, l)| {
+                let trace = sources.get(l.source)?;
+                let on = !is_hidden(hid, i);
+                let value = cursor.and_then(|t| defs::value_at(l, trace, t)).map(|v| {
+                    if v.abs() < 1e-6 {
+                        "0".to_string()
+                    } else {
+                        format_sig(v, 4)
+                    }
+                });
+                let swatch = format!("background:{}", css(l.ink.color(&pal)));
+                Some(view! {
+                    <button
+                        type="button"
+                        class="legend-item"
+                        class:off=!on
+                        aria-pressed=on.to_string()
+                        title=if on { "Hide this line" } else { "Show this line" }
+                        on:click=move |_| hidden.update(|h| *h ^= 1 << i)
+                    >
+                        <span class="swatch" class:dashed=l.dashed style=swatch></span>
+                        <span>{l.label}</span>
+                        {value.map(|v| view! { <span class="legend-value">{v}</span> })}
+                    </button>
+                })
+            })
+            .collect_view()
+    };
+
+    let id = kind.id();
+    view! {
+        <section class="card plot-card" aria-labelledby=format!("plot-title-{id}")>
+            <div class="card-head">
+                <h3 id=format!("plot-title-{id}")>{kind.title()}</h3>
+                <button
+                    type="button"
+                    class="ghost small"
+                    data-testid=format!("png-{id}")
+                    title="Download this plot as PNG"
+                    on:click=save
+                >
+                    "PNG"
+                </button>
+            </div>
+            <div class="legend">{legend}</div>
+            <div class="canvas-wrap plot">
+                <canvas
+                    node_ref=canvas
+                    data-testid=format!("plot-{id}")
+                    tabindex="0"
+                    role="img"
+                    aria-label=format!(
+                        "{}: wheel or + and - zoom the time axis, drag pans, arrows move the cursor, 0 resets",
+                        kind.title()
+                    )
+                    on:wheel=on_wheel
+                    on:pointerdown=on_down
+                    on:pointermove=on_move
+                    on:pointerup=on_up
+                    on:pointercancel=move |_| drag.set_value(None)
+                    on:dblclick=move |_| st.time_view.set(None)
+                    on:keydown=on_key
+                ></canvas>
+                <canvas class="overlay" node_ref=overlay aria-hidden="true"></canvas>
+            </div>
+        </section>
+    }
+}

@@ -1,0 +1,1006 @@
+//! Every numeric scenario field the dashboard edits: its label, display unit, scale to SI,
+//! valid range (taken from `Scenario::validate`), an optional slider range, and how to read
+//! and write it. Pure data and parsing, so it is unit-tested without a browser.
+
+use xytune_core::control::Switching;
+use xytune_core::scenario::Scenario;
+use xytune_core::timelaw::TimeLaw;
+
+/// One editable number of a [`Scenario`].
+#[derive(Debug, Clone, Copy)]
+pub struct Field {
+    /// Dotted path, as `Scenario::validate` names it; also the `data-testid` suffix.
+    pub key: &'static str,
+    /// Label shown next to the input.
+    pub label: &'static str,
+    /// Unit shown to the user.
+    pub unit: &'static str,
+    /// SI value of one display unit (display × scale = SI).
+    pub scale: f64,
+    /// Smallest valid SI value.
+    pub min: f64,
+    /// Largest valid SI value.
+    pub max: f64,
+    /// Whether `min` itself is invalid (the value must be greater).
+    pub min_exclusive: bool,
+    /// Whether the value is a whole number.
+    pub integer: bool,
+    /// Slider in display units, where a slider helps.
+    pub slider: Option<Slider>,
+    /// Reads the SI value.
+    pub get: fn(&Scenario) -> f64,
+    /// Writes the SI value.
+    pub set: fn(&mut Scenario, f64),
+}
+
+/// A slider's range in display units; logarithmic sliders span decades evenly.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Slider {
+    /// Left end.
+    pub lo: f64,
+    /// Right end.
+    pub hi: f64,
+    /// Logarithmic (`lo > 0`).
+    pub log: bool,
+}
+
+impl Slider {
+    /// Positions of the range input (0..=STEPS).
+    pub const STEPS: f64 = 1000.0;
+
+    /// The slider position of display value `v` (clamped to the ends).
+    pub fn position(&self, v: f64) -> f64 {
+        let f = if self.log {
+            if v <= self.lo {
+                0.0
+            } else {
+                (v / self.lo).ln() / (self.hi / self.lo).ln()
+            }
+        } else {
+            (v - self.lo) / (self.hi - self.lo)
+        };
+        (f.clamp(0.0, 1.0) * Self::STEPS).round()
+    }
+
+    /// The display value at slider position `pos`, rounded to 3 significant digits.
+    pub fn value(&self, pos: f64) -> f64 {
+        let f = (pos / Self::STEPS).clamp(0.0, 1.0);
+        let v = if self.log {
+            self.lo * (self.hi / self.lo).powf(f)
+        } else {
+            self.lo + f * (self.hi - self.lo)
+        };
+        round_sig(v, 3)
+    }
+}
+
+/// `v` rounded to `digits` significant digits.
+pub fn round_sig(v: f64, digits: i32) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let p = 10f64.powi(digits - 1 - v.abs().log10().floor() as i32);
+    (v * p).round() / p
+}
+
+/// What committing a typed value gives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Committed {
+    /// The value as typed, SI.
+    Exact(f64),
+    /// The typed value was outside the valid range and was clamped to this SI value.
+    Clamped(f64),
+}
+
+impl Committed {
+    /// The SI value.
+    pub fn value(self) -> f64 {
+        match self {
+            Committed::Exact(v) | Committed::Clamped(v) => v,
+        }
+    }
+}
+
+impl Field {
+    const fn new(
+        key: &'static str,
+        label: &'static str,
+        unit: &'static str,
+        scale: f64,
+        get: fn(&Scenario) -> f64,
+        set: fn(&mut Scenario, f64),
+    ) -> Field {
+        Field {
+            key,
+            label,
+            unit,
+            scale,
+            min: 0.0,
+            max: f64::MAX,
+            min_exclusive: false,
+            integer: false,
+            slider: None,
+            get,
+            set,
+        }
+    }
+
+    /// Valid range `[min, max]` (SI).
+    const fn range(mut self, min: f64, max: f64) -> Field {
+        self.min = min;
+        self.max = max;
+        self
+    }
+
+    /// Valid range `(0, max]` (SI).
+    const fn positive(mut self, max: f64) -> Field {
+        self.min = 0.0;
+        self.max = max;
+        self.min_exclusive = true;
+        self
+    }
+
+    const fn slider(mut self, lo: f64, hi: f64) -> Field {
+        self.slider = Some(Slider { lo, hi, log: false });
+        self
+    }
+
+    const fn log_slider(mut self, lo: f64, hi: f64) -> Field {
+        self.slider = Some(Slider { lo, hi, log: true });
+        self
+    }
+
+    const fn integer(mut self) -> Field {
+        self.integer = true;
+        self
+    }
+
+    /// The `data-testid` of the field's input.
+    pub fn testid(&self) -> String {
+        format!("field-{}", self.key)
+    }
+
+    /// The value in display units.
+    pub fn display_value(&self, s: &Scenario) -> f64 {
+        (self.get)(s) / self.scale
+    }
+
+    /// The valid range in display units, as text for the hint under the input.
+    pub fn range_text(&self) -> String {
+        let lo = format_number(self.min / self.scale);
+        let hi = if self.max >= 1e300 {
+            "∞".to_string()
+        } else {
+            format_number(self.max / self.scale)
+        };
+        let open = if self.min_exclusive { "(" } else { "[" };
+        format!("{open}{lo}, {hi}]")
+    }
+
+    /// Parse text typed in display units, check it and clamp it into the valid range.
+    /// Errors name the field and say what is wrong.
+    pub fn commit(&self, text: &str) -> Result<Committed, String> {
+        let v = parse_number(text).map_err(|m| format!("{}: {m}", self.key))?;
+        let si = if self.integer { v.round() } else { v } * self.scale;
+        if !si.is_finite() {
+            return Err(format!("{}: {text:?} is too large", self.key));
+        }
+        if self.min_exclusive && si <= self.min {
+            return Err(format!(
+                "{}: {} {} must be greater than {} {}",
+                self.key,
+                format_number(v),
+                self.unit,
+                format_number(self.min / self.scale),
+                self.unit
+            ));
+        }
+        if si < self.min {
+            Ok(Committed::Clamped(self.min))
+        } else if si > self.max {
+            Ok(Committed::Clamped(self.max))
+        } else {
+            Ok(Committed::Exact(si))
+        }
+    }
+}
+
+/// Parse a number typed by a person: decimal or exponent notation, `,` accepted as the
+/// decimal mark; NaN and infinities are refused.
+pub fn parse_number(text: &str) -> Result<f64, String> {
+    let t = text.trim().replace(',', ".").replace('−', "-");
+    if t.is_empty() {
+        return Err("the field is empty; type a number".into());
+    }
+    match t.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(_) => Err(format!("{:?} is not a finite number", text.trim())),
+        Err(_) => Err(format!("{:?} is not a number", text.trim())),
+    }
+}
+
+/// A compact, readable form of `v`: up to 6 significant digits, no trailing zeros,
+/// exponent notation for very large or small magnitudes.
+pub fn format_number(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    if !(1e-4..1e9).contains(&a) {
+        let s = format!("{v:.5e}");
+        return match s.split_once('e') {
+            Some((m, e)) => format!("{}e{e}", trim_zeros(m)),
+            None => s,
+        };
+    }
+    let digits = a.log10().floor() as i32;
+    let decimals = (5 - digits).clamp(0, 10) as usize;
+    trim_zeros(&format!("{v:.decimals$}"))
+}
+
+/// `v` with `digits` significant digits (no exponent for everyday magnitudes).
+pub fn format_sig(v: f64, digits: i32) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format_number(v);
+    }
+    let a = v.abs();
+    if !(1e-4..1e9).contains(&a) {
+        return format!("{v:.*e}", (digits - 1).max(0) as usize);
+    }
+    let mag = a.log10().floor() as i32;
+    let decimals = (digits - 1 - mag).clamp(0, 10) as usize;
+    format!("{v:.decimals$}")
+}
+
+fn trim_zeros(s: &str) -> String {
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s.to_string()
+    }
+}
+
+// ---- the field tables --------------------------------------------------------------------
+
+/// Time law: the paper's period.
+pub const PERIOD: Field = Field::new(
+    "time_law.period",
+    "Contour period T",
+    "s",
+    1.0,
+    |s| match s.time_law {
+        TimeLaw::Paper { period } => period,
+        TimeLaw::Feedrate { .. } => 10.0,
+    },
+    |s, v| {
+        if let TimeLaw::Paper { period } = &mut s.time_law {
+            *period = v;
+        }
+    },
+)
+.positive(3600.0)
+.log_slider(0.5, 100.0);
+
+/// Time law: feed-rate scheduled.
+pub const FEEDRATE: [Field; 3] = [
+    Field::new(
+        "time_law.feed",
+        "Feed",
+        "mm/s",
+        1e-3,
+        |s| match s.time_law {
+            TimeLaw::Feedrate { feed, .. } => feed,
+            TimeLaw::Paper { .. } => 0.02,
+        },
+        |s, v| {
+            if let TimeLaw::Feedrate { feed, .. } = &mut s.time_law {
+                *feed = v;
+            }
+        },
+    )
+    .positive(10.0)
+    .log_slider(0.5, 500.0),
+    Field::new(
+        "time_law.accel",
+        "Acceleration limit",
+        "m/s²",
+        1.0,
+        |s| match s.time_law {
+            TimeLaw::Feedrate { accel, .. } => accel,
+            TimeLaw::Paper { .. } => 0.2,
+        },
+        |s, v| {
+            if let TimeLaw::Feedrate { accel, .. } = &mut s.time_law {
+                *accel = v;
+            }
+        },
+    )
+    .positive(1e4)
+    .log_slider(0.01, 10.0),
+    Field::new(
+        "time_law.jerk",
+        "Jerk limit",
+        "m/s³",
+        1.0,
+        |s| match s.time_law {
+            TimeLaw::Feedrate { jerk, .. } => jerk,
+            TimeLaw::Paper { .. } => 5.0,
+        },
+        |s, v| {
+            if let TimeLaw::Feedrate { jerk, .. } = &mut s.time_law {
+                *jerk = v;
+            }
+        },
+    )
+    .positive(1e7)
+    .log_slider(0.1, 1000.0),
+];
+
+/// CMAC sliding-mode gains (DFCMACSMC and conventional CMAC SMC).
+pub const CMAC: [Field; 11] = [
+    Field::new(
+        "gains.cmac.c1",
+        "Surface slope c₁",
+        "1/s",
+        1.0,
+        |s| s.gains.cmac.c1,
+        |s, v| s.gains.cmac.c1 = v,
+    )
+    .range(0.0, 1e5)
+    .log_slider(1.0, 3000.0),
+    Field::new(
+        "gains.cmac.eta",
+        "Reaching gain η",
+        "m/s²",
+        1.0,
+        |s| s.gains.cmac.eta,
+        |s, v| s.gains.cmac.eta = v,
+    )
+    .range(0.0, 1e6)
+    .log_slider(0.1, 10_000.0),
+    Field::new(
+        "gains.cmac.r1",
+        "Learning rate r₁",
+        "",
+        1.0,
+        |s| s.gains.cmac.r1,
+        |s, v| s.gains.cmac.r1 = v,
+    )
+    .range(0.0, 1e6)
+    .log_slider(0.01, 1000.0),
+    Field::new(
+        "gains.cmac.e_range",
+        "Error input range",
+        "µm",
+        1e-6,
+        |s| s.gains.cmac.e_range,
+        |s, v| s.gains.cmac.e_range = v,
+    )
+    .positive(1.0)
+    .log_slider(1.0, 100_000.0),
+    Field::new(
+        "gains.cmac.edot_range",
+        "Error-rate input range",
+        "mm/s",
+        1e-3,
+        |s| s.gains.cmac.edot_range,
+        |s, v| s.gains.cmac.edot_range = v,
+    )
+    .positive(10.0)
+    .log_slider(0.1, 10_000.0),
+    Field::new(
+        "gains.cmac.layout.layers",
+        "Layers",
+        "",
+        1.0,
+        |s| s.gains.cmac.layout.layers as f64,
+        |s, v| s.gains.cmac.layout.layers = v as usize,
+    )
+    .range(1.0, 16.0)
+    .integer()
+    .slider(1.0, 16.0),
+    Field::new(
+        "gains.cmac.layout.blocks",
+        "Blocks per input",
+        "",
+        1.0,
+        |s| s.gains.cmac.layout.blocks as f64,
+        |s, v| s.gains.cmac.layout.blocks = v as usize,
+    )
+    .range(2.0, 64.0)
+    .integer()
+    .slider(2.0, 64.0),
+    Field::new(
+        "gains.cmac.layout.mean",
+        "Gaussian centre m",
+        "block",
+        1.0,
+        |s| s.gains.cmac.layout.mean,
+        |s, v| s.gains.cmac.layout.mean = v,
+    )
+    .range(0.0, 1.0)
+    .slider(0.0, 1.0),
+    Field::new(
+        "gains.cmac.layout.sigma",
+        "Gaussian width σ",
+        "block",
+        1.0,
+        |s| s.gains.cmac.layout.sigma,
+        |s, v| s.gains.cmac.layout.sigma = v,
+    )
+    .positive(10.0)
+    .log_slider(0.1, 10.0),
+    Field::new(
+        "gains.cmac.weight_bound",
+        "Weight bound",
+        "A",
+        1.0,
+        |s| s.gains.cmac.weight_bound,
+        |s, v| s.gains.cmac.weight_bound = v,
+    )
+    .positive(1e6),
+    Field::new(
+        "gains.cmac.leakage",
+        "Leakage σ-mod",
+        "/update",
+        1.0,
+        |s| s.gains.cmac.leakage,
+        |s, v| s.gains.cmac.leakage = v,
+    )
+    .range(0.0, 0.5),
+];
+
+/// Boundary-layer width of the CMAC controllers' switching term (when not `sgn`).
+pub const CMAC_PHI: Field = Field::new(
+    "gains.cmac.switching.phi",
+    "Boundary layer Φ",
+    "mm/s",
+    1e-3,
+    |s| match s.gains.cmac.switching {
+        Switching::Boundary { phi } => phi,
+        Switching::Sign => 5e-3,
+    },
+    |s, v| {
+        if let Switching::Boundary { phi } = &mut s.gains.cmac.switching {
+            *phi = v;
+        }
+    },
+)
+.positive(1e3)
+.log_slider(0.1, 1000.0);
+
+/// Classic SMC gains.
+pub const SMC: [Field; 3] = [
+    Field::new(
+        "gains.smc.c1",
+        "Surface slope c₁",
+        "1/s",
+        1.0,
+        |s| s.gains.smc.c1,
+        |s, v| s.gains.smc.c1 = v,
+    )
+    .range(0.0, 1e5)
+    .log_slider(1.0, 3000.0),
+    Field::new(
+        "gains.smc.eta",
+        "Reaching gain η",
+        "m/s²",
+        1.0,
+        |s| s.gains.smc.eta,
+        |s, v| s.gains.smc.eta = v,
+    )
+    .range(0.0, 1e6)
+    .log_slider(0.1, 10_000.0),
+    Field::new(
+        "gains.smc.phi",
+        "Boundary layer Φ",
+        "mm/s",
+        1e-3,
+        |s| s.gains.smc.phi,
+        |s, v| s.gains.smc.phi = v,
+    )
+    .positive(1e3)
+    .log_slider(0.1, 1000.0),
+];
+
+macro_rules! pid_fields {
+    ($axis:ident, $p:literal) => {
+        [
+            Field::new(
+                concat!("gains.", $p, ".kp"),
+                "Kp",
+                "A/m",
+                1.0,
+                |s| s.gains.$axis.kp,
+                |s, v| s.gains.$axis.kp = v,
+            )
+            .range(0.0, 1e7)
+            .log_slider(1.0, 100_000.0),
+            Field::new(
+                concat!("gains.", $p, ".ki"),
+                "Ki",
+                "A/(m·s)",
+                1.0,
+                |s| s.gains.$axis.ki,
+                |s, v| s.gains.$axis.ki = v,
+            )
+            .range(0.0, 1e9)
+            .log_slider(1.0, 10_000_000.0),
+            Field::new(
+                concat!("gains.", $p, ".kd"),
+                "Kd",
+                "A·s/m",
+                1.0,
+                |s| s.gains.$axis.kd,
+                |s, v| s.gains.$axis.kd = v,
+            )
+            .range(0.0, 1e5)
+            .log_slider(0.01, 100.0),
+            Field::new(
+                concat!("gains.", $p, ".ff1"),
+                "Velocity FF1",
+                "A·s/m",
+                1.0,
+                |s| s.gains.$axis.ff1,
+                |s, v| s.gains.$axis.ff1 = v,
+            )
+            .range(-1e3, 1e3),
+            Field::new(
+                concat!("gains.", $p, ".ff2"),
+                "Acceleration FF2",
+                "A·s²/m",
+                1.0,
+                |s| s.gains.$axis.ff2,
+                |s, v| s.gains.$axis.ff2 = v,
+            )
+            .range(-1e3, 1e3),
+            Field::new(
+                concat!("gains.", $p, ".ff_friction"),
+                "Friction FF",
+                "A",
+                1.0,
+                |s| s.gains.$axis.ff_friction,
+                |s, v| s.gains.$axis.ff_friction = v,
+            )
+            .range(-100.0, 100.0),
+            Field::new(
+                concat!("gains.", $p, ".bias"),
+                "Bias",
+                "A",
+                1.0,
+                |s| s.gains.$axis.bias,
+                |s, v| s.gains.$axis.bias = v,
+            )
+            .range(-100.0, 100.0),
+            Field::new(
+                concat!("gains.", $p, ".i_limit"),
+                "Integrator clamp",
+                "A",
+                1.0,
+                |s| s.gains.$axis.i_limit,
+                |s, v| s.gains.$axis.i_limit = v,
+            )
+            .range(0.0, 100.0),
+        ]
+    };
+}
+
+/// PID + FF gains of the X axis.
+pub const PID_X: [Field; 8] = pid_fields!(pid_x, "pid_x");
+/// PID + FF gains of the Y axis.
+pub const PID_Y: [Field; 8] = pid_fields!(pid_y, "pid_y");
+
+macro_rules! axis_fields {
+    ($axis:ident, $p:literal) => {
+        [
+            Field::new(
+                concat!("plant.", $p, ".kt"),
+                "Force constant Kt",
+                "N/A",
+                1.0,
+                |s| s.plant.$axis.kt,
+                |s, v| s.plant.$axis.kt = v,
+            )
+            .positive(1e3),
+            Field::new(
+                concat!("plant.", $p, ".mass"),
+                "Moving mass M",
+                "g",
+                1e-3,
+                |s| s.plant.$axis.mass,
+                |s, v| s.plant.$axis.mass = v,
+            )
+            .positive(1e4),
+            Field::new(
+                concat!("plant.", $p, ".viscous"),
+                "Viscous friction B",
+                "N·s/m",
+                1.0,
+                |s| s.plant.$axis.viscous,
+                |s, v| s.plant.$axis.viscous = v,
+            )
+            .range(0.0, 1e4),
+            Field::new(
+                concat!("plant.", $p, ".load"),
+                "Constant load F_L",
+                "N",
+                1.0,
+                |s| s.plant.$axis.load,
+                |s, v| s.plant.$axis.load = v,
+            )
+            .range(-1e3, 1e3),
+            Field::new(
+                concat!("plant.", $p, ".coulomb"),
+                "Coulomb friction F_c",
+                "N",
+                1.0,
+                |s| s.plant.$axis.coulomb,
+                |s, v| s.plant.$axis.coulomb = v,
+            )
+            .range(0.0, 1e3),
+            Field::new(
+                concat!("plant.", $p, ".stiction"),
+                "Static friction F_s",
+                "N",
+                1.0,
+                |s| s.plant.$axis.stiction,
+                |s, v| s.plant.$axis.stiction = v,
+            )
+            .range(0.0, 1e3),
+            Field::new(
+                concat!("plant.", $p, ".stribeck_velocity"),
+                "Stribeck velocity V_s",
+                "mm/s",
+                1e-3,
+                |s| s.plant.$axis.stribeck_velocity,
+                |s, v| s.plant.$axis.stribeck_velocity = v,
+            )
+            .positive(1e3),
+            Field::new(
+                concat!("plant.", $p, ".backlash"),
+                "Backlash width",
+                "A",
+                1.0,
+                |s| s.plant.$axis.backlash,
+                |s, v| s.plant.$axis.backlash = v,
+            )
+            .range(0.0, 10.0),
+        ]
+    };
+}
+
+/// Nominal parameters of the X axis.
+pub const AXIS_X: [Field; 8] = axis_fields!(x, "x");
+/// Nominal parameters of the Y axis.
+pub const AXIS_Y: [Field; 8] = axis_fields!(y, "y");
+
+/// Model mismatch, coupling and drive limit.
+pub const PLANT_OTHER: [Field; 5] = [
+    Field::new(
+        "plant.mismatch.mass",
+        "Mass mismatch",
+        "×",
+        1.0,
+        |s| s.plant.mismatch.mass,
+        |s, v| s.plant.mismatch.mass = v,
+    )
+    .range(0.1, 10.0)
+    .slider(0.5, 2.0),
+    Field::new(
+        "plant.mismatch.friction",
+        "Friction mismatch",
+        "×",
+        1.0,
+        |s| s.plant.mismatch.friction,
+        |s, v| s.plant.mismatch.friction = v,
+    )
+    .range(0.0, 10.0)
+    .slider(0.0, 3.0),
+    Field::new(
+        "plant.mismatch.kt",
+        "Kt mismatch",
+        "×",
+        1.0,
+        |s| s.plant.mismatch.kt,
+        |s, v| s.plant.mismatch.kt = v,
+    )
+    .range(0.1, 10.0)
+    .slider(0.5, 2.0),
+    Field::new(
+        "plant.coupling",
+        "Cross-axis coupling",
+        "",
+        1.0,
+        |s| s.plant.coupling,
+        |s, v| s.plant.coupling = v,
+    )
+    .range(-0.5, 0.5)
+    .slider(-0.5, 0.5),
+    Field::new(
+        "plant.current_limit",
+        "Drive current limit",
+        "A",
+        1.0,
+        |s| s.plant.current_limit,
+        |s, v| s.plant.current_limit = v,
+    )
+    .positive(100.0)
+    .log_slider(0.1, 100.0),
+];
+
+/// Encoder and velocity estimation.
+pub const SENSING: [Field; 3] = [
+    Field::new(
+        "sensing.resolution",
+        "Encoder resolution",
+        "µm",
+        1e-6,
+        |s| s.sensing.resolution,
+        |s, v| s.sensing.resolution = v,
+    )
+    .range(0.0, 1e-3)
+    .slider(0.0, 10.0),
+    Field::new(
+        "sensing.noise",
+        "Position noise σ",
+        "µm",
+        1e-6,
+        |s| s.sensing.noise,
+        |s, v| s.sensing.noise = v,
+    )
+    .range(0.0, 1e-3)
+    .slider(0.0, 5.0),
+    Field::new(
+        "sensing.velocity_cutoff",
+        "Velocity filter corner",
+        "Hz",
+        1.0,
+        |s| s.sensing.velocity_cutoff,
+        |s, v| s.sensing.velocity_cutoff = v,
+    )
+    .range(0.0, 1e5),
+];
+
+/// External disturbances.
+pub const DISTURBANCE: [Field; 9] = [
+    Field::new(
+        "disturbance.step_force.x",
+        "Step force X",
+        "N",
+        1.0,
+        |s| s.disturbance.step_force[0],
+        |s, v| s.disturbance.step_force[0] = v,
+    )
+    .range(-10.0, 10.0)
+    .slider(-2.0, 2.0),
+    Field::new(
+        "disturbance.step_force.y",
+        "Step force Y",
+        "N",
+        1.0,
+        |s| s.disturbance.step_force[1],
+        |s, v| s.disturbance.step_force[1] = v,
+    )
+    .range(-10.0, 10.0)
+    .slider(-2.0, 2.0),
+    Field::new(
+        "disturbance.step_time",
+        "Step time",
+        "s",
+        1.0,
+        |s| s.disturbance.step_time,
+        |s, v| s.disturbance.step_time = v,
+    )
+    .range(0.0, 1e6),
+    Field::new(
+        "disturbance.sine_amplitude.x",
+        "Sine amplitude X",
+        "N",
+        1.0,
+        |s| s.disturbance.sine_amplitude[0],
+        |s, v| s.disturbance.sine_amplitude[0] = v,
+    )
+    .range(-10.0, 10.0)
+    .slider(-2.0, 2.0),
+    Field::new(
+        "disturbance.sine_amplitude.y",
+        "Sine amplitude Y",
+        "N",
+        1.0,
+        |s| s.disturbance.sine_amplitude[1],
+        |s, v| s.disturbance.sine_amplitude[1] = v,
+    )
+    .range(-10.0, 10.0)
+    .slider(-2.0, 2.0),
+    Field::new(
+        "disturbance.sine_frequency",
+        "Sine frequency",
+        "Hz",
+        1.0,
+        |s| s.disturbance.sine_frequency,
+        |s, v| s.disturbance.sine_frequency = v,
+    )
+    .range(0.0, 1e4)
+    .slider(0.0, 50.0),
+    Field::new(
+        "disturbance.noise_std.x",
+        "Noise force σ X",
+        "N",
+        1.0,
+        |s| s.disturbance.noise_std[0],
+        |s, v| s.disturbance.noise_std[0] = v,
+    )
+    .range(0.0, 10.0)
+    .slider(0.0, 1.0),
+    Field::new(
+        "disturbance.noise_std.y",
+        "Noise force σ Y",
+        "N",
+        1.0,
+        |s| s.disturbance.noise_std[1],
+        |s, v| s.disturbance.noise_std[1] = v,
+    )
+    .range(0.0, 10.0)
+    .slider(0.0, 1.0),
+    Field::new(
+        "disturbance.noise_bandwidth",
+        "Noise bandwidth",
+        "Hz",
+        1.0,
+        |s| s.disturbance.noise_bandwidth,
+        |s, v| s.disturbance.noise_bandwidth = v,
+    )
+    .range(0.0, 1e4),
+];
+
+/// Run timing and seed.
+pub const RUN: [Field; 4] = [
+    Field::new(
+        "control_period",
+        "Control period Ts",
+        "ms",
+        1e-3,
+        |s| s.control_period,
+        |s, v| s.control_period = v,
+    )
+    .range(1e-5, 0.1),
+    Field::new(
+        "substep",
+        "Plant sub-step",
+        "ms",
+        1e-3,
+        |s| s.substep,
+        |s, v| s.substep = v,
+    )
+    .positive(0.1),
+    Field::new(
+        "duration",
+        "Run length",
+        "s",
+        1.0,
+        |s| s.duration,
+        |s, v| s.duration = v,
+    )
+    .positive(3600.0)
+    .log_slider(0.5, 200.0),
+    Field::new(
+        "seed",
+        "Random seed",
+        "",
+        1.0,
+        |s| s.seed as f64,
+        |s, v| s.seed = v as u64,
+    )
+    .range(0.0, 9.007_199_254_740_991e15)
+    .integer(),
+];
+
+/// Every field (for tests and lookups).
+pub fn all() -> Vec<Field> {
+    let mut v = vec![PERIOD, CMAC_PHI];
+    v.extend(FEEDRATE);
+    v.extend(CMAC);
+    v.extend(SMC);
+    v.extend(PID_X);
+    v.extend(PID_Y);
+    v.extend(AXIS_X);
+    v.extend(AXIS_Y);
+    v.extend(PLANT_OTHER);
+    v.extend(SENSING);
+    v.extend(DISTURBANCE);
+    v.extend(RUN);
+    v
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use xytune_core::presets;
+
+    #[test]
+    fn parse_and_format() {
+        assert_eq!(parse_number(" 1,5 ").unwrap(), 1.5);
+        assert_eq!(parse_number("2e-3").unwrap(), 0.002);
+        assert!(parse_number("NaN").is_err());
+        assert!(parse_number("inf").is_err());
+        assert!(parse_number("abc").is_err());
+        assert!(parse_number("").is_err());
+        assert_eq!(format_number(0.5), "0.5");
+        assert_eq!(format_number(20_000.0), "20000");
+        assert_eq!(format_number(1.0 / 3.0), "0.333333");
+        assert_eq!(format_number(1e-7), "1e-7");
+    }
+
+    #[test]
+    fn sliders_round_trip() {
+        let sl = Slider {
+            lo: 1.0,
+            hi: 1000.0,
+            log: true,
+        };
+        assert_eq!(sl.position(1.0), 0.0);
+        assert_eq!(sl.position(1000.0), Slider::STEPS);
+        assert!((sl.value(sl.position(31.6)) - 31.6).abs() < 0.2);
+        assert_eq!(
+            sl.position(0.0),
+            0.0,
+            "zero sits at the left end of a log slider"
+        );
+        assert_eq!(round_sig(123.456, 3), 123.0);
+    }
+
+    #[test]
+    fn commit_clamps_and_refuses() {
+        let c1 = CMAC[0];
+        assert_eq!(c1.commit("60").unwrap(), Committed::Exact(60.0));
+        assert_eq!(c1.commit("-5").unwrap(), Committed::Clamped(0.0));
+        assert!(c1.commit("NaN").unwrap_err().contains("gains.cmac.c1"));
+        let mass = AXIS_X[1];
+        assert_eq!(mass.commit("3").unwrap(), Committed::Exact(3e-3));
+        assert!(mass.commit("0").is_err(), "mass must be > 0");
+    }
+
+    #[test]
+    fn every_field_reads_writes_and_its_range_is_valid() {
+        let base = presets::reproduction();
+        for f in all() {
+            let mut s = base.clone();
+            if f.key.starts_with("time_law.f") || f.key.starts_with("time_law.a") {
+                s.time_law = TimeLaw::Feedrate {
+                    feed: 0.02,
+                    accel: 0.2,
+                    jerk: 5.0,
+                };
+            }
+            if f.key == "gains.cmac.switching.phi" {
+                s.gains.cmac.switching = Switching::Boundary { phi: 5e-3 };
+            }
+            if f.key.starts_with("time_law.j") {
+                s.time_law = TimeLaw::Feedrate {
+                    feed: 0.02,
+                    accel: 0.2,
+                    jerk: 5.0,
+                };
+            }
+            if f.key == "substep" || f.key == "duration" {
+                // Cross-field limits: substep ≤ Ts and duration ≤ MAX_STEPS·Ts.
+                s.control_period = 0.1;
+            }
+            let v = (f.get)(&s);
+            (f.set)(&mut s, v);
+            assert_eq!((f.get)(&s), v, "{} round-trips", f.key);
+            // The upper end of the range is accepted by the core's validation, unless
+            // another field's constraint interferes (checked separately).
+            let hi = if f.max > 1e300 { 1e6 } else { f.max };
+            let mut t = s.clone();
+            (f.set)(&mut t, hi);
+            if let Err(e) = t.validate() {
+                assert_ne!(e.field, f.key, "{} max {hi} rejected: {e}", f.key);
+            }
+        }
+    }
+}

@@ -1,0 +1,142 @@
+//! The performance indices as the dashboard shows them: label, unit and format. Errors are
+//! shown in µm, currents in A.
+
+use xytune_core::metrics::Metrics;
+
+/// How one index is shown.
+#[derive(Debug, Clone, Copy)]
+pub struct Index {
+    /// Short id (used in `data-testid="metric-<id>"`).
+    pub id: &'static str,
+    /// Label.
+    pub label: &'static str,
+    /// What it measures.
+    pub help: &'static str,
+    /// Display unit.
+    pub unit: &'static str,
+    /// Display value per SI value.
+    pub scale: f64,
+    /// Decimals shown.
+    pub decimals: usize,
+    /// The SI value.
+    pub get: fn(&Metrics) -> f64,
+}
+
+impl Index {
+    /// The value in display units.
+    pub fn value(&self, m: &Metrics) -> f64 {
+        (self.get)(m) * self.scale
+    }
+
+    /// `"12.34 µm"`.
+    pub fn format(&self, m: &Metrics) -> String {
+        self.format_value(self.value(m))
+    }
+
+    /// A display value with its unit.
+    pub fn format_value(&self, v: f64) -> String {
+        let d = self.decimals;
+        format!("{v:.d$} {}", self.unit)
+    }
+
+    /// A signed difference in display units, `"+1.20 µm"`.
+    pub fn format_delta(&self, d: f64) -> String {
+        let n = self.decimals;
+        let sign = if d > 0.0 {
+            "+"
+        } else if d < 0.0 {
+            "−"
+        } else {
+            "±"
+        };
+        format!("{sign}{:.n$} {}", d.abs(), self.unit)
+    }
+}
+
+/// Every index, in display order.
+pub const INDICES: [Index; 8] = [
+    Index {
+        id: "ate",
+        label: "ATE",
+        help: "Average tracking error: mean of √(eₓ² + e_y²)",
+        unit: "µm",
+        scale: 1e6,
+        decimals: 2,
+        get: |m| m.ate,
+    },
+    Index {
+        id: "tesd",
+        label: "TESD",
+        help: "Tracking error standard deviation",
+        unit: "µm",
+        scale: 1e6,
+        decimals: 2,
+        get: |m| m.tesd,
+    },
+    Index {
+        id: "max",
+        label: "Max error",
+        help: "Largest tracking error",
+        unit: "µm",
+        scale: 1e6,
+        decimals: 2,
+        get: |m| m.max,
+    },
+    Index {
+        id: "rms",
+        label: "RMS error",
+        help: "Root mean square of the tracking error",
+        unit: "µm",
+        scale: 1e6,
+        decimals: 2,
+        get: |m| m.rms,
+    },
+    Index {
+        id: "contour-mean",
+        label: "Contour error",
+        help: "Mean distance from the actual position to the nearest point of the path",
+        unit: "µm",
+        scale: 1e6,
+        decimals: 2,
+        get: |m| m.contour_mean,
+    },
+    Index {
+        id: "contour-max",
+        label: "Max contour error",
+        help: "Largest distance from the actual position to the path",
+        unit: "µm",
+        scale: 1e6,
+        decimals: 2,
+        get: |m| m.contour_max,
+    },
+    Index {
+        id: "effort",
+        label: "Effort",
+        help: "RMS of the current command vector",
+        unit: "A",
+        scale: 1.0,
+        decimals: 3,
+        get: |m| m.effort,
+    },
+    Index {
+        id: "chattering",
+        label: "Chattering",
+        help: "Total variation of the current commands per second",
+        unit: "A/s",
+        scale: 1.0,
+        decimals: 1,
+        get: |m| m.chattering,
+    },
+];
+
+/// `"+12.3 %"` for a percentage.
+pub fn format_percent(p: f64) -> String {
+    let sign = if p > 0.0 {
+        "+"
+    } else if p < 0.0 {
+        "−"
+    } else {
+        "±"
+    };
+    format!("{sign}{:.1} %", p.abs())
+}

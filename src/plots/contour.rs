@@ -1,0 +1,310 @@
+//! The contour plot: reference path, control polygon and points, and the actual path
+//! coloured by tracking error. Data in mm; equal scale on both axes.
+
+use plotters::prelude::*;
+use plotters_canvas::CanvasBackend;
+use web_sys::HtmlCanvasElement;
+use xytune_core::nurbs::Nurbs;
+use xytune_core::sim::Trace;
+
+use super::palette::{error_color, Palette};
+use super::surface::Surface;
+use super::transform::{fit_equal_aspect, Margins, PixelRect, PlotTransform, Span};
+
+/// Margins of the contour plot, CSS px.
+pub const MARGINS: Margins = Margins {
+    left: 52.0,
+    right: 14.0,
+    top: 12.0,
+    bottom: 30.0,
+};
+
+/// Most segments drawn for the actual path.
+pub const MAX_SEGMENTS: usize = 1500;
+
+/// What the contour plot shows.
+#[derive(Debug, Clone, Copy)]
+pub struct ContourScene<'a> {
+    /// The reference contour (m).
+    pub curve: &'a Nurbs,
+    /// The run whose actual path is drawn.
+    pub trace: Option<&'a Trace>,
+    /// Colour-scale top: the largest tracking error, m.
+    pub error_max: f64,
+    /// A pinned baseline's path.
+    pub baseline: Option<&'a Trace>,
+    /// An imported log's path.
+    pub log: Option<&'a Trace>,
+    /// Tracking-error magnification of the drawn paths.
+    pub exaggeration: f64,
+    /// Highlighted control point.
+    pub selected: Option<usize>,
+    /// Fixed view ranges (mm), e.g. while dragging.
+    pub view: Option<(Span, Span)>,
+    /// Colours.
+    pub palette: &'a Palette,
+}
+
+/// The plot area on `surface`.
+pub fn area(surface: &Surface) -> PixelRect {
+    MARGINS.area(surface.width, surface.height)
+}
+
+/// Control points in mm.
+pub fn points_mm(curve: &Nurbs) -> Vec<(f64, f64)> {
+    curve
+        .points()
+        .iter()
+        .map(|p| (p.x * 1e3, p.y * 1e3))
+        .collect()
+}
+
+/// View ranges (mm) showing the whole curve and its control polygon with equal scale.
+pub fn fit_view(curve: &Nurbs, area: PixelRect) -> (Span, Span) {
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    let samples = curve.sample(200);
+    for p in samples.iter().chain(curve.points()) {
+        x0 = x0.min(p.x * 1e3);
+        x1 = x1.max(p.x * 1e3);
+        y0 = y0.min(p.y * 1e3);
+        y1 = y1.max(p.y * 1e3);
+    }
+    if !(x0.is_finite() && x1.is_finite() && y0.is_finite() && y1.is_finite()) {
+        return (Span::new(-30.0, 30.0), Span::new(-30.0, 30.0));
+    }
+    let size = (x1 - x0).max(y1 - y0).max(1.0);
+    let x = Span::new(x0, x1).padded(0.1 * size / (x1 - x0).max(1e-9), 0.1 * size);
+    let y = Span::new(y0, y1).padded(0.1 * size / (y1 - y0).max(1e-9), 0.1 * size);
+    fit_equal_aspect(x, y, area)
+}
+
+/// Index labels of control points; points that coincide share one label ("0,6") on the
+/// first of them (closed contours repeat their first point).
+pub fn point_labels(points: &[(f64, f64)]) -> Vec<Option<String>> {
+    let mut labels: Vec<Option<String>> = vec![None; points.len()];
+    let mut owner: Vec<usize> = (0..points.len()).collect();
+    for i in 0..points.len() {
+        if let Some(j) = (0..i).find(|&j| {
+            owner[j] == j
+                && (points[j].0 - points[i].0).abs() < 1e-6
+                && (points[j].1 - points[i].1).abs() < 1e-6
+        }) {
+            owner[i] = j;
+        }
+    }
+    for (i, &o) in owner.iter().enumerate() {
+        labels[o] = Some(match labels[o].take() {
+            Some(l) => format!("{l},{i}"),
+            None => i.to_string(),
+        });
+    }
+    labels
+}
+
+/// Point `i` of `trace` in mm, with the tracking error magnified `k` times.
+pub fn shown_point(trace: &Trace, i: usize, k: f64) -> (f64, f64) {
+    (
+        (trace.xd[i] + k * (trace.x[i] - trace.xd[i])) * 1e3,
+        (trace.yd[i] + k * (trace.y[i] - trace.yd[i])) * 1e3,
+    )
+}
+
+fn path_of(trace: &Trace, k: f64) -> Vec<(f64, f64)> {
+    let n = trace.len();
+    let step = n.div_ceil(MAX_SEGMENTS).max(1);
+    let mut v: Vec<(f64, f64)> = (0..n)
+        .step_by(step)
+        .map(|i| shown_point(trace, i, k))
+        .collect();
+    if n > 0 && !(n - 1).is_multiple_of(step) {
+        v.push(shown_point(trace, n - 1, k));
+    }
+    v
+}
+
+/// Draw the scene; returns the transform used (CSS px ↔ mm).
+pub fn draw(
+    canvas: &HtmlCanvasElement,
+    surface: &Surface,
+    scene: &ContourScene<'_>,
+) -> Result<PlotTransform, String> {
+    let pal = scene.palette;
+    let plot_area = area(surface);
+    let (xr, yr) = scene
+        .view
+        .unwrap_or_else(|| fit_view(scene.curve, plot_area));
+    let backend = CanvasBackend::with_canvas_object(canvas.clone())
+        .ok_or_else(|| "canvas has no 2d context".to_string())?;
+    let root = backend.into_drawing_area();
+    root.fill(&pal.background).map_err(|e| e.to_string())?;
+    let font = ("sans-serif", surface.px(11.0))
+        .into_font()
+        .color(&pal.text);
+    let mut chart = ChartBuilder::on(&root)
+        .margin_top(surface.ipx(MARGINS.top))
+        .margin_right(surface.ipx(MARGINS.right))
+        .x_label_area_size(surface.ipx(MARGINS.bottom))
+        .y_label_area_size(surface.ipx(MARGINS.left))
+        .build_cartesian_2d(xr.lo..xr.hi, yr.lo..yr.hi)
+        .map_err(|e| e.to_string())?;
+    let dec = super::timeseries::tick_decimals(xr.len());
+    let fmt = move |v: &f64| format!("{v:.dec$}");
+    chart
+        .configure_mesh()
+        .max_light_lines(0)
+        .bold_line_style(pal.grid.stroke_width(surface.upx(1.0)))
+        .axis_style(pal.axis.stroke_width(surface.upx(1.0)))
+        .set_all_tick_mark_size(surface.ipx(4.0))
+        .label_style(font.clone())
+        .x_labels(7)
+        .y_labels(7)
+        .x_label_formatter(&fmt)
+        .y_label_formatter(&fmt)
+        .draw()
+        .map_err(|e| e.to_string())?;
+
+    let poly = points_mm(scene.curve);
+    chart
+        .draw_series(DashedLineSeries::new(
+            poly.iter().copied(),
+            surface.ipx(5.0),
+            surface.ipx(4.0),
+            pal.polygon.stroke_width(surface.upx(1.0)),
+        ))
+        .map_err(|e| e.to_string())?;
+    let reference: Vec<(f64, f64)> = scene
+        .curve
+        .sample(600)
+        .iter()
+        .map(|p| (p.x * 1e3, p.y * 1e3))
+        .collect();
+    chart
+        .draw_series(LineSeries::new(
+            reference,
+            pal.reference.stroke_width(surface.upx(5.0)),
+        ))
+        .map_err(|e| e.to_string())?;
+
+    let k = scene.exaggeration;
+    for (trace, color) in [(scene.baseline, pal.baseline), (scene.log, pal.log)] {
+        if let Some(t) = trace {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    path_of(t, k),
+                    surface.ipx(6.0),
+                    surface.ipx(3.0),
+                    color.stroke_width(surface.upx(1.5)),
+                ))
+                .map_err(|e| e.to_string())?;
+        }
+    }
+
+    if let Some(t) = scene.trace {
+        let n = t.len();
+        let step = n.div_ceil(MAX_SEGMENTS).max(1);
+        let emax = scene.error_max.max(f64::MIN_POSITIVE);
+        let width = surface.upx(2.5);
+        let mut segments = Vec::with_capacity(n / step + 1);
+        let mut i = 0;
+        while i + 1 < n {
+            let j = (i + step).min(n - 1);
+            let e = (i..=j).map(|m| t.ex[m].hypot(t.ey[m])).fold(0.0, f64::max);
+            segments.push((
+                shown_point(t, i, k),
+                shown_point(t, j, k),
+                error_color(e / emax),
+            ));
+            i = j;
+        }
+        chart
+            .draw_series(
+                segments
+                    .into_iter()
+                    .map(|(a, b, c)| PathElement::new(vec![a, b], c.stroke_width(width))),
+            )
+            .map_err(|e| e.to_string())?;
+    }
+
+    let r = surface.ipx(4.5);
+    let rs = surface.ipx(7.0);
+    let label_font = ("sans-serif", surface.px(10.0))
+        .into_font()
+        .color(&pal.text);
+    let labels = point_labels(&poly);
+    for (i, &p) in poly.iter().enumerate() {
+        let sel = scene.selected == Some(i);
+        let (radius, fill) = if sel {
+            (rs, pal.selected)
+        } else {
+            (r, pal.point)
+        };
+        chart
+            .draw_series(std::iter::once(Circle::new(p, radius, fill.filled())))
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                p,
+                radius,
+                pal.background.stroke_width(surface.upx(1.5)),
+            )))
+            .map_err(|e| e.to_string())?;
+        if let Some(Some(label)) = labels.get(i) {
+            chart
+                .draw_series(std::iter::once(
+                    EmptyElement::at(p)
+                        + Text::new(
+                            label.clone(),
+                            (surface.ipx(7.0), -surface.ipx(16.0)),
+                            label_font.clone(),
+                        ),
+                ))
+                .map_err(|e| e.to_string())?;
+        }
+    }
+    root.present().map_err(|e| e.to_string())?;
+    Ok(PlotTransform {
+        x: xr,
+        y: yr,
+        area: plot_area,
+    })
+}
+
+/// Draw the cursor markers (reference and actual position at the cursor time).
+pub fn draw_cursor(
+    overlay: &HtmlCanvasElement,
+    surface: &Surface,
+    transform: &PlotTransform,
+    marks: Option<((f64, f64), (f64, f64))>,
+    palette: &Palette,
+) {
+    let Some(ctx) = super::surface::clear_overlay(overlay, surface) else {
+        return;
+    };
+    let Some((reference, actual)) = marks else {
+        return;
+    };
+    ctx.set_line_width(2.0);
+    ctx.set_stroke_style_str(&super::palette::css(palette.cursor));
+    for (p, radius) in [(reference, 9.0), (actual, 4.0)] {
+        let (px, py) = transform.to_pixel(p.0, p.1);
+        ctx.begin_path();
+        let _ = ctx.arc(px, py, radius, 0.0, std::f64::consts::TAU);
+        ctx.stroke();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coincident_points_share_a_label() {
+        let l = point_labels(&[(0.0, 0.0), (1.0, 0.0), (0.0, 0.0)]);
+        assert_eq!(l, vec![Some("0,2".into()), Some("1".into()), None]);
+    }
+}

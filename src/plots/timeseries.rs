@@ -1,0 +1,150 @@
+//! A time plot: several series against time over a window, with axes, drawn with
+//! plotters on a canvas sized to devicePixelRatio.
+
+use plotters::prelude::*;
+use plotters_canvas::CanvasBackend;
+use web_sys::HtmlCanvasElement;
+
+use super::palette::Palette;
+use super::surface::Surface;
+use super::transform::{Margins, PixelRect, PlotTransform, Span, TimeWindow};
+
+/// One line of a time plot (already decimated).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// Colour.
+    pub color: RGBColor,
+    /// Stroke width, CSS px.
+    pub width: f64,
+    /// Dashed (baselines, references).
+    pub dashed: bool,
+    /// `(t, value)` in display units.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Margins of every time plot, CSS px.
+pub const MARGINS: Margins = Margins {
+    left: 60.0,
+    right: 14.0,
+    top: 10.0,
+    bottom: 26.0,
+};
+
+/// The plot area of a time plot on `surface`, CSS px.
+pub fn area(surface: &Surface) -> PixelRect {
+    MARGINS.area(surface.width, surface.height)
+}
+
+/// A y range covering every series (padded), or ±1 when there is nothing to show.
+pub fn y_range(series: &[Series]) -> Span {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for s in series {
+        for &(_, v) in &s.points {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    if lo > hi {
+        return Span::new(-1.0, 1.0);
+    }
+    let unit = (hi.abs().max(lo.abs()) * 0.1).max(1e-9);
+    Span::new(lo, hi).padded(0.06, unit)
+}
+
+/// Decimals that make tick labels of a `span`-long axis distinct.
+pub fn tick_decimals(span: f64) -> usize {
+    if !(span.is_finite() && span > 0.0) {
+        return 1;
+    }
+    (1.0 - (span / 5.0).log10().floor()).clamp(0.0, 6.0) as usize
+}
+
+/// Draw `series` over `window`; returns the transform used (CSS px).
+pub fn draw(
+    canvas: &HtmlCanvasElement,
+    surface: &Surface,
+    window: TimeWindow,
+    series: &[Series],
+    palette: &Palette,
+) -> Result<PlotTransform, String> {
+    let y = y_range(series);
+    let backend = CanvasBackend::with_canvas_object(canvas.clone())
+        .ok_or_else(|| "canvas has no 2d context".to_string())?;
+    let root = backend.into_drawing_area();
+    root.fill(&palette.background).map_err(|e| e.to_string())?;
+    let font = ("sans-serif", surface.px(11.0))
+        .into_font()
+        .color(&palette.text);
+    let mut chart = ChartBuilder::on(&root)
+        .margin_top(surface.ipx(MARGINS.top))
+        .margin_right(surface.ipx(MARGINS.right))
+        .x_label_area_size(surface.ipx(MARGINS.bottom))
+        .y_label_area_size(surface.ipx(MARGINS.left))
+        .build_cartesian_2d(window.t0..window.t1, y.lo..y.hi)
+        .map_err(|e| e.to_string())?;
+    let xd = tick_decimals(window.span());
+    let yd = tick_decimals(y.len());
+    let xf = move |v: &f64| format!("{v:.xd$}");
+    let yf = move |v: &f64| format!("{v:.yd$}");
+    chart
+        .configure_mesh()
+        .max_light_lines(0)
+        .bold_line_style(palette.grid.stroke_width(surface.upx(1.0)))
+        .axis_style(palette.axis.stroke_width(surface.upx(1.0)))
+        .set_all_tick_mark_size(surface.ipx(4.0))
+        .label_style(font)
+        .x_labels(8)
+        .y_labels(6)
+        .x_label_formatter(&xf)
+        .y_label_formatter(&yf)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for s in series {
+        let style = s.color.stroke_width(surface.upx(s.width));
+        if s.dashed {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    s.points.iter().copied(),
+                    surface.ipx(6.0),
+                    surface.ipx(4.0),
+                    style,
+                ))
+                .map_err(|e| e.to_string())?;
+        } else {
+            chart
+                .draw_series(LineSeries::new(s.points.iter().copied(), style))
+                .map_err(|e| e.to_string())?;
+        }
+    }
+    root.present().map_err(|e| e.to_string())?;
+    Ok(PlotTransform {
+        x: Span::new(window.t0, window.t1),
+        y,
+        area: area(surface),
+    })
+}
+
+/// Draw the time cursor on the overlay canvas.
+pub fn draw_cursor(
+    overlay: &HtmlCanvasElement,
+    surface: &Surface,
+    transform: &PlotTransform,
+    t: Option<f64>,
+    palette: &Palette,
+) {
+    let Some(ctx) = super::surface::clear_overlay(overlay, surface) else {
+        return;
+    };
+    let Some(t) = t else { return };
+    if t < transform.x.lo || t > transform.x.hi {
+        return;
+    }
+    let (px, _) = transform.to_pixel(t, 0.0);
+    let a = transform.area;
+    ctx.set_stroke_style_str(&super::palette::css(palette.cursor));
+    ctx.set_line_width(1.5);
+    ctx.begin_path();
+    ctx.move_to(px, a.top);
+    ctx.line_to(px, a.top + a.height);
+    ctx.stroke();
+}

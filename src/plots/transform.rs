@@ -1,0 +1,289 @@
+//! The data-to-pixel mapping of a chart, kept pure so it can be unit-tested and reused to map
+//! a pointer back to data (dragging a control point, zooming the time axis).
+
+/// A closed interval of data values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Span {
+    /// Lower end.
+    pub lo: f64,
+    /// Upper end.
+    pub hi: f64,
+}
+
+impl Span {
+    /// `lo..hi`; the ends are swapped if given in the wrong order.
+    pub fn new(a: f64, b: f64) -> Self {
+        if a <= b {
+            Span { lo: a, hi: b }
+        } else {
+            Span { lo: b, hi: a }
+        }
+    }
+
+    /// `hi - lo`.
+    pub fn len(&self) -> f64 {
+        self.hi - self.lo
+    }
+
+    /// Whether the span has (nearly) no length.
+    pub fn is_empty(&self) -> bool {
+        self.len().abs() < f64::EPSILON * self.hi.abs().max(self.lo.abs()).max(1.0)
+    }
+
+    /// Middle value.
+    pub fn mid(&self) -> f64 {
+        0.5 * (self.lo + self.hi)
+    }
+
+    /// The span grown by `fraction` of its length on each side; an empty span becomes
+    /// `±unit` around its value so a flat series still gets a visible axis.
+    pub fn padded(&self, fraction: f64, unit: f64) -> Span {
+        if self.is_empty() || !self.len().is_finite() {
+            let m = if self.mid().is_finite() {
+                self.mid()
+            } else {
+                0.0
+            };
+            return Span::new(m - unit, m + unit);
+        }
+        let d = self.len() * fraction;
+        Span::new(self.lo - d, self.hi + d)
+    }
+}
+
+/// A rectangle in canvas CSS pixels (origin top-left, y down).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PixelRect {
+    /// Left edge.
+    pub left: f64,
+    /// Top edge.
+    pub top: f64,
+    /// Width (> 0).
+    pub width: f64,
+    /// Height (> 0).
+    pub height: f64,
+}
+
+impl PixelRect {
+    /// Whether `(px, py)` lies inside (edges included).
+    pub fn contains(&self, px: f64, py: f64) -> bool {
+        px >= self.left
+            && px <= self.left + self.width
+            && py >= self.top
+            && py <= self.top + self.height
+    }
+}
+
+/// Linear map between data coordinates (x right, y up) and the plot area of a canvas in CSS
+/// pixels (y down). Every chart draw returns the transform it used.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlotTransform {
+    /// Data range on the horizontal axis.
+    pub x: Span,
+    /// Data range on the vertical axis.
+    pub y: Span,
+    /// Plot area in CSS pixels.
+    pub area: PixelRect,
+}
+
+impl PlotTransform {
+    /// Data → CSS pixel.
+    pub fn to_pixel(&self, x: f64, y: f64) -> (f64, f64) {
+        let a = &self.area;
+        (
+            a.left + (x - self.x.lo) / self.x.len() * a.width,
+            a.top + (self.y.hi - y) / self.y.len() * a.height,
+        )
+    }
+
+    /// CSS pixel → data (the inverse of [`PlotTransform::to_pixel`]).
+    pub fn to_data(&self, px: f64, py: f64) -> (f64, f64) {
+        let a = &self.area;
+        (
+            self.x.lo + (px - a.left) / a.width * self.x.len(),
+            self.y.hi - (py - a.top) / a.height * self.y.len(),
+        )
+    }
+
+    /// Data units per CSS pixel horizontally.
+    pub fn x_per_pixel(&self) -> f64 {
+        self.x.len() / self.area.width
+    }
+
+    /// Index and pixel distance of the point of `points` (data) nearest to `(px, py)`
+    /// (CSS pixels), if any lies within `radius` pixels.
+    pub fn hit(&self, points: &[(f64, f64)], px: f64, py: f64, radius: f64) -> Option<usize> {
+        points
+            .iter()
+            .enumerate()
+            .map(|(i, &(x, y))| {
+                let (qx, qy) = self.to_pixel(x, y);
+                (i, (qx - px).hypot(qy - py))
+            })
+            .filter(|&(_, d)| d <= radius)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(i, _)| i)
+    }
+}
+
+/// Plot-area margins of a chart, in CSS pixels (label areas included).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Margins {
+    /// Space left of the plot area (y labels).
+    pub left: f64,
+    /// Space right of the plot area.
+    pub right: f64,
+    /// Space above the plot area.
+    pub top: f64,
+    /// Space below the plot area (x labels).
+    pub bottom: f64,
+}
+
+impl Margins {
+    /// The plot area of a `width × height` canvas (never smaller than 1 px).
+    pub fn area(&self, width: f64, height: f64) -> PixelRect {
+        PixelRect {
+            left: self.left,
+            top: self.top,
+            width: (width - self.left - self.right).max(1.0),
+            height: (height - self.top - self.bottom).max(1.0),
+        }
+    }
+}
+
+/// Ranges that show `x` × `y` in `area` with the same scale on both axes (a circle stays
+/// round), centred on the data.
+pub fn fit_equal_aspect(x: Span, y: Span, area: PixelRect) -> (Span, Span) {
+    let sx = x.len() / area.width;
+    let sy = y.len() / area.height;
+    let s = sx.max(sy).max(f64::MIN_POSITIVE);
+    let hw = 0.5 * s * area.width;
+    let hh = 0.5 * s * area.height;
+    (
+        Span::new(x.mid() - hw, x.mid() + hw),
+        Span::new(y.mid() - hh, y.mid() + hh),
+    )
+}
+
+/// The visible time window of the time plots.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeWindow {
+    /// Start, s.
+    pub t0: f64,
+    /// End, s.
+    pub t1: f64,
+}
+
+impl TimeWindow {
+    /// Shortest window allowed, s.
+    pub const MIN_SPAN: f64 = 1e-3;
+
+    /// The window `[t0, t1]`, ordered.
+    pub fn new(a: f64, b: f64) -> Self {
+        let s = Span::new(a, b);
+        TimeWindow { t0: s.lo, t1: s.hi }
+    }
+
+    /// Length, s.
+    pub fn span(&self) -> f64 {
+        self.t1 - self.t0
+    }
+
+    /// Zoom by `factor` (< 1 zooms in) keeping time `about` at the same place, then keep
+    /// the result inside `full`.
+    pub fn zoom(&self, factor: f64, about: f64, full: TimeWindow) -> TimeWindow {
+        let about = about.clamp(self.t0, self.t1);
+        let span = (self.span() * factor).clamp(Self::MIN_SPAN.min(full.span()), full.span());
+        let left = if self.span() > 0.0 {
+            (about - self.t0) / self.span()
+        } else {
+            0.5
+        };
+        TimeWindow::new(about - left * span, about - left * span + span).within(full)
+    }
+
+    /// Shift by `dt` seconds, staying inside `full`.
+    pub fn pan(&self, dt: f64, full: TimeWindow) -> TimeWindow {
+        TimeWindow::new(self.t0 + dt, self.t1 + dt).within(full)
+    }
+
+    /// The same length moved (and if needed shortened) to lie inside `full`.
+    pub fn within(&self, full: TimeWindow) -> TimeWindow {
+        let span = self.span().min(full.span());
+        let t0 = self.t0.clamp(full.t0, full.t1 - span);
+        TimeWindow { t0, t1: t0 + span }
+    }
+
+    /// Whether this window shows all of `full`.
+    pub fn covers(&self, full: TimeWindow) -> bool {
+        self.t0 <= full.t0 && self.t1 >= full.t1
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    fn transform() -> PlotTransform {
+        PlotTransform {
+            x: Span::new(-30.0, 30.0),
+            y: Span::new(-10.0, 50.0),
+            area: PixelRect {
+                left: 40.0,
+                top: 10.0,
+                width: 300.0,
+                height: 300.0,
+            },
+        }
+    }
+
+    #[test]
+    fn pixel_data_round_trip() {
+        let t = transform();
+        for &(x, y) in &[(0.0, 0.0), (-30.0, 50.0), (12.5, -3.25), (29.0, 49.0)] {
+            let (px, py) = t.to_pixel(x, y);
+            let (bx, by) = t.to_data(px, py);
+            assert!((bx - x).abs() < 1e-9 && (by - y).abs() < 1e-9);
+        }
+        assert_eq!(t.to_pixel(-30.0, 50.0), (40.0, 10.0));
+        assert_eq!(t.to_pixel(30.0, -10.0), (340.0, 310.0));
+    }
+
+    #[test]
+    fn hit_finds_nearest_within_radius() {
+        let t = transform();
+        let pts = [(0.0, 0.0), (1.0, 0.0), (20.0, 20.0)];
+        let (px, py) = t.to_pixel(0.9, 0.1);
+        assert_eq!(t.hit(&pts, px, py, 8.0), Some(1));
+        assert_eq!(t.hit(&pts, 0.0, 0.0, 8.0), None);
+    }
+
+    #[test]
+    fn equal_aspect_keeps_scale() {
+        let area = PixelRect {
+            left: 0.0,
+            top: 0.0,
+            width: 400.0,
+            height: 200.0,
+        };
+        let (x, y) = fit_equal_aspect(Span::new(-1.0, 1.0), Span::new(-1.0, 1.0), area);
+        assert!((x.len() / area.width - y.len() / area.height).abs() < 1e-12);
+        assert!(x.lo <= -1.0 && x.hi >= 1.0 && y.lo <= -1.0 && y.hi >= 1.0);
+    }
+
+    #[test]
+    fn zoom_keeps_anchor_and_stays_inside() {
+        let full = TimeWindow::new(0.0, 10.0);
+        let z = full.zoom(0.5, 2.0, full);
+        assert!((z.span() - 5.0).abs() < 1e-12);
+        assert!(
+            (z.t0 - 1.0).abs() < 1e-12,
+            "anchor 2 s stays at 20 % of the width"
+        );
+        let out = z.zoom(4.0, 5.0, full);
+        assert_eq!(out, full);
+        let p = z.pan(100.0, full);
+        assert!((p.t1 - 10.0).abs() < 1e-12 && (p.span() - 5.0).abs() < 1e-12);
+    }
+}

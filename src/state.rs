@@ -1,0 +1,619 @@
+//! The dashboard's state: one `Scenario` signal is the single source of truth; the run
+//! (trace and metrics) is a memo derived from it; editors go through [`AppState::edit`],
+//! which validates and never replaces the last good scenario with a bad one. Effects push
+//! the scenario outward only: to `localStorage` at once and, debounced, to the URL.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use leptos::prelude::*;
+use wasm_bindgen::JsCast as _;
+use wasm_bindgen::JsValue;
+use xytune_core::metrics::Metrics;
+use xytune_core::nurbs::{ContourPreset, Nurbs};
+use xytune_core::presets;
+use xytune_core::scenario::{ControllerKind, Scenario};
+use xytune_core::sim::{self, Trace};
+
+use crate::diagnose;
+use crate::plots::transform::{Span, TimeWindow};
+use crate::url;
+
+/// `localStorage` key of the working scenario (JSON).
+pub const STORAGE_KEY: &str = "xytune.scenario.v1";
+/// `localStorage` key of the explicit theme choice.
+pub const THEME_KEY: &str = "xytune.theme";
+/// Global array of the last edit-to-redraw durations, ms.
+pub const TIMINGS_GLOBAL: &str = "__xytuneTimings";
+/// Global array of the last simulation durations, ms.
+pub const SIM_TIMINGS_GLOBAL: &str = "__xytuneSimTimings";
+/// Global array of the last metrics durations, ms.
+pub const METRICS_TIMINGS_GLOBAL: &str = "__xytuneMetricsTimings";
+/// How many durations the globals keep.
+pub const MAX_TIMINGS: u32 = 500;
+/// Delay of the URL write after the last edit.
+pub const URL_DEBOUNCE: Duration = Duration::from_millis(250);
+
+/// Where a message of the error banner comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NoticeKind {
+    /// A shared link could not be opened.
+    Link,
+    /// An edit was refused.
+    Edit,
+    /// A file could not be imported.
+    Import,
+    /// The saved scenario could not be restored.
+    Storage,
+}
+
+/// A message for the error banner.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Notice {
+    /// Its origin.
+    pub kind: NoticeKind,
+    /// What happened and what the page did about it.
+    pub text: String,
+}
+
+/// Light or dark.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Theme {
+    /// Dark text on light backgrounds.
+    Light,
+    /// Light text on dark backgrounds.
+    Dark,
+}
+
+impl Theme {
+    /// The `data-theme` value.
+    pub fn id(self) -> &'static str {
+        match self {
+            Theme::Light => "light",
+            Theme::Dark => "dark",
+        }
+    }
+}
+
+/// The scenario the page opens with and what to tell the user about it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Startup {
+    /// The scenario to show.
+    pub scenario: Scenario,
+    /// A message for the banner, if a link or the saved state was rejected.
+    pub notice: Option<Notice>,
+}
+
+/// The scenario of a first visit and of "reset": the reproduction preset.
+pub fn default_scenario() -> Scenario {
+    presets::reproduction()
+}
+
+/// Decide the opening scenario: a valid link wins, then the saved scenario, then the
+/// default. A rejected link or saved scenario is explained, naming the problem.
+pub fn resolve_startup(link_token: Option<&str>, stored_json: Option<&str>) -> Startup {
+    let (fallback, fallback_name, stored_err) = match stored_json.map(diagnose::parse_scenario) {
+        Some(Ok(s)) => (s, "your last saved scenario", None),
+        Some(Err(e)) => (default_scenario(), "the default scenario", Some(e)),
+        None => (default_scenario(), "the default scenario", None),
+    };
+    match link_token {
+        Some(tok) => match diagnose::parse_scenario(tok) {
+            Ok(scenario) => Startup {
+                scenario,
+                notice: None,
+            },
+            Err(e) => Startup {
+                scenario: fallback,
+                notice: Some(Notice {
+                    kind: NoticeKind::Link,
+                    text: format!(
+                        "The shared link could not be opened: {e}. Showing {fallback_name} instead."
+                    ),
+                }),
+            },
+        },
+        None => Startup {
+            scenario: fallback,
+            notice: stored_err.map(|e| Notice {
+                kind: NoticeKind::Storage,
+                text: format!(
+                    "The saved scenario could not be restored: {e}. Showing the default scenario."
+                ),
+            }),
+        },
+    }
+}
+
+/// One finished simulation with its indices.
+#[derive(Debug)]
+pub struct Run {
+    /// The scenario that was run.
+    pub scenario: Scenario,
+    /// The samples.
+    pub trace: Trace,
+    /// Performance indices.
+    pub metrics: Metrics,
+    /// The contour.
+    pub curve: Nurbs,
+}
+
+/// Run `s` and compute its metrics.
+pub fn simulate(s: &Scenario) -> Result<Run, String> {
+    let curve = s.contour.build().map_err(|e| format!("contour: {e}"))?;
+    let t0 = now_ms();
+    let trace = sim::run(s).map_err(|e| e.to_string())?;
+    let t1 = now_ms();
+    let metrics = Metrics::of(&trace, &curve);
+    push_timing(SIM_TIMINGS_GLOBAL, t1 - t0);
+    push_timing(METRICS_TIMINGS_GLOBAL, now_ms() - t1);
+    Ok(Run {
+        scenario: s.clone(),
+        trace,
+        metrics,
+        curve,
+    })
+}
+
+/// A trace imported from a run-log CSV, shown over the plots.
+#[derive(Debug)]
+pub struct ImportedLog {
+    /// File name.
+    pub name: String,
+    /// The samples.
+    pub trace: Trace,
+}
+
+/// The paper's comparison on one scenario: conventional CMAC SMC versus DFCMACSMC.
+#[derive(Debug)]
+pub struct PaperComparison {
+    /// The scenario both ran on (controller aside).
+    pub scenario: Scenario,
+    /// Conventional CMAC SMC.
+    pub cmac: Arc<Run>,
+    /// DFCMACSMC.
+    pub dfc: Arc<Run>,
+}
+
+/// Run the paper comparison on `s`.
+pub fn paper_comparison(s: &Scenario) -> Result<PaperComparison, String> {
+    let cmac = simulate(&s.clone().with_controller(ControllerKind::CmacSmc))?;
+    let dfc = simulate(&s.clone().with_controller(ControllerKind::Dfcmacsmc))?;
+    Ok(PaperComparison {
+        scenario: s.clone(),
+        cmac: Arc::new(cmac),
+        dfc: Arc::new(dfc),
+    })
+}
+
+/// Improvement of `new` over `base` in percent (positive = `new` is lower, i.e. better).
+pub fn improvement(base: f64, new: f64) -> Option<f64> {
+    (base.abs() > f64::MIN_POSITIVE && base.is_finite() && new.is_finite())
+        .then(|| (base - new) / base * 100.0)
+}
+
+/// The preset whose contour `s` uses, if it is unedited.
+pub fn preset_of(s: &Scenario) -> Option<ContourPreset> {
+    ContourPreset::ALL
+        .into_iter()
+        .find(|p| p.spec() == s.contour)
+}
+
+/// `performance.now()` in ms (0 without a window).
+pub fn now_ms() -> f64 {
+    web_sys::window()
+        .and_then(|w| w.performance())
+        .map(|p| p.now())
+        .unwrap_or(0.0)
+}
+
+/// Append `ms` to the global array `name` (created on first use), keeping the last
+/// [`MAX_TIMINGS`].
+pub fn push_timing(name: &str, ms: f64) {
+    let Some(w) = web_sys::window() else { return };
+    let key = JsValue::from_str(name);
+    let arr = match js_sys::Reflect::get(&w, &key)
+        .ok()
+        .and_then(|v| v.dyn_into::<js_sys::Array>().ok())
+    {
+        Some(a) => a,
+        None => {
+            let a = js_sys::Array::new();
+            let _ = js_sys::Reflect::set(&w, &key, &a);
+            a
+        }
+    };
+    arr.push(&JsValue::from_f64(ms));
+    while arr.length() > MAX_TIMINGS {
+        arr.shift();
+    }
+}
+
+/// Make sure the timing globals exist (empty) so a benchmark can read them at once.
+pub fn init_timing_globals() {
+    let Some(w) = web_sys::window() else { return };
+    for name in [TIMINGS_GLOBAL, SIM_TIMINGS_GLOBAL, METRICS_TIMINGS_GLOBAL] {
+        let key = JsValue::from_str(name);
+        let exists = js_sys::Reflect::get(&w, &key)
+            .map(|v| v.is_instance_of::<js_sys::Array>())
+            .unwrap_or(false);
+        if !exists {
+            let _ = js_sys::Reflect::set(&w, &key, &js_sys::Array::new());
+        }
+    }
+}
+
+/// Edit-to-redraw timing: an edit marks its start; every canvas draw marks its end; the
+/// duration from an edit to the last draw it caused goes to `window.__xytuneTimings`.
+#[derive(Debug, Clone, Copy)]
+pub struct RedrawTimer {
+    pending: StoredValue<Option<f64>>,
+    last_draw: StoredValue<f64>,
+}
+
+impl RedrawTimer {
+    fn new() -> Self {
+        RedrawTimer {
+            pending: StoredValue::new(None),
+            last_draw: StoredValue::new(0.0),
+        }
+    }
+
+    /// An edit is about to change the scenario.
+    pub fn mark_edit(&self) {
+        let now = now_ms();
+        // A previous edit whose redraw has finished is recorded now (pointer events can run
+        // before the timer below).
+        self.flush();
+        if self.pending.try_get_value() == Some(None) {
+            self.pending.try_set_value(Some(now));
+            let this = *self;
+            // Effects run as microtasks, so a zero timeout runs after the whole redraw.
+            set_timeout(move || this.flush(), Duration::ZERO);
+        }
+    }
+
+    /// A canvas has just been drawn.
+    pub fn mark_drawn(&self) {
+        self.last_draw.try_set_value(now_ms());
+    }
+
+    fn flush(&self) {
+        let Some(Some(t0)) = self.pending.try_get_value() else {
+            return;
+        };
+        let Some(end) = self.last_draw.try_get_value() else {
+            return;
+        };
+        if end >= t0 {
+            push_timing(TIMINGS_GLOBAL, end - t0);
+            self.pending.try_set_value(None);
+        }
+    }
+}
+
+/// Everything the components share. `Copy`: it holds only signal handles.
+#[derive(Debug, Clone, Copy)]
+pub struct AppState {
+    /// The working scenario: always valid.
+    pub scenario: RwSignal<Scenario>,
+    /// The contour of the scenario.
+    pub curve: Memo<Nurbs>,
+    /// The run of the scenario.
+    pub run: Memo<Result<Arc<Run>, String>>,
+    /// The error banner.
+    pub notice: RwSignal<Option<Notice>>,
+    /// A short status line (clamped values, copied links): polite, not an error.
+    pub status: RwSignal<Option<String>>,
+    /// The pinned baseline run.
+    pub baseline: RwSignal<Option<Arc<Run>>>,
+    /// An imported run log.
+    pub imported: RwSignal<Option<Arc<ImportedLog>>>,
+    /// The last paper comparison.
+    pub comparison: RwSignal<Option<Arc<PaperComparison>>>,
+    /// Visible time window of the time plots (`None` = the whole run).
+    pub time_view: RwSignal<Option<TimeWindow>>,
+    /// Time cursor, s.
+    pub cursor: RwSignal<Option<f64>>,
+    /// Selected control point.
+    pub selected_point: RwSignal<Option<usize>>,
+    /// Contour view ranges frozen while a point is dragged (mm).
+    pub frozen_view: RwSignal<Option<(Span, Span)>>,
+    /// Tracking-error exaggeration of the actual path on the contour plot.
+    pub exaggeration: RwSignal<f64>,
+    /// Explicit theme choice (`None` = follow the system).
+    pub theme_choice: RwSignal<Option<Theme>>,
+    /// Whether the system prefers dark.
+    pub system_dark: RwSignal<bool>,
+    /// The theme in effect.
+    pub theme: Memo<Theme>,
+    /// Bumped when the window is resized (canvases redraw).
+    pub layout_tick: RwSignal<u32>,
+    /// The share token of the scenario as last written to the URL.
+    pub share_token: RwSignal<String>,
+    /// Edit-to-redraw timing.
+    pub timer: RedrawTimer,
+}
+
+impl AppState {
+    /// Signals and memos for `startup` (no effects; see [`AppState::install_effects`]).
+    pub fn new(startup: Startup) -> Self {
+        let token = startup.scenario.to_token();
+        let scenario = RwSignal::new(startup.scenario);
+        let curve = Memo::new(move |_| {
+            scenario.with(|s| {
+                s.contour
+                    .build()
+                    .unwrap_or_else(|_| ContourPreset::Circle.curve())
+            })
+        });
+        let run = Memo::new_with_compare(
+            move |_| scenario.with(|s| simulate(s).map(Arc::new)),
+            |_, _| true,
+        );
+        let theme_choice = RwSignal::new(None);
+        let system_dark = RwSignal::new(false);
+        let theme = Memo::new(move |_| {
+            theme_choice.get().unwrap_or(if system_dark.get() {
+                Theme::Dark
+            } else {
+                Theme::Light
+            })
+        });
+        AppState {
+            scenario,
+            curve,
+            run,
+            notice: RwSignal::new(startup.notice),
+            status: RwSignal::new(None),
+            baseline: RwSignal::new(None),
+            imported: RwSignal::new(None),
+            comparison: RwSignal::new(None),
+            time_view: RwSignal::new(None),
+            cursor: RwSignal::new(None),
+            selected_point: RwSignal::new(None),
+            frozen_view: RwSignal::new(None),
+            exaggeration: RwSignal::new(1.0),
+            theme_choice,
+            system_dark,
+            theme,
+            layout_tick: RwSignal::new(0),
+            share_token: RwSignal::new(token),
+            timer: RedrawTimer::new(),
+        }
+    }
+
+    /// Apply `change` to a copy of the scenario; if it succeeds and the result validates,
+    /// it becomes the scenario. Otherwise the banner says why and nothing changes.
+    pub fn edit(&self, change: impl FnOnce(&mut Scenario) -> Result<(), String>) -> bool {
+        let mut next = self.scenario.get_untracked();
+        if let Err(msg) = change(&mut next) {
+            self.report(
+                NoticeKind::Edit,
+                format!("{msg}. The edit was not applied."),
+            );
+            return false;
+        }
+        match next.validate() {
+            Ok(()) => {
+                self.commit(next);
+                true
+            }
+            Err(e) => {
+                self.report(
+                    NoticeKind::Edit,
+                    format!("{e}. The edit was not applied; the last good scenario is kept."),
+                );
+                false
+            }
+        }
+    }
+
+    /// Edit the contour through one of the `Nurbs` editing methods (knots stay valid).
+    pub fn edit_curve(
+        &self,
+        change: impl FnOnce(&Nurbs) -> Result<Nurbs, xytune_core::nurbs::NurbsError>,
+    ) -> bool {
+        self.edit(|s| {
+            let curve = s.contour.build().map_err(|e| format!("contour: {e}"))?;
+            let next = change(&curve).map_err(|e| format!("contour: {e}"))?;
+            s.contour = next.to_spec();
+            Ok(())
+        })
+    }
+
+    /// Replace the whole scenario (preset, reset, import, link), if it validates.
+    pub fn replace(&self, next: Scenario) -> Result<(), String> {
+        next.validate().map_err(|e| e.to_string())?;
+        self.selected_point.set(None);
+        self.frozen_view.set(None);
+        self.commit(next);
+        Ok(())
+    }
+
+    fn commit(&self, next: Scenario) {
+        if self
+            .notice
+            .with_untracked(|n| n.as_ref().is_some_and(|n| n.kind == NoticeKind::Edit))
+        {
+            self.notice.set(None);
+        }
+        if self.scenario.with_untracked(|s| *s == next) {
+            return;
+        }
+        self.timer.mark_edit();
+        self.scenario.set(next);
+    }
+
+    /// Show `text` in the error banner.
+    pub fn report(&self, kind: NoticeKind, text: String) {
+        self.notice.set(Some(Notice { kind, text }));
+    }
+
+    /// Show a non-error status line.
+    pub fn say(&self, text: String) {
+        self.status.set(Some(text));
+    }
+
+    /// Load a scenario from a share token or JSON text (link or file); on failure the
+    /// banner explains and the current scenario stays.
+    pub fn load_text(&self, input: &str, kind: NoticeKind, what: &str) -> bool {
+        match diagnose::parse_scenario(input).and_then(|s| self.replace(s)) {
+            Ok(()) => {
+                if self
+                    .notice
+                    .with_untracked(|n| n.as_ref().is_some_and(|n| n.kind == kind))
+                {
+                    self.notice.set(None);
+                }
+                true
+            }
+            Err(e) => {
+                self.report(
+                    kind,
+                    format!("{what} could not be opened: {e}. The current scenario is kept."),
+                );
+                false
+            }
+        }
+    }
+
+    /// Pin the current run as the baseline.
+    pub fn pin_baseline(&self) {
+        if let Ok(run) = self.run.get_untracked() {
+            self.baseline.set(Some(run));
+        }
+    }
+
+    /// The whole-run time window of the current trace.
+    pub fn full_window(&self) -> TimeWindow {
+        self.run.with_untracked(|r| match r {
+            Ok(run) if run.trace.len() > 1 => TimeWindow::new(
+                run.trace.t.first().copied().unwrap_or(0.0),
+                run.trace.t.last().copied().unwrap_or(1.0),
+            ),
+            _ => TimeWindow::new(0.0, 1.0),
+        })
+    }
+
+    /// The visible time window (the whole run unless zoomed).
+    pub fn window(&self) -> TimeWindow {
+        let full = self.full_window();
+        self.time_view.get().map(|w| w.within(full)).unwrap_or(full)
+    }
+
+    /// Effects that push state outward: storage, URL, theme; and the window listeners.
+    pub fn install_effects(&self) {
+        let st = *self;
+        init_timing_globals();
+
+        // Saved at once on every change: nothing is lost on reload.
+        Effect::new(move |_| {
+            st.scenario.with(save_stored);
+        });
+
+        // The URL fragment, debounced so typing or dragging does not flood replaceState.
+        let mut write_url = debounce(URL_DEBOUNCE, move |()| {
+            let token = st.scenario.with_untracked(Scenario::to_token);
+            url::write_token(&token);
+            st.share_token.set(token);
+        });
+        Effect::new(move |prev: Option<()>| {
+            st.scenario.track();
+            if prev.is_none() {
+                // Opening the page writes the fragment at once.
+                let token = st.scenario.with_untracked(Scenario::to_token);
+                url::write_token(&token);
+                st.share_token.set(token);
+            } else {
+                write_url(());
+            }
+        });
+
+        // The theme on <html data-theme>.
+        if let Some(saved) = load_key(THEME_KEY) {
+            st.theme_choice.set(match saved.as_str() {
+                "dark" => Some(Theme::Dark),
+                "light" => Some(Theme::Light),
+                _ => None,
+            });
+        }
+        if let Some(mq) = web_sys::window()
+            .and_then(|w| w.match_media("(prefers-color-scheme: dark)").ok())
+            .flatten()
+        {
+            st.system_dark.set(mq.matches());
+            let cb = wasm_bindgen::closure::Closure::<dyn Fn(web_sys::MediaQueryListEvent)>::new(
+                move |e: web_sys::MediaQueryListEvent| st.system_dark.set(e.matches()),
+            );
+            let _ = mq.add_event_listener_with_callback("change", cb.as_ref().unchecked_ref());
+            cb.forget();
+        }
+        Effect::new(move |_| {
+            let theme = st.theme.get();
+            if let Some(root) = web_sys::window()
+                .and_then(|w| w.document())
+                .and_then(|d| d.document_element())
+            {
+                let _ = root.set_attribute("data-theme", theme.id());
+            }
+        });
+
+        // A link pasted into the address bar of an open page.
+        let hash = window_event_listener(leptos::ev::hashchange, move |_| {
+            if let Some(tok) = url::token_from_fragment(&url::current_fragment()) {
+                if tok != st.share_token.get_untracked() {
+                    st.load_text(&tok, NoticeKind::Link, "The shared link");
+                }
+            }
+        });
+        let resize = window_event_listener(leptos::ev::resize, move |_| {
+            st.layout_tick.update(|n| *n = n.wrapping_add(1));
+        });
+        on_cleanup(move || {
+            hash.remove();
+            resize.remove();
+        });
+    }
+
+    /// Choose light or dark explicitly (remembered).
+    pub fn set_theme(&self, theme: Theme) {
+        self.theme_choice.set(Some(theme));
+        save_key(THEME_KEY, theme.id());
+    }
+}
+
+/// The opening scenario of this page: the URL fragment, else `localStorage`, else default.
+pub fn startup_from_environment() -> Startup {
+    let token = url::token_from_fragment(&url::current_fragment());
+    let stored = load_key(STORAGE_KEY);
+    resolve_startup(token.as_deref(), stored.as_deref())
+}
+
+fn storage() -> Option<web_sys::Storage> {
+    web_sys::window()?.local_storage().ok()?
+}
+
+fn load_key(key: &str) -> Option<String> {
+    storage()?.get_item(key).ok()?
+}
+
+fn save_key(key: &str, value: &str) {
+    if let Some(s) = storage() {
+        if let Err(e) = s.set_item(key, value) {
+            leptos::logging::warn!("could not save {key}: {e:?}");
+        }
+    }
+}
+
+/// Save the working scenario.
+pub fn save_stored(s: &Scenario) {
+    save_key(STORAGE_KEY, &s.to_json());
+}
+
+/// Forget the saved scenario.
+pub fn clear_stored() {
+    if let Some(s) = storage() {
+        let _ = s.remove_item(STORAGE_KEY);
+    }
+}

@@ -1,0 +1,417 @@
+// End-to-end tests: the release build of the dashboard (dist/) in real Chromium.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { serveDist } from './serve.mjs';
+import { launch, inkedPixels, ARTIFACTS } from './browser.mjs';
+import { decodeToken, encodeToken, tokenOf } from './token.mjs';
+
+const UM = /^\d+\.\d{2} µm$/;
+
+let srv, ctx;
+before(async () => {
+  srv = await serveDist(path.resolve('dist'));
+  ctx = await launch();
+});
+after(async () => {
+  await ctx?.close();
+  srv?.server.close();
+});
+
+/** Open the page at `hash` (or none); waits until the dashboard has rendered its metrics. */
+async function open(hash = '', { clearStorage = false } = {}) {
+  const page = await ctx.newPage();
+  if (clearStorage) await clearStorageOf(page);
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(String(e)));
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  await page.goto(srv.base + hash);
+  await page.waitForSelector('[data-testid=contour-canvas]', { timeout: 20000 });
+  await page.waitForFunction(
+    () => /µm$/.test(document.querySelector('[data-testid=metric-ate]')?.textContent ?? ''),
+    null, { timeout: 20000 },
+  );
+  return { page, errors };
+}
+
+/** Clear the origin's localStorage from a page of the origin that does not run the app. */
+async function clearStorageOf(page) {
+  await page.goto(srv.base + 'blank');
+  await page.evaluate(() => localStorage.clear());
+}
+
+const text = (page, id) => page.textContent(`[data-testid="${id}"]`);
+const shot = (page, name) => page.screenshot({ path: path.join(ARTIFACTS, name) });
+
+/** Wait until the URL fragment differs from `prev` (the URL write is debounced). */
+async function fragmentChange(page, prev) {
+  await page.waitForFunction((p) => location.hash !== p && location.hash.startsWith('#s=xy1.'), prev, { timeout: 5000 });
+  return page.evaluate(() => location.hash);
+}
+
+/** Centre of control point `i` in page coordinates. */
+async function handle(page, i) {
+  const box = await page.locator('[data-testid=contour-canvas]').boundingBox();
+  const handles = await page.getAttribute('[data-testid=contour-canvas]', 'data-handles');
+  const [x, y] = handles.split(';')[i].split(',').map(Number);
+  return { x: box.x + x, y: box.y + y };
+}
+
+async function download(page, testid) {
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click(`[data-testid="${testid}"]`)]);
+  const file = path.join(ARTIFACTS, dl.suggestedFilename());
+  await dl.saveAs(file);
+  return file;
+}
+
+test('the wasm starts: DOM rendered, metrics shown, contour canvas not blank', async () => {
+  const { page, errors } = await open('', { clearStorage: true });
+  const inked = await inkedPixels(page, 'contour-canvas');
+  assert.ok(inked > 500, `contour canvas has only ${inked} inked pixels`);
+  for (const id of ['metric-ate', 'metric-tesd', 'metric-max', 'metric-rms', 'metric-contour-mean']) {
+    assert.match(await text(page, id), UM, id);
+  }
+  for (const id of ['plot-position-x', 'plot-error', 'plot-current-x', 'plot-sliding']) {
+    assert.ok((await inkedPixels(page, id)) > 300, `${id} is drawn`);
+  }
+  assert.equal(await page.locator('#boot').count(), 0, 'the loading message is gone');
+  assert.match(page.url(), /#s=xy1\./, 'the scenario is in the URL');
+  const timings = await page.evaluate(() => Array.isArray(window.__xytuneTimings));
+  assert.ok(timings, 'window.__xytuneTimings exists');
+  await shot(page, 'start.png');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('every preset renders and changes the point count and the run', async () => {
+  const { page, errors } = await open('', { clearStorage: true });
+  const counts = { circle: 7, bowknot: 7, heart: 7, star: 13 };
+  const ates = new Set();
+  for (const name of ['bowknot', 'heart', 'star', 'circle']) {
+    await page.selectOption('[data-testid=preset-select]', name);
+    await page.waitForFunction((n) => document.querySelector('[data-testid=point-count]').textContent === `${n} control points`, counts[name]);
+    const inked = await inkedPixels(page, 'contour-canvas');
+    assert.ok(inked > 500, `${name}: only ${inked} inked pixels`);
+    ates.add(await text(page, 'metric-ate'));
+    await shot(page, `preset-${name}.png`);
+  }
+  assert.equal(ates.size, 4, `each preset has its own ATE: ${[...ates]}`);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('dragging a control point updates the URL and the ATE; the link restores it exactly', async () => {
+  const { page, errors } = await open('', { clearStorage: true });
+  const ate0 = await text(page, 'metric-ate');
+  const hash0 = await page.evaluate(() => location.hash);
+  const p = await handle(page, 1);
+  await page.mouse.move(p.x, p.y);
+  await page.mouse.down();
+  for (let k = 1; k <= 6; k++) await page.mouse.move(p.x + 6 * k, p.y - 4 * k);
+  await page.mouse.up();
+  const hash1 = await fragmentChange(page, hash0);
+  const ate1 = await text(page, 'metric-ate');
+  assert.notEqual(ate1, ate0, 'the run changed');
+  assert.equal(await page.inputValue('[data-testid=point-index]'), '1', 'the dragged point is selected');
+  const moved = decodeToken(tokenOf(hash1)).contour.points[1];
+  assert.ok(moved[0] > 0.025 && moved[1] > 0.025, `point moved right and up: ${moved}`);
+  assert.equal(await page.inputValue('[data-testid=preset-select]'), 'custom');
+  await shot(page, 'drag.png');
+
+  const fresh = await open(hash1);
+  assert.equal(await text(fresh.page, 'metric-ate'), ate1, 'same ATE from the link');
+  assert.equal(await text(fresh.page, 'metric-tesd'), await text(page, 'metric-tesd'));
+  assert.equal(await fresh.page.evaluate(() => location.hash), hash1, 'the link is kept as is');
+  assert.deepEqual([...errors, ...fresh.errors], []);
+  await fresh.page.close();
+  await page.close();
+});
+
+test('touch drags move a point too', async () => {
+  const { page } = await open('', { clearStorage: true });
+  const hash0 = await page.evaluate(() => location.hash);
+  const p = await handle(page, 3);
+  await page.evaluate(({ x, y }) => {
+    const c = document.querySelector('[data-testid=contour-canvas]');
+    const ev = (type, dx) => new PointerEvent(type, {
+      bubbles: true, cancelable: true, pointerType: 'touch', pointerId: 7, isPrimary: true,
+      button: 0, buttons: 1, clientX: x + dx + 9, clientY: y + 9,
+    });
+    c.dispatchEvent(ev('pointerdown', 0));
+    for (let k = 1; k <= 4; k++) c.dispatchEvent(ev('pointermove', -8 * k));
+    c.dispatchEvent(ev('pointerup', -32));
+  }, p);
+  const hash1 = await fragmentChange(page, hash0);
+  const pt = decodeToken(tokenOf(hash1)).contour.points[3];
+  assert.ok(pt[0] < -0.025, `point 3 moved left: ${pt}`);
+  await page.close();
+});
+
+test('corrupted and hostile links show the error banner and a working page', async () => {
+  // A saved scenario (star) to fall back to.
+  const { page: setup } = await open('', { clearStorage: true });
+  const before = await setup.evaluate(() => location.hash);
+  await setup.selectOption('[data-testid=preset-select]', 'star');
+  await setup.waitForFunction(() => document.querySelector('[data-testid=point-count]').textContent === '13 control points');
+  const good = tokenOf(await fragmentChange(setup, before));
+  const scenario = decodeToken(good);
+  await setup.close();
+
+  const nan = structuredClone(scenario); nan.plant.x.mass = NaN;
+  const nanString = structuredClone(scenario); nanString.gains.cmac.c1 = 'NaN';
+  const knots = structuredClone(scenario); knots.contour.knots = [...knots.contour.knots].reverse();
+  const huge = structuredClone(scenario);
+  huge.contour.points = Array.from({ length: 5000 }, () => [0, 0]);
+  huge.contour.weights = huge.contour.points.map(() => 1);
+  const long = structuredClone(scenario);
+  long.contour.points = Array.from({ length: 5000 }, (_, i) => [Math.sin(i) * 1e-2, Math.cos(i * 1.3) * 1e-2]);
+  long.contour.weights = long.contour.points.map(() => 1);
+  const v9 = structuredClone(scenario); v9.version = 9;
+  const cases = [
+    ['bad base64', 'xy1.@@not*base64@@', /base64/i],
+    ['truncated', good.slice(0, Math.floor(good.length / 2)), /corrupt|truncated|base64/i],
+    ['unknown token version', 'xy9.' + good.slice(4), /unknown token version/i],
+    ['unknown scenario version', encodeToken(v9), /version 9/],
+    ['NaN', encodeToken(nan), /plant\.x\.mass.*finite/],
+    ['NaN as text', encodeToken(nanString), /gains\.cmac\.c1/],
+    ['broken knots', encodeToken(knots), /knots/],
+    ['huge arrays', encodeToken(huge), /5000 control points/],
+    ['huge link', encodeToken(long), /longer than \d+ characters/],
+    ['deflate bomb', encodeToken({ version: 1, name: 'x'.repeat(2_000_000) }), /corrupt|truncated|larger/i],
+    ['garbage', 'hello%20world', /unknown token version/i],
+  ];
+  for (const [what, token, re] of cases) {
+    const { page, errors } = await open(`#s=${token}`);
+    const banner = await page.waitForSelector('[data-testid=error-banner]', { timeout: 5000 });
+    const msg = await banner.textContent();
+    assert.match(msg, re, `${what}: ${msg}`);
+    assert.match(msg, /last saved scenario/, `${what}: falls back to the saved scenario`);
+    assert.equal(await text(page, 'point-count'), '13 control points', `${what}: the saved star is shown`);
+    assert.match(await text(page, 'metric-ate'), UM, `${what}: the page works`);
+    assert.ok((await inkedPixels(page, 'contour-canvas')) > 500, `${what}: contour drawn`);
+    if (what === 'NaN') await shot(page, 'error-banner.png');
+    assert.deepEqual(errors, [], `${what}: no script errors`);
+    await page.close();
+  }
+  // Without a saved scenario the default is shown.
+  const page = await ctx.newPage();
+  await clearStorageOf(page);
+  await page.goto(srv.base + 'index.html#s=xy1.AAAA');
+  await page.waitForSelector('[data-testid=error-banner]', { timeout: 20000 });
+  assert.match(await text(page, 'error-banner'), /default scenario/);
+  assert.equal(await text(page, 'point-count'), '7 control points');
+  await page.close();
+});
+
+test('a typed NaN shows the banner and never replaces the last good scenario', async () => {
+  const { page, errors } = await open('', { clearStorage: true });
+  const ate = await text(page, 'metric-ate');
+  const hash = await page.evaluate(() => location.hash);
+  await page.fill('[data-testid="field-gains.cmac.c1"]', 'NaN');
+  await page.press('[data-testid="field-gains.cmac.c1"]', 'Enter');
+  await page.waitForSelector('[data-testid=error-banner]');
+  assert.match(await text(page, 'error-banner'), /gains\.cmac\.c1.*not a finite number/);
+  await page.waitForTimeout(400);
+  assert.equal(await text(page, 'metric-ate'), ate);
+  assert.equal(await page.evaluate(() => location.hash), hash, 'the URL keeps the last good scenario');
+  await page.reload();
+  await page.waitForSelector('[data-testid=metric-ate]');
+  assert.equal(await text(page, 'metric-ate'), ate, 'storage kept the last good scenario');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('reload and a fresh visit restore the saved scenario; reset returns to the preset', async () => {
+  const { page } = await open('', { clearStorage: true });
+  await page.selectOption('[data-testid=preset-select]', 'heart');
+  await page.selectOption('[data-testid=controller-kind]', 'smc');
+  await page.fill('[data-testid="field-gains.smc.c1"]', '80');
+  await page.press('[data-testid="field-gains.smc.c1"]', 'Enter');
+  await page.waitForTimeout(400);
+  const ate = await text(page, 'metric-ate');
+  await page.reload();
+  await page.waitForSelector('[data-testid=metric-ate]');
+  assert.equal(await text(page, 'metric-ate'), ate, 'reload keeps the scenario');
+
+  const visit = await open('');
+  assert.equal(await text(visit.page, 'metric-ate'), ate, 'storage restores it without a link');
+  assert.equal(await visit.page.inputValue('[data-testid=preset-select]'), 'heart');
+  assert.equal(await visit.page.inputValue('[data-testid=controller-kind]'), 'smc');
+  assert.equal(await visit.page.inputValue('[data-testid="field-gains.smc.c1"]'), '80');
+  await visit.page.click('[data-testid=reset]');
+  await visit.page.waitForFunction(() => document.querySelector('[data-testid=controller-kind]').value === 'dfcmacsmc');
+  assert.equal(await visit.page.inputValue('[data-testid=preset-select]'), 'heart', 'reset keeps the contour preset');
+  await visit.page.close();
+  await page.close();
+});
+
+test('scenario JSON export and import round-trip; a bad file is refused', async () => {
+  const { page, errors } = await open('', { clearStorage: true });
+  await page.selectOption('[data-testid=preset-select]', 'bowknot');
+  await page.click('[data-testid=tab-plant]');
+  await page.fill('[data-testid="field-plant.x.mass"]', '3.5');
+  await page.press('[data-testid="field-plant.x.mass"]', 'Enter');
+  const ate = await text(page, 'metric-ate');
+  const file = await download(page, 'export-json');
+  const json = JSON.parse(fs.readFileSync(file, 'utf8'));
+  assert.equal(json.version, 1);
+  assert.ok(Math.abs(json.plant.x.mass - 0.0035) < 1e-12, 'SI inside: 3.5 g = 0.0035 kg');
+
+  await page.selectOption('[data-testid=preset-select]', 'star');
+  await page.waitForFunction((a) => document.querySelector('[data-testid=metric-ate]').textContent !== a, ate);
+  await page.setInputFiles('[data-testid=import-json]', file);
+  await page.waitForFunction((a) => document.querySelector('[data-testid=metric-ate]').textContent === a, ate);
+  assert.equal(await page.inputValue('[data-testid=preset-select]'), 'bowknot');
+  assert.equal(await page.inputValue('[data-testid="field-plant.x.mass"]'), '3.5');
+
+  const broken = structuredClone(json); broken.contour.weights[2] = -1;
+  await page.setInputFiles('[data-testid=import-json]', {
+    name: 'broken.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(broken)),
+  });
+  await page.waitForSelector('[data-testid=error-banner]');
+  assert.match(await text(page, 'error-banner'), /broken\.json.*weights\[2\]/);
+  assert.equal(await text(page, 'metric-ate'), ate, 'the current scenario is kept');
+
+  // Drag and drop a scenario file anywhere on the page.
+  const dropped = structuredClone(json); dropped.name = 'dropped scenario'; dropped.gains.cmac.eta = 50;
+  await page.evaluate((t) => {
+    const dt = new DataTransfer();
+    dt.items.add(new File([t], 'dropped.json', { type: 'application/json' }));
+    const app = document.querySelector('.app');
+    app.dispatchEvent(new DragEvent('dragover', { dataTransfer: dt, bubbles: true, cancelable: true }));
+    app.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+  }, JSON.stringify(dropped));
+  await page.waitForFunction(() => document.querySelector('[data-testid=scenario-name]').value === 'dropped scenario');
+  assert.equal(await page.inputValue('[data-testid="field-gains.cmac.eta"]'), '50');
+  assert.equal(await page.locator('[data-testid=error-banner]').count(), 0, 'a good import clears the import error');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('trace CSV export has the trace header; a run-log CSV imports as an overlay', async () => {
+  const { page, errors } = await open('', { clearStorage: true });
+  const file = await download(page, 'export-csv');
+  const lines = fs.readFileSync(file, 'utf8').trimEnd().split('\n');
+  assert.ok(lines[0].startsWith('t,xd,yd,x,y,ex,ey,ux,uy'), lines[0]);
+  assert.equal(lines.length, 10001, 'header + one row per control period');
+  assert.equal(lines[1].split(',').length, lines[0].split(',').length);
+
+  // A "measured" log: the exported run with the X position offset by 20 µm.
+  const cols = lines[0].split(',');
+  const ix = cols.indexOf('x');
+  const log = [lines[0], ...lines.slice(1).map((l) => {
+    const c = l.split(',');
+    c[ix] = String(Number(c[ix]) + 20e-6);
+    return c.join(',');
+  })].join('\n');
+  await page.setInputFiles('[data-testid=import-csv]', {
+    name: 'stage-log.csv', mimeType: 'text/csv', buffer: Buffer.from(log),
+  });
+  await page.waitForSelector('[data-testid=clear-log]');
+  assert.match(await text(page, 'clear-log'), /stage-log\.csv/);
+  const legend = await page.textContent('.plot-card:has([data-testid=plot-position-x]) .legend');
+  assert.match(legend, /x log/);
+  await page.locator('.plot-grid').screenshot({ path: path.join(ARTIFACTS, 'log-overlay.png') });
+
+  await page.setInputFiles('[data-testid=import-csv]', {
+    name: 'junk.csv', mimeType: 'text/csv', buffer: Buffer.from('a,b\n1,2\n'),
+  });
+  await page.waitForSelector('[data-testid=error-banner]');
+  assert.match(await text(page, 'error-banner'), /junk\.csv.*column/);
+  await page.click('[data-testid=clear-log]');
+  await page.waitForSelector('[data-testid=clear-log]', { state: 'detached' });
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('each plot downloads as PNG', async () => {
+  const { page } = await open('', { clearStorage: true });
+  for (const id of ['png-error', 'png-contour']) {
+    const file = await download(page, id);
+    const head = fs.readFileSync(file).subarray(0, 8);
+    assert.deepEqual([...head], [0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a], `${id} is a PNG`);
+  }
+  await page.close();
+});
+
+test('time zoom, pan and cursor', async () => {
+  const { page, errors } = await open('', { clearStorage: true });
+  const whole = await text(page, 'time-window');
+  await page.click('[data-testid=zoom-in]');
+  const zoomed = await text(page, 'time-window');
+  assert.notEqual(zoomed, whole);
+  const plot = page.locator('[data-testid=plot-error]');
+  await plot.scrollIntoViewIfNeeded();
+  const box = await plot.boundingBox();
+  await page.mouse.move(box.x + box.width * 0.6, box.y + box.height / 2);
+  await page.mouse.wheel(0, -300);
+  await page.waitForFunction((z) => document.querySelector('[data-testid=time-window]').textContent !== z, zoomed);
+  assert.match(await text(page, 'cursor-readout'), /s$/, 'hovering set the cursor');
+  const beforePan = await text(page, 'time-window');
+  await page.mouse.down();
+  await page.mouse.move(box.x + box.width * 0.3, box.y + box.height / 2, { steps: 4 });
+  await page.mouse.up();
+  assert.notEqual(await text(page, 'time-window'), beforePan, 'drag pans');
+  await plot.focus();
+  await page.keyboard.press('0');
+  assert.equal(await text(page, 'time-window'), whole, '0 resets the zoom');
+  await page.fill('[data-testid=time-cursor]', '2.5');
+  assert.equal(await text(page, 'cursor-readout'), '2.500 s');
+  await shot(page, 'cursor.png');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('paper comparison and a pinned baseline', async () => {
+  const { page, errors } = await open('', { clearStorage: true });
+  await page.click('[data-testid=paper-compare]');
+  await page.waitForSelector('[data-testid=paper-table]');
+  for (const id of ['improve-ate', 'improve-tesd', 'improve-chattering']) {
+    assert.match(await text(page, id), /^[+−±]\d+\.\d %$/, id);
+  }
+  await page.click('[data-testid=pin-baseline]');
+  await page.waitForSelector('[data-testid=baseline-table]');
+  await page.fill('[data-testid="field-gains.cmac.c1"]', '100');
+  await page.press('[data-testid="field-gains.cmac.c1"]', 'Enter');
+  await page.waitForSelector('[data-testid=delta-ate]');
+  assert.match(await text(page, 'delta-ate'), /µm.*vs baseline/);
+  assert.ok(await page.isVisible('.stale'), 'the comparison says it is outdated');
+  await page.locator('.compare-card').screenshot({ path: path.join(ARTIFACTS, 'comparison.png') });
+  await shot(page, 'baseline.png');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('dark theme, laptop width and accessible names', async () => {
+  const { page, errors } = await open('', { clearStorage: true });
+  await page.keyboard.press('Tab');
+  assert.equal(await page.evaluate(() => document.activeElement.className), 'skip-link', 'the skip link comes first');
+  await page.click('[data-testid=theme-toggle]');
+  assert.equal(await page.getAttribute('html', 'data-theme'), 'dark');
+  await page.waitForTimeout(100);
+  assert.ok((await inkedPixels(page, 'contour-canvas')) > 500);
+  await shot(page, 'dark.png');
+  await page.setViewportSize({ width: 1280, height: 800 });
+  await page.waitForTimeout(150);
+  const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
+  assert.ok(overflow <= 0, `no horizontal scrolling at 1280 px (${overflow} px)`);
+  await shot(page, 'laptop-1280-dark.png');
+  await page.click('[data-testid=theme-toggle]');
+  await page.setViewportSize({ width: 1024, height: 768 });
+  await page.waitForTimeout(150);
+  assert.ok((await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth)) <= 0);
+  await page.screenshot({ path: path.join(ARTIFACTS, 'narrow-1024.png'), fullPage: true });
+
+  const unnamed = await page.evaluate(() => [...document.querySelectorAll('input, select, button')]
+    .filter((el) => !el.closest('[hidden]') && el.type !== 'hidden')
+    .filter((el) => {
+      const byLabel = el.labels && [...el.labels].some((l) => l.textContent.trim());
+      return !(byLabel || el.getAttribute('aria-label') || el.getAttribute('aria-labelledby')
+        || (el.tagName === 'BUTTON' && el.textContent.trim()) || el.getAttribute('aria-hidden') === 'true');
+    })
+    .map((el) => el.outerHTML.slice(0, 80)));
+  assert.deepEqual(unnamed, [], 'every control has an accessible name');
+  assert.deepEqual(errors, []);
+  await page.close();
+});

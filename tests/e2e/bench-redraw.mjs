@@ -1,0 +1,103 @@
+// Benchmark (not a test): edit-to-redraw time of the release page in headless Chromium.
+// A scripted sequence of edits (control-point drag steps, gain changes, slider moves,
+// keyboard nudges); each edit records performance.now() from the edit to the end of the
+// last canvas redraw it caused in window.__xytuneTimings. Prints median and worst.
+//
+//   bash scripts/build-page.sh && node tests/e2e/bench-redraw.mjs
+import path from 'node:path';
+import { serveDist } from './serve.mjs';
+import { launch } from './browser.mjs';
+
+const DRAG_STEPS = 24;
+const GAINS = [250, 200, 150, 120, 100, 80, 60, 90, 130, 170, 220, 300];
+const KEYS = 8;
+
+const stats = (xs) => {
+  const s = [...xs].sort((a, b) => a - b);
+  const q = (p) => s[Math.min(s.length - 1, Math.floor(p * s.length))];
+  return {
+    n: s.length,
+    median: s.length % 2 ? s[(s.length - 1) / 2] : 0.5 * (s[s.length / 2 - 1] + s[s.length / 2]),
+    p90: q(0.9),
+    worst: s[s.length - 1],
+    best: s[0],
+  };
+};
+const fmt = (x) => x.toFixed(1).padStart(6);
+
+const srv = await serveDist(path.resolve('dist'));
+const ctx = await launch();
+const page = await ctx.newPage();
+await page.goto(srv.base + 'blank');
+await page.evaluate(() => localStorage.clear());
+await page.goto(srv.base);
+await page.waitForFunction(
+  () => /µm$/.test(document.querySelector('[data-testid=metric-ate]')?.textContent ?? ''),
+  null, { timeout: 30000 },
+);
+await page.waitForTimeout(300);
+const count = () => page.evaluate(() => window.__xytuneTimings.length);
+/** Run `act`, then wait until it has recorded one more timing. */
+async function edit(act) {
+  const n = await count();
+  await act();
+  await page.waitForFunction((k) => window.__xytuneTimings.length > k, n, { timeout: 10000 });
+}
+
+// Warm-up edit (first run of freshly compiled wasm tiers up the JIT); not counted.
+await edit(async () => {
+  await page.fill('[data-testid="field-gains.cmac.c1"]', '310');
+  await page.press('[data-testid="field-gains.cmac.c1"]', 'Enter');
+});
+const warm = await count();
+
+// 1. Drag control point 1 in small steps.
+await page.evaluate(() => window.scrollTo(0, 0));
+const box = await page.locator('[data-testid=contour-canvas]').boundingBox();
+const [hx, hy] = (await page.getAttribute('[data-testid=contour-canvas]', 'data-handles'))
+  .split(';')[1].split(',').map(Number);
+await page.mouse.move(box.x + hx, box.y + hy);
+await page.mouse.down();
+for (let k = 1; k <= DRAG_STEPS; k++) {
+  await edit(() => page.mouse.move(box.x + hx + 2 * k, box.y + hy - 1.5 * k));
+}
+await page.mouse.up();
+
+// 2. Gain changes typed into fields.
+for (const g of GAINS) {
+  await edit(async () => {
+    await page.fill('[data-testid="field-gains.cmac.c1"]', String(g));
+    await page.press('[data-testid="field-gains.cmac.c1"]', 'Enter');
+  });
+}
+
+// 3. Slider moves (reaching gain) and keyboard nudges of the selected point.
+for (const pos of [300, 450, 600, 750]) {
+  await edit(() => page.locator('[data-testid="slider-gains.cmac.eta"]').fill(String(pos)));
+}
+await page.locator('[data-testid=contour-canvas]').focus();
+for (let k = 0; k < KEYS; k++) {
+  await edit(() => page.keyboard.press(k % 2 ? 'ArrowUp' : 'ArrowRight'));
+}
+
+const all = await page.evaluate(() => [...window.__xytuneTimings]);
+const timings = all.slice(warm);
+const sim = await page.evaluate(() => [...window.__xytuneSimTimings]).then((x) => x.slice(-timings.length));
+const metrics = await page.evaluate(() => [...window.__xytuneMetricsTimings]).then((x) => x.slice(-timings.length));
+const ua = await page.evaluate(() => `${navigator.userAgent.match(/Chrome\/[\d.]+/)?.[0]} dpr=${devicePixelRatio}`);
+await ctx.close();
+srv.server.close();
+
+const t = stats(timings);
+const s = stats(sim);
+const m = stats(metrics);
+console.log(`edit-to-redraw benchmark: ${t.n} edits (${DRAG_STEPS} drag steps, ${GAINS.length} gain edits, 4 slider moves, ${KEYS} key nudges), ${ua}`);
+console.log('                     median    p90  worst   best   (ms)');
+console.log(`  edit → redraw      ${fmt(t.median)} ${fmt(t.p90)} ${fmt(t.worst)} ${fmt(t.best)}`);
+console.log(`  of which sim::run  ${fmt(s.median)} ${fmt(s.p90)} ${fmt(s.worst)} ${fmt(s.best)}`);
+console.log(`  of which metrics   ${fmt(m.median)} ${fmt(m.p90)} ${fmt(m.worst)} ${fmt(m.best)}`);
+console.log(`median edit-to-redraw ${t.median.toFixed(1)} ms, worst ${t.worst.toFixed(1)} ms`);
+if (t.n < 30) {
+  console.error(`only ${t.n} edits were timed (need ≥ 30)`);
+  process.exit(1);
+}

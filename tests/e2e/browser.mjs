@@ -1,0 +1,38 @@
+// Launch Debian's Chromium through playwright-core with the flags this closed network needs.
+import { chromium } from 'playwright-core';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+
+export async function launch() {
+  const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'xytune-chromium-'));
+  const context = await chromium.launchPersistentContext(userDataDir, {
+    executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
+    headless: true,
+    viewport: { width: 1400, height: 900 },
+    args: [
+      '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+      '--disable-background-networking', '--disable-component-update', '--disable-sync',
+      '--disable-dev-shm-usage',
+    ],
+  });
+  return context;
+}
+
+export const ARTIFACTS = path.resolve('tests/e2e/artifacts');
+fs.mkdirSync(ARTIFACTS, { recursive: true });
+
+/** Count non-background pixels of a canvas (proves something was drawn). */
+export async function inkedPixels(page, testid) {
+  return page.evaluate((id) => {
+    const c = document.querySelector(`[data-testid=${id}]`);
+    if (!c) return -1;
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      const [r, g, b, a] = [d[i], d[i + 1], d[i + 2], d[i + 3]];
+      if (a > 0 && !(r > 240 && g > 240 && b > 240) && !(r < 30 && g < 30 && b < 40)) n++;
+    }
+    return n;
+  }, testid);
+}

@@ -1,0 +1,528 @@
+//! Headless-browser tests of the dashboard (run with `wasm-pack test --headless --chrome`):
+//! mount the app, act on the DOM, check the DOM; plus the pure state and geometry logic
+//! compiled for wasm32.
+#![cfg(target_arch = "wasm32")]
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::any::Any;
+
+use leptos::prelude::*;
+use wasm_bindgen::JsCast as _;
+use wasm_bindgen_test::*;
+use xytune_core::nurbs::ContourPreset;
+use xytune_core::presets;
+use xytune_web::plots::transform::{PixelRect, PlotTransform, Span, TimeWindow};
+use xytune_web::state::{self, NoticeKind, Startup};
+
+wasm_bindgen_test_configure!(run_in_browser);
+
+fn window() -> web_sys::Window {
+    web_sys::window().expect("window")
+}
+
+fn document() -> web_sys::Document {
+    window().document().expect("document")
+}
+
+/// Wait `ms` milliseconds (lets effects, memos and timers run).
+async fn sleep(ms: i32) {
+    let p = js_sys::Promise::new(&mut |resolve, _| {
+        window()
+            .set_timeout_with_callback_and_timeout_and_arguments_0(&resolve, ms)
+            .expect("setTimeout");
+    });
+    wasm_bindgen_futures::JsFuture::from(p)
+        .await
+        .expect("sleep");
+}
+
+/// Forget what earlier tests left in the page: storage, URL fragment, timings.
+fn clean_environment(fragment: Option<&str>) {
+    if let Some(s) = window().local_storage().ok().flatten() {
+        s.clear().expect("clear storage");
+    }
+    let href = window().location().href().expect("href");
+    let base = href.split('#').next().unwrap_or_default().to_string();
+    let url = match fragment {
+        Some(f) => format!("{base}{f}"),
+        None => base,
+    };
+    window()
+        .history()
+        .expect("history")
+        .replace_state_with_url(&wasm_bindgen::JsValue::NULL, "", Some(&url))
+        .expect("replaceState");
+}
+
+/// A mounted dashboard; unmounted and removed on drop.
+struct Mounted {
+    host: web_sys::HtmlElement,
+    handle: Option<Box<dyn Any>>,
+}
+
+impl Drop for Mounted {
+    fn drop(&mut self) {
+        self.handle.take();
+        self.host.remove();
+    }
+}
+
+impl Mounted {
+    fn find(&self, testid: &str) -> Option<web_sys::Element> {
+        self.host
+            .query_selector(&format!("[data-testid=\"{testid}\"]"))
+            .expect("query")
+    }
+
+    fn get(&self, testid: &str) -> web_sys::Element {
+        self.find(testid)
+            .unwrap_or_else(|| panic!("[data-testid={testid}] is rendered"))
+    }
+
+    fn text(&self, testid: &str) -> String {
+        self.get(testid).text_content().unwrap_or_default()
+    }
+
+    fn input(&self, testid: &str) -> web_sys::HtmlInputElement {
+        self.get(testid).dyn_into().expect("an input")
+    }
+
+    fn click(&self, testid: &str) {
+        let el: web_sys::HtmlElement = self.get(testid).dyn_into().expect("html element");
+        el.click();
+    }
+
+    /// Type `value` into a text input or choose it in a select, then fire `change`.
+    fn change(&self, testid: &str, value: &str) {
+        let el = self.get(testid);
+        if let Some(i) = el.dyn_ref::<web_sys::HtmlInputElement>() {
+            i.set_value(value);
+        } else if let Some(s) = el.dyn_ref::<web_sys::HtmlSelectElement>() {
+            s.set_value(value);
+        }
+        let ev = web_sys::Event::new("change").expect("event");
+        el.dispatch_event(&ev).expect("dispatch");
+    }
+
+    fn key(&self, testid: &str, key: &str) {
+        let init = web_sys::KeyboardEventInit::new();
+        init.set_key(key);
+        init.set_bubbles(true);
+        let ev = web_sys::KeyboardEvent::new_with_keyboard_event_init_dict("keydown", &init)
+            .expect("keyboard event");
+        self.get(testid).dispatch_event(&ev).expect("dispatch");
+    }
+}
+
+fn host() -> web_sys::HtmlElement {
+    let doc = document();
+    let host = doc.create_element("div").expect("div");
+    doc.body()
+        .expect("body")
+        .append_child(&host)
+        .expect("append");
+    host.dyn_into().expect("html element")
+}
+
+/// Mount the app as a visitor would open it (URL fragment / storage as set up).
+async fn mount_app() -> Mounted {
+    let host = host();
+    let handle = leptos::mount::mount_to(host.clone(), xytune_web::App);
+    sleep(60).await;
+    Mounted {
+        host,
+        handle: Some(Box::new(handle)),
+    }
+}
+
+/// Mount the dashboard with an explicit opening scenario.
+async fn mount_with(startup: Startup) -> Mounted {
+    let host = host();
+    let handle = leptos::mount::mount_to(host.clone(), move || {
+        view! { <xytune_web::Dashboard startup=startup /> }
+    });
+    sleep(60).await;
+    Mounted {
+        host,
+        handle: Some(Box::new(handle)),
+    }
+}
+
+fn is_micrometres(text: &str) -> bool {
+    let Some(num) = text.strip_suffix(" µm") else {
+        return false;
+    };
+    let decimals = num.split('.').nth(1).map(str::len);
+    num.parse::<f64>().is_ok_and(f64::is_finite) && decimals == Some(2)
+}
+
+fn timings_len() -> u32 {
+    js_sys::Reflect::get(&window(), &state::TIMINGS_GLOBAL.into())
+        .ok()
+        .and_then(|v| v.dyn_into::<js_sys::Array>().ok())
+        .map(|a| a.length())
+        .unwrap_or(0)
+}
+
+// ---- pure logic, compiled for the browser ------------------------------------------------
+
+#[wasm_bindgen_test]
+fn pointer_data_transform_round_trips() {
+    let t = PlotTransform {
+        x: Span::new(-31.25, 31.25),
+        y: Span::new(-31.25, 31.25),
+        area: PixelRect {
+            left: 52.0,
+            top: 12.0,
+            width: 362.0,
+            height: 362.0,
+        },
+    };
+    for &(x, y) in &[(0.0, 0.0), (25.0, -25.0), (-31.25, 31.25), (3.3, 7.7)] {
+        let (px, py) = t.to_pixel(x, y);
+        let (bx, by) = t.to_data(px, py);
+        assert!((bx - x).abs() < 1e-9 && (by - y).abs() < 1e-9, "({x}, {y})");
+    }
+    let (px, py) = t.to_pixel(-31.25, 31.25);
+    assert_eq!((px, py), (52.0, 12.0), "top-left corner of the plot area");
+    let pts = [(25.0, 0.0), (25.0, 25.0)];
+    let (hx, hy) = t.to_pixel(25.0, 25.0);
+    assert_eq!(t.hit(&pts, hx + 3.0, hy - 2.0, 10.0), Some(1));
+}
+
+#[wasm_bindgen_test]
+fn time_window_zoom_and_pan_stay_in_the_run() {
+    let full = TimeWindow::new(0.0, 10.0);
+    let z = full.zoom(0.25, 5.0, full);
+    assert!((z.span() - 2.5).abs() < 1e-12);
+    assert!(z.t0 >= 0.0 && z.t1 <= 10.0);
+    let p = z.pan(-100.0, full);
+    assert_eq!(p.t0, 0.0);
+    assert!(full.zoom(10.0, 1.0, full).covers(full));
+}
+
+#[wasm_bindgen_test]
+fn startup_prefers_a_valid_link_then_storage_then_default() {
+    let stored = presets::for_contour(ContourPreset::Heart);
+    let linked = presets::for_contour(ContourPreset::Star);
+    let json = stored.to_json();
+
+    let s = state::resolve_startup(Some(&linked.to_token()), Some(&json));
+    assert_eq!(s.scenario, linked);
+    assert!(s.notice.is_none());
+
+    let s = state::resolve_startup(Some("xy1.%%%not-base64"), Some(&json));
+    assert_eq!(
+        s.scenario, stored,
+        "a bad link falls back to the saved scenario"
+    );
+    let n = s.notice.expect("the bad link is reported");
+    assert_eq!(n.kind, NoticeKind::Link);
+    assert!(n.text.contains("base64"), "{}", n.text);
+    assert!(n.text.contains("last saved"), "{}", n.text);
+
+    let s = state::resolve_startup(Some("xy9.AAAA"), None);
+    assert_eq!(s.scenario, state::default_scenario());
+    assert!(s.notice.expect("reported").text.contains("version"));
+
+    let s = state::resolve_startup(None, Some("{ not json"));
+    assert_eq!(s.scenario, state::default_scenario());
+    assert_eq!(s.notice.expect("reported").kind, NoticeKind::Storage);
+
+    let s = state::resolve_startup(None, None);
+    assert_eq!(s.scenario, state::default_scenario());
+    assert!(s.notice.is_none());
+}
+
+#[wasm_bindgen_test]
+fn hostile_tokens_name_their_problem() {
+    let mut nan = presets::reproduction();
+    nan.plant.x.mass = f64::NAN;
+    let mut knots = presets::reproduction();
+    knots.contour.knots[4] = 0.1;
+    let mut huge = presets::reproduction();
+    huge.contour.points = vec![[0.0, 0.0]; 5000];
+    huge.contour.weights = vec![1.0; 5000];
+    let cases = [
+        (nan.to_token(), "plant.x.mass"),
+        (knots.to_token(), "knots"),
+        (huge.to_token(), "points"),
+        ("xy1.".to_string() + "A".repeat(20).as_str(), "token"),
+    ];
+    for (token, needle) in cases {
+        let s = state::resolve_startup(Some(&token), None);
+        assert_eq!(s.scenario, state::default_scenario());
+        let text = s.notice.expect("reported").text;
+        assert!(text.contains(needle), "{needle:?} in {text:?}");
+    }
+}
+
+// ---- mounted components -------------------------------------------------------------------
+
+#[wasm_bindgen_test]
+async fn app_mounts_lists_presets_and_shows_metrics() {
+    clean_environment(None);
+    let app = mount_app().await;
+    let select = app.get("preset-select");
+    assert_eq!(select.child_element_count(), 4, "four presets");
+    assert_eq!(app.text("point-count"), "7 control points");
+    for id in [
+        "metric-ate",
+        "metric-tesd",
+        "metric-max",
+        "metric-contour-mean",
+    ] {
+        let t = app.text(id);
+        assert!(is_micrometres(&t), "{id} = {t:?}");
+    }
+    assert!(app.text("metric-effort").ends_with(" A"));
+    assert!(
+        app.find("error-banner").is_none(),
+        "no error on a clean start"
+    );
+    let canvas: web_sys::HtmlCanvasElement = app.get("contour-canvas").dyn_into().unwrap();
+    assert!(canvas.width() > 0 && canvas.get_attribute("data-handles").is_some());
+    let fragment = window().location().hash().unwrap();
+    assert!(fragment.starts_with("#s=xy1."), "{fragment}");
+}
+
+#[wasm_bindgen_test]
+async fn changing_preset_updates_point_count_and_metrics() {
+    clean_environment(None);
+    let app = mount_app().await;
+    let ate_circle = app.text("metric-ate");
+    app.change("preset-select", "star");
+    sleep(60).await;
+    assert_eq!(app.text("point-count"), "13 control points");
+    let ate_star = app.text("metric-ate");
+    assert!(is_micrometres(&ate_star));
+    assert_ne!(ate_circle, ate_star, "a new contour gives a new run");
+    app.change("preset-select", "heart");
+    sleep(60).await;
+    assert_eq!(app.text("point-count"), "7 control points");
+    assert!(timings_len() >= 2, "edit-to-redraw timings are recorded");
+}
+
+#[wasm_bindgen_test]
+async fn bad_token_shows_the_banner_and_keeps_the_default() {
+    clean_environment(Some("#s=xy1.!!!definitely-not-base64"));
+    let app = mount_app().await;
+    let banner = app.text("error-banner");
+    assert!(banner.contains("could not be opened"), "{banner}");
+    assert!(banner.contains("base64"), "{banner}");
+    assert!(banner.contains("default"), "{banner}");
+    assert_eq!(app.text("point-count"), "7 control points");
+    assert!(
+        is_micrometres(&app.text("metric-ate")),
+        "the page still works"
+    );
+    let fragment = window().location().hash().unwrap();
+    let token = xytune_web::url::token_from_fragment(&fragment).unwrap();
+    assert_eq!(
+        xytune_core::scenario::Scenario::from_token(&token).unwrap(),
+        state::default_scenario(),
+        "the URL now carries the scenario shown"
+    );
+    app.click("dismiss-error");
+    sleep(20).await;
+    assert!(app.find("error-banner").is_none());
+}
+
+#[wasm_bindgen_test]
+async fn invalid_edit_shows_banner_and_keeps_the_last_good_scenario() {
+    clean_environment(None);
+    let app = mount_app().await;
+    let before = app.text("metric-ate");
+    let c1 = app.input("field-gains.cmac.c1").value();
+    app.change("field-gains.cmac.c1", "NaN");
+    sleep(40).await;
+    let banner = app.text("error-banner");
+    assert!(banner.contains("gains.cmac.c1"), "{banner}");
+    assert!(banner.contains("not a finite number"), "{banner}");
+    assert_eq!(app.text("metric-ate"), before, "the run did not change");
+    // A relation only the core checks: stiction below Coulomb friction.
+    app.change("field-plant.x.stiction", "0.01");
+    sleep(40).await;
+    assert!(app.text("error-banner").contains("plant.x.stiction"));
+    // A valid edit clears the edit error and re-runs.
+    app.change("field-gains.cmac.c1", "150");
+    sleep(60).await;
+    assert!(app.find("error-banner").is_none());
+    assert_ne!(app.input("field-gains.cmac.c1").value(), c1);
+    assert_ne!(app.text("metric-ate"), before);
+}
+
+#[wasm_bindgen_test]
+async fn out_of_range_values_are_clamped() {
+    clean_environment(None);
+    let app = mount_app().await;
+    app.change("field-plant.mismatch.mass", "50");
+    sleep(40).await;
+    assert_eq!(app.input("field-plant.mismatch.mass").value(), "10");
+    assert!(app.text("status").contains("clamped"));
+    assert!(app.find("error-banner").is_none());
+}
+
+#[wasm_bindgen_test]
+async fn keyboard_moves_inserts_and_removes_points() {
+    clean_environment(None);
+    let app = mount_app().await;
+    app.key("contour-canvas", "]");
+    sleep(30).await;
+    assert_eq!(app.input("point-x").value(), "25", "point #0 of the circle");
+    app.key("contour-canvas", "ArrowRight");
+    sleep(60).await;
+    assert_eq!(app.input("point-x").value(), "25.5");
+    assert_eq!(
+        app.get("preset-select")
+            .dyn_into::<web_sys::HtmlSelectElement>()
+            .unwrap()
+            .value(),
+        "custom"
+    );
+    app.click("point-insert");
+    sleep(60).await;
+    assert_eq!(app.text("point-count"), "8 control points");
+    app.click("point-remove");
+    app.click("point-remove");
+    sleep(60).await;
+    assert_eq!(app.text("point-count"), "6 control points");
+    app.change("point-weight", "-1");
+    sleep(30).await;
+    assert!(app.text("error-banner").contains("weights"));
+}
+
+#[wasm_bindgen_test]
+async fn controller_kind_shows_its_gains() {
+    clean_environment(None);
+    let app = mount_app().await;
+    let pid = app.get("field-gains.pid_x.kp");
+    assert!(
+        pid.closest("[hidden]").unwrap().is_some(),
+        "PID gains hidden for DFCMACSMC"
+    );
+    app.change("controller-kind", "pid_ff");
+    sleep(60).await;
+    assert!(app
+        .get("field-gains.pid_x.kp")
+        .closest("[hidden]")
+        .unwrap()
+        .is_none());
+    assert!(app
+        .get("field-gains.cmac.c1")
+        .closest("[hidden]")
+        .unwrap()
+        .is_some());
+    assert_eq!(app.text("controller-label"), "PID + feed-forward");
+}
+
+#[wasm_bindgen_test]
+async fn baseline_and_paper_comparison() {
+    clean_environment(None);
+    let app = mount_app().await;
+    app.click("pin-baseline");
+    sleep(30).await;
+    assert!(app.find("baseline-table").is_some());
+    app.change("field-gains.cmac.c1", "120");
+    sleep(60).await;
+    let delta = app.text("delta-ate");
+    assert!(
+        delta.contains("µm") && delta.contains("vs baseline"),
+        "{delta}"
+    );
+    app.click("paper-compare");
+    sleep(120).await;
+    let imp = app.text("improve-ate");
+    assert!(imp.ends_with('%'), "{imp}");
+    assert!(app.find("paper-table").is_some());
+}
+
+#[wasm_bindgen_test]
+async fn zoom_cursor_and_theme() {
+    clean_environment(None);
+    let app = mount_app().await;
+    let whole = app.text("time-window");
+    app.click("zoom-in");
+    sleep(60).await;
+    assert_ne!(app.text("time-window"), whole);
+    app.click("zoom-reset");
+    sleep(60).await;
+    assert_eq!(app.text("time-window"), whole);
+    app.change("time-cursor", "2.5");
+    let cursor = app.input("time-cursor");
+    let ev = web_sys::Event::new("input").unwrap();
+    cursor.dispatch_event(&ev).unwrap();
+    sleep(30).await;
+    assert_eq!(app.text("cursor-readout"), "2.500 s");
+    let root = document().document_element().unwrap();
+    let before = root.get_attribute("data-theme").unwrap();
+    app.click("theme-toggle");
+    sleep(30).await;
+    assert_ne!(root.get_attribute("data-theme").unwrap(), before);
+    app.click("theme-toggle");
+    sleep(30).await;
+}
+
+#[wasm_bindgen_test]
+async fn a_given_startup_is_shown_and_saved() {
+    clean_environment(None);
+    let scenario = presets::for_contour(ContourPreset::Bowknot);
+    let app = mount_with(Startup {
+        scenario: scenario.clone(),
+        notice: None,
+    })
+    .await;
+    assert_eq!(
+        app.get("preset-select")
+            .dyn_into::<web_sys::HtmlSelectElement>()
+            .unwrap()
+            .value(),
+        "bowknot"
+    );
+    let saved = window()
+        .local_storage()
+        .unwrap()
+        .unwrap()
+        .get_item(state::STORAGE_KEY)
+        .unwrap()
+        .expect("saved");
+    assert_eq!(
+        xytune_core::scenario::Scenario::from_json(&saved).unwrap(),
+        scenario
+    );
+}
+
+#[wasm_bindgen_test]
+async fn feedrate_time_law_replans_the_run() {
+    clean_environment(None);
+    let app = mount_app().await;
+    let ate = app.text("metric-ate");
+    let hidden = |id: &str| app.get(id).closest("[hidden]").unwrap().is_some();
+    assert!(hidden("field-time_law.feed"));
+    app.change("time-law-kind", "feedrate");
+    sleep(80).await;
+    assert!(!hidden("field-time_law.feed") && !hidden("field-time_law.jerk"));
+    assert!(hidden("field-time_law.period"));
+    assert!(app.text("traversal").contains("traversed in"));
+    assert_ne!(app.text("metric-ate"), ate);
+    app.change("field-time_law.feed", "20");
+    sleep(80).await;
+    assert_eq!(app.input("field-time_law.feed").value(), "20");
+    app.click("match-duration");
+    sleep(80).await;
+    let t = app.text("traversal");
+    let traversal = t
+        .split("traversed in ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .unwrap();
+    let lasts = t
+        .split("lasts ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .unwrap();
+    assert_eq!(traversal, lasts, "{t}");
+    app.change("exaggeration", "1000");
+    sleep(60).await;
+    assert!(is_micrometres(&app.text("metric-ate")));
+}
