@@ -16,8 +16,8 @@ cargo clippy --offline --workspace --all-targets -- -D warnings
 cargo clippy --offline --workspace --all-targets --target wasm32-unknown-unknown -- -D warnings
 done_stage "lint"
 
-stage "native tests (xytune-core, xytune-rig)"
-cargo test --offline -p xytune-core -p xytune-rig
+stage "native tests (xytune-core, xytune-rig, xytune-web state logic)"
+cargo test --offline -p xytune-core -p xytune-rig -p xytune-web
 done_stage "native tests"
 
 stage "wasm tests in headless Chromium (wasm-pack)"
