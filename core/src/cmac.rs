@@ -159,9 +159,9 @@ impl Cmac {
                             // exp(−d²) for d = d0, d0 − a, d0 − 2a, …: each is the previous
                             // times exp(2a·d − a²), a ratio that shrinks by exp(−2a²) per
                             // step — two exponentials per input instead of five.
-                            let mut m = (-d0 * d0).exp();
-                            let mut ratio = (2.0 * a * d0 - a * a).exp();
-                            let shrink = (-2.0 * a * a).exp();
+                            let mut m = libm::exp(-d0 * d0);
+                            let mut ratio = libm::exp(2.0 * a * d0 - a * a);
+                            let shrink = libm::exp(-2.0 * a * a);
                             for slot in member[i][..count[i]].iter_mut() {
                                 *slot = m;
                                 m *= ratio;
@@ -170,7 +170,7 @@ impl Cmac {
                         } else {
                             for (k, slot) in member[i][..count[i]].iter_mut().enumerate() {
                                 let d = d0 - k as f64 * a;
-                                *slot = (-d * d).exp();
+                                *slot = libm::exp(-d * d);
                             }
                         }
                     }

@@ -36,7 +36,7 @@ impl Disturbance {
     /// held constant over a period, like the command).
     pub fn new(spec: DisturbanceSpec, seed: u64, dt: f64) -> Self {
         let wc = std::f64::consts::TAU * spec.noise_bandwidth.max(0.0);
-        let alpha = 1.0 - (-wc * dt).exp();
+        let alpha = 1.0 - libm::exp(-wc * dt);
         // Scale white noise so the filtered process has the requested standard deviation.
         let gain = if alpha > 0.0 {
             ((2.0 - alpha) / alpha).sqrt()
@@ -61,7 +61,7 @@ impl Disturbance {
             if t >= s.step_time {
                 *fi += s.step_force[i];
             }
-            *fi += s.sine_amplitude[i] * phase.sin();
+            *fi += s.sine_amplitude[i] * libm::sin(phase);
             if s.noise_std[i] > 0.0 && self.alpha > 0.0 {
                 let w = self.noise.gaussian() * s.noise_std[i] * self.gain;
                 self.filtered[i] += self.alpha * (w - self.filtered[i]);

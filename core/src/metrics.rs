@@ -40,7 +40,7 @@ impl Metrics {
             .ex
             .iter()
             .zip(&trace.ey)
-            .map(|(x, y)| x.hypot(*y))
+            .map(|(x, y)| libm::hypot(*x, *y))
             .collect();
         let ate = e.iter().sum::<f64>() / kf;
         let tesd = (e.iter().map(|v| (v - ate).powi(2)).sum::<f64>() / kf).sqrt();

@@ -33,8 +33,8 @@ impl NoiseSource {
         }
         let u1 = 1.0 - self.uniform(); // (0, 1]
         let u2 = self.uniform();
-        let r = (-2.0 * u1.ln()).sqrt();
-        let (s, c) = (std::f64::consts::TAU * u2).sin_cos();
+        let r = (-2.0 * libm::log(u1)).sqrt();
+        let (s, c) = libm::sincos(std::f64::consts::TAU * u2);
         self.spare = Some(r * s);
         r * c
     }

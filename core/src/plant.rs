@@ -59,7 +59,7 @@ impl AxisParams {
     /// Magnitude of the sliding friction at speed `v` (Stribeck curve), N.
     pub fn stribeck(&self, v: f64) -> f64 {
         let r = v / self.stribeck_velocity;
-        self.coulomb + (self.stiction - self.coulomb) * (-r * r).exp()
+        self.coulomb + (self.stiction - self.coulomb) * libm::exp(-r * r)
     }
 
     /// The same axis with mass, friction and force constant scaled (model mismatch).

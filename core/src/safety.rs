@@ -782,14 +782,14 @@ impl Supervisor {
         let l = &self.limits;
         let pos = input.feedback.pos;
         let v = input.velocity;
-        let speed = v[0].hypot(v[1]);
+        let speed = libm::hypot(v[0], v[1]);
         if speed > l.velocity_limit {
             return Some(StopReason::OverSpeed {
                 speed,
                 limit: l.velocity_limit,
             });
         }
-        let error = (input.reference[0] - pos[0]).hypot(input.reference[1] - pos[1]);
+        let error = libm::hypot(input.reference[0] - pos[0], input.reference[1] - pos[1]);
         let limit = l.following_error_min + l.following_error_lag * input.reference_speed.abs();
         if error > limit {
             return Some(StopReason::FollowingError { error, limit });
@@ -823,7 +823,7 @@ impl Supervisor {
     /// Distance axis `axis` travels if a stop began now: the reaction allowance at the
     /// present speed plus the ramp along the velocity at `decel`.
     pub fn stopping_distance(&self, v: [f64; AXES], axis: usize) -> f64 {
-        let speed = v[0].hypot(v[1]);
+        let speed = libm::hypot(v[0], v[1]);
         let va = v[axis].abs();
         va * self.limits.reaction_time + va * speed / (2.0 * self.limits.decel)
     }
@@ -870,7 +870,7 @@ impl Supervisor {
             SafetyState::Braking(category) => {
                 let period = self.period;
                 let b = self.brake.get_or_insert_with(|| {
-                    let speed = v[0].hypot(v[1]);
+                    let speed = libm::hypot(v[0], v[1]);
                     Brake {
                         v0: v,
                         // At least two periods: the ramp's deceleration is applied for whole
@@ -894,7 +894,7 @@ impl Supervisor {
                         + l.brake[i].hold_current;
                 }
                 b.elapsed += self.period;
-                let speed = v[0].hypot(v[1]);
+                let speed = libm::hypot(v[0], v[1]);
                 if t >= b.ramp && speed < l.still_speed {
                     b.still_cycles += 1;
                 } else {

@@ -75,7 +75,7 @@ impl VelocityEstimator {
     /// An estimator sampled every `dt` s with first-order corner `cutoff` Hz (0 = none).
     pub fn new(cutoff: f64, dt: f64) -> Self {
         let alpha = if cutoff > 0.0 {
-            1.0 - (-std::f64::consts::TAU * cutoff * dt).exp()
+            1.0 - libm::exp(-std::f64::consts::TAU * cutoff * dt)
         } else {
             1.0
         };

@@ -151,7 +151,7 @@ impl SupervisedLoop {
             feedback: fb,
             velocity: record.velocity,
             reference: [record.reference.pos[0], record.reference.pos[1]],
-            reference_speed: v[0].hypot(v[1]),
+            reference_speed: libm::hypot(v[0], v[1]),
             requested,
         });
         if fb.fresh {

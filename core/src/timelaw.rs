@@ -160,7 +160,7 @@ impl SCurve {
         let mut d_acc = 0.5 * v_peak * ta;
         if 2.0 * d_acc > length {
             // The feed cannot be reached: peak lower, so that 2·d_acc(v) = v·ta(v) = L.
-            let v1 = (0.5 * length * j.sqrt()).powf(2.0 / 3.0);
+            let v1 = libm::pow(0.5 * length * j.sqrt(), 2.0 / 3.0);
             v_peak = if v1 <= a2j {
                 v1
             } else {

@@ -51,12 +51,20 @@ pub fn MetricsPanel() -> impl IntoView {
                                 })
                             })
                         };
+                        // Full precision for tools and tests (the text is rounded).
+                        let exact = move || {
+                            st.run.with(|r| match r {
+                                Ok(run) => ix.value(&run.metrics).to_string(),
+                                Err(_) => String::new(),
+                            })
+                        };
                         view! {
                             <div class="metric" title=ix.help>
                                 <span class="metric-label" id=format!("ml-{}", ix.id)>{ix.label}</span>
                                 <span
                                     class="metric-value"
                                     data-testid=format!("metric-{}", ix.id)
+                                    data-value=exact
                                     aria-labelledby=format!("ml-{}", ix.id)
                                 >
                                     {value}

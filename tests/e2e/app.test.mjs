@@ -415,3 +415,30 @@ test('dark theme, laptop width and accessible names', async () => {
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+/** The native `xytune` binary built by `make test`'s native stage (or a release build). */
+function nativeXytune() {
+  for (const p of ['target/release/xytune', 'target/debug/xytune']) {
+    if (fs.existsSync(p)) return path.resolve(p);
+  }
+  throw new Error('no native xytune binary: build it with `cargo build -p xytune-rig` first');
+}
+
+test('the browser and the native command give bit-identical metrics for the same link', async () => {
+  const { execFileSync } = await import('node:child_process');
+  const bin = nativeXytune();
+  for (const preset of ['circle', 'star', 'robustness']) {
+    const file = path.join(ARTIFACTS, `native-${preset}.json`);
+    fs.writeFileSync(file, execFileSync(bin, ['preset', preset], { encoding: 'utf8' }));
+    const token = execFileSync(bin, ['token', file], { encoding: 'utf8' }).trim();
+    const { page, errors } = await open(`#s=${token}`, { clearStorage: true });
+    const native = JSON.parse(execFileSync(bin, ['sim', '--scenario', token, '--json'], { encoding: 'utf8' }));
+    for (const [id, key] of [['metric-ate', 'ate_um'], ['metric-tesd', 'tesd_um']]) {
+      await page.waitForFunction((i) => document.querySelector(`[data-testid=${i}]`)?.dataset.value, id);
+      const inBrowser = Number(await page.getAttribute(`[data-testid=${id}]`, 'data-value'));
+      assert.equal(inBrowser, native[key], `${preset} ${key}: browser ${inBrowser} vs native ${native[key]}`);
+    }
+    assert.deepEqual(errors, []);
+    await page.close();
+  }
+});
