@@ -4,6 +4,7 @@ use crate::control_loop::{ControlLoop, CycleRecord};
 use crate::hw::Stage as _;
 use crate::scenario::{Scenario, ScenarioError};
 use crate::sim_stage::SimStage;
+use crate::timelaw::ReferencePlan;
 
 /// A run's samples, one entry per control period, in SI units (s, m, A, m/s).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -224,16 +225,7 @@ impl Simulation {
     /// Validate `scenario` and set up its run; the stage starts at rest on the reference.
     pub fn new(scenario: &Scenario) -> Result<Self, ScenarioError> {
         let control = ControlLoop::new(scenario)?;
-        let start = control.plan().sample(0.0).pos;
-        let stage = SimStage::new(
-            &scenario.plant,
-            scenario.disturbance,
-            scenario.sensing,
-            scenario.control_period,
-            scenario.substep,
-            scenario.seed,
-            [start[0], start[1]],
-        );
+        let stage = stage_at_start(scenario, control.plan());
         Ok(Simulation {
             stage,
             control,
@@ -270,6 +262,26 @@ impl Simulation {
     pub fn control(&self) -> &ControlLoop {
         &self.control
     }
+}
+
+/// The simulated stage of `scenario`, at rest at the start of `plan` (its reference).
+pub fn stage_at_start(scenario: &Scenario, plan: &ReferencePlan) -> SimStage {
+    let start = plan.sample(0.0).pos;
+    SimStage::new(
+        &scenario.plant,
+        scenario.disturbance,
+        scenario.sensing,
+        scenario.control_period,
+        scenario.substep,
+        scenario.seed,
+        [start[0], start[1]],
+    )
+}
+
+/// The simulated stage of `scenario` at rest at the start of its reference, as
+/// [`Simulation::new`] starts it (validates the scenario).
+pub fn simulated_stage(scenario: &Scenario) -> Result<SimStage, ScenarioError> {
+    Ok(stage_at_start(scenario, ControlLoop::new(scenario)?.plan()))
 }
 
 /// Validate and run `scenario`.

@@ -18,32 +18,6 @@ pub mod runner;
 pub mod udp;
 pub mod wire;
 
-use xytune_core::scenario::{Scenario, ScenarioError};
-use xytune_core::sim_stage::SimStage;
-use xytune_core::timelaw::ReferencePlan;
-
 /// The simulated stage of `scenario`, at rest at the start of its reference (as
 /// `xytune sim` starts it).
-pub fn simulated_stage(scenario: &Scenario) -> Result<SimStage, ScenarioError> {
-    scenario.validate()?;
-    let err = |field: &str, e: String| ScenarioError {
-        field: field.into(),
-        message: e,
-    };
-    let curve = scenario
-        .contour
-        .build()
-        .map_err(|e| err("contour", e.to_string()))?;
-    let plan = ReferencePlan::new(curve, &scenario.time_law)
-        .map_err(|e| err("time_law", e.to_string()))?;
-    let start = plan.sample(0.0).pos;
-    Ok(SimStage::new(
-        &scenario.plant,
-        scenario.disturbance,
-        scenario.sensing,
-        scenario.control_period,
-        scenario.substep,
-        scenario.seed,
-        [start[0], start[1]],
-    ))
-}
+pub use xytune_core::sim::simulated_stage;
