@@ -1037,14 +1037,8 @@ impl Nurbs {
     /// averaging rule as [`Nurbs::with_point_inserted`] (the removed point's parameter is
     /// dropped).
     pub fn with_point_removed(&self, index: usize) -> Result<Nurbs, NurbsError> {
+        self.check_index(index, "remove")?;
         let n = self.points.len();
-        if index >= n {
-            return Err(NurbsError::IndexOutOfRange {
-                index,
-                len: n,
-                what: "remove",
-            });
-        }
         if n - 1 < self.degree + 1 {
             return Err(NurbsError::TooFewPoints {
                 degree: self.degree,
@@ -1063,16 +1057,18 @@ impl Nurbs {
         Nurbs::try_new(self.degree, points, weights, knots)
     }
 
+    /// `index` must name an existing control point for editing operation `what`.
+    fn check_index(&self, index: usize, what: &'static str) -> Result<(), NurbsError> {
+        let len = self.points.len();
+        if index >= len {
+            return Err(NurbsError::IndexOutOfRange { index, len, what });
+        }
+        Ok(())
+    }
+
     /// Moves `points[index]` to `to` (knots and weights unchanged). `to` must be finite.
     pub fn with_point_moved(&self, index: usize, to: Vec2) -> Result<Nurbs, NurbsError> {
-        let n = self.points.len();
-        if index >= n {
-            return Err(NurbsError::IndexOutOfRange {
-                index,
-                len: n,
-                what: "move",
-            });
-        }
+        self.check_index(index, "move")?;
         let mut points = self.points.clone();
         points[index] = to;
         Nurbs::try_new(
@@ -1085,14 +1081,7 @@ impl Nurbs {
 
     /// Sets `weights[index] = w` (must be finite and positive; knots unchanged).
     pub fn with_weight(&self, index: usize, w: f64) -> Result<Nurbs, NurbsError> {
-        let n = self.points.len();
-        if index >= n {
-            return Err(NurbsError::IndexOutOfRange {
-                index,
-                len: n,
-                what: "set weight",
-            });
-        }
+        self.check_index(index, "set weight")?;
         let mut weights = self.weights.clone();
         weights[index] = w;
         Nurbs::try_new(

@@ -11,6 +11,7 @@ use crate::components::time_law::TimeLawEditor;
 use crate::fields::format_sig;
 use crate::plots::contour::{self, ContourScene};
 use crate::plots::palette::{error_gradient_css, error_scale, Palette};
+use crate::plots::surface::pointer_in;
 use crate::plots::surface::{self, Surface};
 use crate::plots::transform::PlotTransform;
 use crate::state::AppState;
@@ -28,14 +29,6 @@ pub fn segment_distance(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
         0.0
     };
     (p.0 - a.0 - t * dx).hypot(p.1 - a.1 - t * dy)
-}
-
-fn local(ev: &web_sys::MouseEvent, el: &web_sys::HtmlCanvasElement) -> (f64, f64) {
-    let r = el.get_bounding_client_rect();
-    (
-        f64::from(ev.client_x()) - r.left(),
-        f64::from(ev.client_y()) - r.top(),
-    )
 }
 
 /// Move point `i` of the scenario's contour to `(x, y)` mm.
@@ -180,7 +173,7 @@ pub fn ContourEditor() -> impl IntoView {
         if ev.button() != 0 {
             return;
         }
-        let (px, py) = local(&ev, &el);
+        let (px, py) = pointer_in(&ev, &el);
         let radius = if ev.pointer_type() == "mouse" {
             10.0
         } else {
@@ -201,7 +194,7 @@ pub fn ContourEditor() -> impl IntoView {
         let Some(el) = canvas.get_untracked() else {
             return;
         };
-        let (px, py) = local(&ev, &el);
+        let (px, py) = pointer_in(&ev, &el);
         match dragging.get_value() {
             Some(i) => {
                 if let Some(t) = transform.get_value() {
@@ -232,7 +225,7 @@ pub fn ContourEditor() -> impl IntoView {
         let (Some(el), Some(t)) = (canvas.get_untracked(), transform.get_value()) else {
             return;
         };
-        let (px, py) = local(&ev, &el);
+        let (px, py) = pointer_in(&ev, &el);
         if hit(px, py, 10.0).is_some() {
             return;
         }

@@ -9,6 +9,7 @@ use crate::fields::format_sig;
 use crate::io;
 use crate::plots::defs::{self, is_hidden, PlotKind, Sources};
 use crate::plots::palette::{css, Palette};
+use crate::plots::surface::pointer_in;
 use crate::plots::surface::{self, Surface};
 use crate::plots::timeseries;
 use crate::plots::transform::{PlotTransform, TimeWindow};
@@ -19,14 +20,6 @@ struct Drag {
     x: f64,
     window: TimeWindow,
     moved: bool,
-}
-
-fn local_x(ev: &web_sys::MouseEvent, el: &web_sys::HtmlCanvasElement) -> (f64, f64) {
-    let r = el.get_bounding_client_rect();
-    (
-        f64::from(ev.client_x()) - r.left(),
-        f64::from(ev.client_y()) - r.top(),
-    )
 }
 
 /// Save the canvas with `data-testid` `testid` as a PNG.
@@ -102,7 +95,7 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
             return;
         };
         ev.prevent_default();
-        let (px, _) = local_x(&ev, &el);
+        let (px, _) = pointer_in(&ev, &el);
         let Some(about) = time_at(px) else { return };
         let factor = if ev.delta_y() > 0.0 { 1.25 } else { 0.8 };
         let full = st.full_window();
@@ -116,7 +109,7 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
         if ev.button() != 0 {
             return;
         }
-        let (px, _) = local_x(&ev, &el);
+        let (px, _) = pointer_in(&ev, &el);
         drag.set_value(Some(Drag {
             x: px,
             window: st.window(),
@@ -128,7 +121,7 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
         let Some(el) = canvas.get_untracked() else {
             return;
         };
-        let (px, py) = local_x(&ev, &el);
+        let (px, py) = pointer_in(&ev, &el);
         match drag.get_value() {
             Some(d) => {
                 let dx = px - d.x;
@@ -157,7 +150,7 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
         };
         if let Some(d) = drag.get_value() {
             if !d.moved {
-                let (px, _) = local_x(&ev, &el);
+                let (px, _) = pointer_in(&ev, &el);
                 st.cursor.set(time_at(px));
             }
         }

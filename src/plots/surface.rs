@@ -86,3 +86,12 @@ pub fn clear_overlay(
     let _ = ctx.scale(surface.dpr, surface.dpr);
     Some(ctx)
 }
+
+/// A pointer event's position in the canvas's CSS pixels (origin at its top-left corner).
+pub fn pointer_in(ev: &web_sys::MouseEvent, el: &HtmlCanvasElement) -> (f64, f64) {
+    let r = el.get_bounding_client_rect();
+    (
+        f64::from(ev.client_x()) - r.left(),
+        f64::from(ev.client_y()) - r.top(),
+    )
+}
