@@ -62,14 +62,54 @@ pub const GAUSSIAN_REACH: usize = 2;
 /// Largest number of blocks per input accepted.
 pub const MAX_BLOCKS: usize = 64;
 
+/// Width of one input's neighbourhood of blocks in a layer.
+const NEIGHBOURS: usize = 2 * GAUSSIAN_REACH + 1;
+/// Largest number of membership grid points per input (see [`Cmac::associate`]).
+const GRID: usize = MAX_LAYERS * (NEIGHBOURS + 1);
+
+/// The association of one layer for the last input: the active hypercubes are the
+/// `count[0] × count[1]` blocks starting at weight `first`, and each one's strength is the
+/// product of its two blocks' memberships.
+#[derive(Debug, Clone, Copy)]
+struct LayerAssociation {
+    /// Weight index of the first active hypercube (lowest block in both inputs).
+    first: usize,
+    /// Active blocks per input.
+    count: [usize; 2],
+    /// Membership of each active block per input.
+    member: [[f64; NEIGHBOURS]; 2],
+}
+
+impl LayerAssociation {
+    /// The active hypercubes as (weight index, strength), row by row.
+    fn cells(&self, side: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        let [c0, c1] = self.count;
+        self.member[0][..c0]
+            .iter()
+            .enumerate()
+            .flat_map(move |(k0, m0)| {
+                let row = self.first + k0 * side;
+                self.member[1][..c1]
+                    .iter()
+                    .enumerate()
+                    .map(move |(k1, m1)| (row + k1, m0 * m1))
+            })
+    }
+}
+
 /// A two-input, one-output CMAC with either basis.
 #[derive(Debug, Clone)]
 pub struct Cmac {
     layout: CmacLayout,
     basis: Basis,
     weights: Vec<f64>,
-    /// The active hypercube of each layer for the last input, and its strength.
-    active: Vec<(usize, f64)>,
+    /// The association of each layer for the last input.
+    active: Vec<LayerAssociation>,
+    /// 1/σ, per block.
+    inv_sigma: f64,
+    /// exp(−2δ²), δ = 1/(Lσ): how much the ratio of neighbouring memberships on the
+    /// grid of all layers shrinks per step (see [`Cmac::associate`]).
+    shrink: f64,
 }
 
 impl Cmac {
@@ -83,11 +123,15 @@ impl Cmac {
         };
         // One extra block per input so that shifted layers still cover the whole range.
         let per_layer = (layout.blocks + 1) * (layout.blocks + 1);
+        let a = 1.0 / layout.sigma;
+        let delta = a / layout.layers as f64;
         Cmac {
             layout,
             basis,
             weights: vec![0.0; per_layer * layout.layers],
             active: Vec::with_capacity(layout.layers),
+            inv_sigma: a,
+            shrink: libm::exp(-2.0 * delta * delta),
         }
     }
 
@@ -130,86 +174,115 @@ impl Cmac {
 
     /// Compute and remember ξ for scaled inputs `z` without forming the output (see
     /// [`Cmac::predict`]).
+    ///
+    /// The Gaussian memberships of all layers lie on one grid: the distance of an input to
+    /// the centre of block `c` of layer `l` is `D + g·δ`, with `g = l − L·c`, `δ = 1/(Lσ)`
+    /// and `D` the same for every layer. For σ ≥ ½ block they are computed along that grid
+    /// by the recurrence `exp(−(x + δ)²) = exp(−x²)·exp(−2xδ − δ²)`, whose ratio shrinks
+    /// by the constant `exp(−2δ²)` per step: two exponentials per input for the whole
+    /// network instead of two per input and layer.
     pub fn associate(&mut self, z: [f64; 2]) {
         let n = self.layout.blocks;
         let side = n + 1;
         let per_layer = side * side;
         let l = self.layout.layers;
+        let gaussian = self.basis == Basis::Gaussian;
+        let reach = if gaussian { GAUSSIAN_REACH } else { 0 };
         self.active.clear();
+        // First active block of each input in each layer.
+        let mut firsts = [[0usize; 2]; MAX_LAYERS];
+        // Position of each input in block units, before the layer shift.
+        let p = z.map(|zi| ((zi.clamp(-1.0, 1.0) + 1.0) * 0.5) * n as f64);
         for layer in 0..l {
             let shift = (layer as f64 + 0.5) / l as f64;
-            let base = layer * per_layer;
-            // Position in block units of each input, and its block.
-            let q = z.map(|zi| ((zi.clamp(-1.0, 1.0) + 1.0) * 0.5) * n as f64 + shift);
-            let b = q.map(|qi| (qi.floor().max(0.0) as usize).min(n));
-            match self.basis {
-                Basis::Binary => self.active.push((base + b[0] * side + b[1], 1.0)),
-                Basis::Gaussian => {
-                    // Memberships of each input's neighbouring blocks, then their products.
-                    let mut member = [[0.0; 2 * GAUSSIAN_REACH + 1]; 2];
-                    let mut first = [0usize; 2];
-                    let mut count = [0usize; 2];
-                    for i in 0..2 {
-                        first[i] = b[i].saturating_sub(GAUSSIAN_REACH);
-                        let last = (b[i] + GAUSSIAN_REACH).min(n);
-                        count[i] = last - first[i] + 1;
-                        let a = 1.0 / self.layout.sigma;
-                        let d0 = (q[i] - (first[i] as f64 + self.layout.mean)) * a;
-                        if a <= 2.0 {
-                            // exp(−d²) for d = d0, d0 − a, d0 − 2a, …: each is the previous
-                            // times exp(2a·d − a²), a ratio that shrinks by exp(−2a²) per
-                            // step — two exponentials per input instead of five.
-                            let mut m = libm::exp(-d0 * d0);
-                            let mut ratio = libm::exp(2.0 * a * d0 - a * a);
-                            let shrink = libm::exp(-2.0 * a * a);
-                            for slot in member[i][..count[i]].iter_mut() {
-                                *slot = m;
-                                m *= ratio;
-                                ratio *= shrink;
-                            }
-                        } else {
-                            for (k, slot) in member[i][..count[i]].iter_mut().enumerate() {
-                                let d = d0 - k as f64 * a;
-                                *slot = libm::exp(-d * d);
-                            }
-                        }
+            let mut assoc = LayerAssociation {
+                first: layer * per_layer,
+                count: [1, 1],
+                member: [[1.0; NEIGHBOURS]; 2],
+            };
+            for i in 0..2 {
+                let b = ((p[i] + shift).floor().max(0.0) as usize).min(n);
+                let first = b.saturating_sub(reach);
+                assoc.count[i] = (b + reach).min(n) - first + 1;
+                assoc.first += first * if i == 0 { side } else { 1 };
+                firsts[layer][i] = first;
+            }
+            self.active.push(assoc);
+        }
+        if !gaussian {
+            return;
+        }
+        let a = self.inv_sigma;
+        let lf = l as f64;
+        for (i, &pi) in p.iter().enumerate() {
+            if a <= 2.0 {
+                // g spans from the last block of the last layer to the first of the first.
+                let g_of = |layer: usize, block: usize| layer as i64 - (l * block) as i64;
+                let (mut g_min, mut g_max) = (i64::MAX, i64::MIN);
+                for (layer, assoc) in self.active.iter().enumerate() {
+                    let first = firsts[layer][i];
+                    g_min = g_min.min(g_of(layer, first + assoc.count[i] - 1));
+                    g_max = g_max.max(g_of(layer, first));
+                }
+                let len = (g_max - g_min + 1) as usize;
+                let mut grid = [0.0; GRID];
+                let delta = a / lf;
+                let x0 = (pi + 0.5 / lf - self.layout.mean) * a + g_min as f64 * delta;
+                let mut m = libm::exp(-x0 * x0);
+                let mut ratio = libm::exp(-2.0 * x0 * delta - delta * delta);
+                for slot in grid[..len].iter_mut() {
+                    *slot = m;
+                    m *= ratio;
+                    ratio *= self.shrink;
+                }
+                for (layer, assoc) in self.active.iter_mut().enumerate() {
+                    let first = firsts[layer][i];
+                    for k in 0..assoc.count[i] {
+                        let g = g_of(layer, first + k);
+                        assoc.member[i][k] = grid[(g - g_min) as usize];
                     }
-                    for (k0, m0) in member[0][..count[0]].iter().enumerate() {
-                        let row = base + (first[0] + k0) * side + first[1];
-                        for (k1, m1) in member[1][..count[1]].iter().enumerate() {
-                            self.active.push((row + k1, m0 * m1));
-                        }
+                }
+            } else {
+                for (layer, assoc) in self.active.iter_mut().enumerate() {
+                    let first = firsts[layer][i];
+                    let q = pi + (layer as f64 + 0.5) / lf;
+                    for k in 0..assoc.count[i] {
+                        let d = (q - ((first + k) as f64 + self.layout.mean)) * a;
+                        assoc.member[i][k] = libm::exp(-d * d);
                     }
                 }
             }
         }
     }
 
+    /// The active hypercubes of the last [`Cmac::associate`] as (weight index, strength ξ),
+    /// layer by layer.
+    pub fn active(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
+        let side = self.layout.blocks + 1;
+        self.active.iter().flat_map(move |l| l.cells(side))
+    }
+
     /// ξᵀθ for the ξ of the last [`Cmac::predict`] with the current weights.
     pub fn output(&self) -> f64 {
-        self.active.iter().map(|&(k, s)| s * self.weights[k]).sum()
+        self.active().map(|(k, s)| s * self.weights[k]).sum()
     }
 
     /// Number of active hypercubes (one per layer for the binary basis).
     pub fn active_count(&self) -> usize {
-        self.active.len()
+        self.active.iter().map(|l| l.count[0] * l.count[1]).sum()
     }
 
     /// Σξ² of the last prediction (the effective adaptation gain factor).
     pub fn strength_sq(&self) -> f64 {
-        self.active.iter().map(|(_, s)| s * s).sum()
+        self.active().map(|(_, s)| s * s).sum()
     }
 
     /// θ ← θ + `gain`·ξ for the ξ of the last [`Cmac::predict`], then keep each weight
     /// within ±`bound` (projection; `f64::INFINITY` disables it) and shrink all active
     /// weights by the σ-modification `leak` (fraction per update, 0 disables it).
     pub fn adapt(&mut self, gain: f64, bound: f64, leak: f64) {
-        if !gain.is_finite() {
-            return;
-        }
-        for &(k, s) in &self.active {
-            let w = &mut self.weights[k];
-            *w = ((*w * (1.0 - leak)) + gain * s).clamp(-bound, bound);
+        if gain.is_finite() {
+            self.adapt_and_output(gain, bound, leak);
         }
     }
 
@@ -218,12 +291,30 @@ impl Cmac {
         if !gain.is_finite() {
             return self.output();
         }
+        let side = self.layout.blocks + 1;
         let keep = 1.0 - leak;
         let mut y = 0.0;
-        for &(k, s) in &self.active {
-            let w = &mut self.weights[k];
-            *w = (*w * keep + gain * s).clamp(-bound, bound);
-            y += s * *w;
+        for assoc in &self.active {
+            let [c0, c1] = assoc.count;
+            let m1 = &assoc.member[1][..c1];
+            for (k0, m0) in assoc.member[0][..c0].iter().enumerate() {
+                let row = assoc.first + k0 * side;
+                let w = &mut self.weights[row..row + c1];
+                if leak == 0.0 {
+                    // w·1 = w exactly: the same result without the multiplication.
+                    for (w, m1) in w.iter_mut().zip(m1) {
+                        let s = m0 * m1;
+                        *w = (*w + gain * s).clamp(-bound, bound);
+                        y += s * *w;
+                    }
+                } else {
+                    for (w, m1) in w.iter_mut().zip(m1) {
+                        let s = m0 * m1;
+                        *w = (*w * keep + gain * s).clamp(-bound, bound);
+                        y += s * *w;
+                    }
+                }
+            }
         }
         y
     }
@@ -285,7 +376,7 @@ mod tests {
         assert_eq!(b.strength_sq(), 4.0);
         let mut g = Cmac::new(CmacLayout::default(), Basis::Gaussian);
         g.predict([0.1, 0.2]);
-        assert!(g.active.iter().all(|&(_, s)| s > 0.0 && s <= 1.0));
+        assert!(g.active().all(|(_, s)| s > 0.0 && s <= 1.0));
     }
 
     #[test]
@@ -341,10 +432,16 @@ mod tests {
 
     #[test]
     fn recurrence_memberships_match_direct_exponentials() {
-        // σ ≤ 0.5 blocks uses direct exponentials, wider fields the recurrence: both must
+        // σ < 0.5 blocks uses direct exponentials, wider fields the recurrence: both must
         // give the same ξ as exp(−d²) computed directly.
-        for sigma in [0.6, 1.0, 2.5] {
+        let shapes = [(4, 9), (1, 2), (3, 5), (16, 64), (16, 2)];
+        for ((layers, blocks), sigma) in shapes
+            .into_iter()
+            .flat_map(|s| [0.3, 0.6, 1.0, 2.5].map(|sigma| (s, sigma)))
+        {
             let layout = CmacLayout {
+                layers,
+                blocks,
                 sigma,
                 ..CmacLayout::default()
             };
@@ -353,7 +450,7 @@ mod tests {
                 c.associate(z);
                 let n = layout.blocks;
                 let side = n + 1;
-                for &(k, s) in &c.active {
+                for (k, s) in c.active() {
                     let layer = k / (side * side);
                     let (b0, b1) = ((k % (side * side)) / side, k % side);
                     let shift = (layer as f64 + 0.5) / layout.layers as f64;
