@@ -86,6 +86,12 @@ impl Metrics {
 /// Distance from `p` to the curve, searching near parameter `hint` (the reference's):
 /// Newton's method on (C(u) − p)·C'(u) = 0 from the hint, which converges in a few steps
 /// when the point tracks the reference; the robust windowed search otherwise.
+///
+/// Newton stops once its step δ is below 10⁻⁷ of the domain, and that last step is not
+/// evaluated again: C(u + δ) is taken as the second-order Taylor expansion from the last
+/// evaluation, off by about |C‴|·δ³/6 (far below 10⁻¹⁵ m on the presets), and the
+/// distance is stationary at the nearest point, which is within about δ² of u + δ. That is
+/// two curve evaluations per sample of a tracking run instead of four.
 pub fn contour_distance(curve: &Nurbs, p: crate::Vec2, hint: f64, window: f64) -> f64 {
     let (lo, hi) = curve.domain();
     let mut u = hint.clamp(lo, hi);
@@ -97,11 +103,12 @@ pub fn contour_distance(curve: &Nurbs, p: crate::Vec2, hint: f64, window: f64) -
         if g2.is_nan() || g2 <= 0.0 {
             break;
         }
-        let step = g1 / g2;
-        u = (u - step).clamp(lo, hi);
-        if step.abs() < 1e-12 * (hi - lo) {
+        let next = (u - g1 / g2).clamp(lo, hi);
+        let du = next - u;
+        u = next;
+        if du.abs() < 1e-7 * (hi - lo) {
             if (u - hint).abs() <= window && u > lo && u < hi {
-                return (curve.point(u) - p).norm();
+                return (r + d.d1 * du + d.d2 * (0.5 * du * du)).norm();
             }
             break;
         }
@@ -155,6 +162,39 @@ mod tests {
                     (fast - slow).abs() < 1e-9,
                     "{preset:?} u={u}: {fast} vs {slow}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn two_evaluation_newton_matches_a_fully_converged_one() {
+        // Points that lag or lead the reference along the path and sit off it (up to
+        // 50 µm), and points on it: the Taylor-closed Newton must agree with Newton run to
+        // machine precision and evaluated there, to 10⁻¹⁴ m.
+        let converged = |c: &Nurbs, p: crate::Vec2, mut u: f64| {
+            for _ in 0..50 {
+                let d = c.derivatives(u);
+                let r = d.point - p;
+                u -= r.dot(&d.d1) / (d.d1.dot(&d.d1) + r.dot(&d.d2));
+            }
+            (c.point(u) - p).norm()
+        };
+        for preset in ContourPreset::ALL {
+            let c = preset.curve();
+            for k in 1..100 {
+                let u = k as f64 / 100.0 + 0.0013;
+                let d = c.derivatives(u);
+                let t = d.d1.normalize();
+                let n = crate::Vec2::new(-t.y, t.x);
+                for (along, off) in [(5e-5, 0.0), (-2e-5, 3e-6), (1e-6, -4e-5), (0.0, 0.0)] {
+                    let p = d.point + t * along + n * off;
+                    let fast = contour_distance(&c, p, u, 0.05);
+                    let exact = converged(&c, p, u);
+                    assert!(
+                        (fast - exact).abs() < 1e-14,
+                        "{preset:?} u={u} ({along}, {off}): {fast} vs {exact}"
+                    );
+                }
             }
         }
     }
