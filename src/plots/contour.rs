@@ -127,6 +127,40 @@ fn path_of(trace: &Trace, k: f64) -> Vec<(f64, f64)> {
     v
 }
 
+/// Colour levels of the error-coloured actual path.
+pub const ERROR_LEVELS: usize = 32;
+
+/// The actual path in at most [`MAX_SEGMENTS`] segments, each coloured by the largest
+/// tracking error it covers (relative to `error_max`, in [`ERROR_LEVELS`] levels), with
+/// consecutive segments of one level joined into one polyline: a few dozen strokes for the
+/// canvas instead of one per segment.
+pub fn error_runs(t: &Trace, k: f64, error_max: f64) -> Vec<(Vec<(f64, f64)>, RGBColor)> {
+    let n = t.len();
+    let step = n.div_ceil(MAX_SEGMENTS).max(1);
+    let emax = error_max.max(f64::MIN_POSITIVE);
+    let top = (ERROR_LEVELS - 1) as f64;
+    let mut runs: Vec<(Vec<(f64, f64)>, usize)> = Vec::new();
+    let mut i = 0;
+    while i + 1 < n {
+        let j = (i + step).min(n - 1);
+        let e = (i..=j).map(|m| t.ex[m].hypot(t.ey[m])).fold(0.0, f64::max);
+        let x = e / emax;
+        let level = if x.is_finite() {
+            (x.clamp(0.0, 1.0) * top).round() as usize
+        } else {
+            0
+        };
+        match runs.last_mut() {
+            Some((points, l)) if *l == level => points.push(shown_point(t, j, k)),
+            _ => runs.push((vec![shown_point(t, i, k), shown_point(t, j, k)], level)),
+        }
+        i = j;
+    }
+    runs.into_iter()
+        .map(|(points, l)| (points, error_color(l as f64 / top)))
+        .collect()
+}
+
 /// Draw the scene; returns the transform used (CSS px ↔ mm).
 pub fn draw(
     canvas: &HtmlCanvasElement,
@@ -205,27 +239,12 @@ pub fn draw(
     }
 
     if let Some(t) = scene.trace {
-        let n = t.len();
-        let step = n.div_ceil(MAX_SEGMENTS).max(1);
-        let emax = scene.error_max.max(f64::MIN_POSITIVE);
         let width = surface.upx(2.5);
-        let mut segments = Vec::with_capacity(n / step + 1);
-        let mut i = 0;
-        while i + 1 < n {
-            let j = (i + step).min(n - 1);
-            let e = (i..=j).map(|m| t.ex[m].hypot(t.ey[m])).fold(0.0, f64::max);
-            segments.push((
-                shown_point(t, i, k),
-                shown_point(t, j, k),
-                error_color(e / emax),
-            ));
-            i = j;
-        }
+        let runs = error_runs(t, k, scene.error_max);
         chart
             .draw_series(
-                segments
-                    .into_iter()
-                    .map(|(a, b, c)| PathElement::new(vec![a, b], c.stroke_width(width))),
+                runs.into_iter()
+                    .map(|(points, c)| PathElement::new(points, c.stroke_width(width))),
             )
             .map_err(|e| e.to_string())?;
     }
@@ -306,5 +325,45 @@ mod tests {
     fn coincident_points_share_a_label() {
         let l = point_labels(&[(0.0, 0.0), (1.0, 0.0), (0.0, 0.0)]);
         assert_eq!(l, vec![Some("0,2".into()), Some("1".into()), None]);
+    }
+
+    #[test]
+    fn error_runs_cover_the_path_once_and_join_equal_levels() {
+        let mut t = Trace::default();
+        for i in 0..5000 {
+            let th = i as f64 * 1e-3;
+            // A smooth error with one spike: a few runs, not thousands of segments.
+            let e = if i == 2500 {
+                4e-5
+            } else {
+                1e-6 * (1.0 + th.sin())
+            };
+            t.t.push(th);
+            t.xd.push(0.025 * th.cos());
+            t.yd.push(0.025 * th.sin());
+            t.x.push(0.025 * th.cos() + e);
+            t.y.push(0.025 * th.sin());
+            t.ex.push(e);
+            t.ey.push(0.0);
+        }
+        let runs = error_runs(&t, 1.0, 4e-5);
+        assert!(runs.len() < 40, "{} runs", runs.len());
+        // Consecutive runs share their end point, and together they span the whole path.
+        for w in runs.windows(2) {
+            assert_eq!(w[0].0.last(), w[1].0.first());
+            assert_ne!(w[0].1, w[1].1, "equal levels are joined");
+        }
+        assert_eq!(runs[0].0[0], shown_point(&t, 0, 1.0));
+        assert_eq!(
+            *runs.last().unwrap().0.last().unwrap(),
+            shown_point(&t, 4999, 1.0)
+        );
+        // The spike's segment has the top colour.
+        assert!(runs.iter().any(|(_, c)| *c == error_color(1.0)));
+        let segments: usize = runs.iter().map(|(p, _)| p.len() - 1).sum();
+        assert_eq!(
+            segments,
+            4999usize.div_ceil(5000usize.div_ceil(MAX_SEGMENTS))
+        );
     }
 }
