@@ -193,7 +193,7 @@ impl Cmac {
         let mut firsts = [[0usize; 2]; MAX_LAYERS];
         // Position of each input in block units, before the layer shift.
         let p = z.map(|zi| ((zi.clamp(-1.0, 1.0) + 1.0) * 0.5) * n as f64);
-        for layer in 0..l {
+        for (layer, first_blocks) in firsts.iter_mut().enumerate().take(l) {
             let shift = (layer as f64 + 0.5) / l as f64;
             let mut assoc = LayerAssociation {
                 first: layer * per_layer,
@@ -205,7 +205,7 @@ impl Cmac {
                 let first = b.saturating_sub(reach);
                 assoc.count[i] = (b + reach).min(n) - first + 1;
                 assoc.first += first * if i == 0 { side } else { 1 };
-                firsts[layer][i] = first;
+                first_blocks[i] = first;
             }
             self.active.push(assoc);
         }
