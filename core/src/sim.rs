@@ -109,6 +109,31 @@ impl Trace {
         ]
     }
 
+    /// A trace from its columns in [`Trace::COLUMNS`] order (as [`Trace::columns`] gives
+    /// them), for example after a trip through a Web Worker. All columns must have the same
+    /// length and hold only finite numbers.
+    pub fn from_columns(columns: Vec<Vec<f64>>) -> Result<Self, String> {
+        if columns.len() != Self::COLUMNS.len() {
+            return Err(format!(
+                "a trace has {} columns, not {}",
+                Self::COLUMNS.len(),
+                columns.len()
+            ));
+        }
+        let n = columns[0].len();
+        let mut t = Trace::default();
+        for ((slot, col), name) in t.columns_mut().into_iter().zip(columns).zip(Self::COLUMNS) {
+            if col.len() != n {
+                return Err(format!("column {name} has {} samples, not {n}", col.len()));
+            }
+            if col.iter().any(|v| !v.is_finite()) {
+                return Err(format!("column {name} holds a non-finite value"));
+            }
+            *slot = col;
+        }
+        Ok(t)
+    }
+
     fn columns_mut(&mut self) -> [&mut Vec<f64>; 22] {
         [
             &mut self.t,

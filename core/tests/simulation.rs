@@ -71,3 +71,26 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_trace_survives_the_trip_through_its_columns_and_bad_columns_are_named() {
+    let mut s = presets::reproduction();
+    s.duration = 0.5;
+    let trace = sim::run(&s).unwrap();
+    let cols: Vec<Vec<f64>> = trace.columns().iter().map(|c| c.to_vec()).collect();
+    assert_eq!(sim::Trace::from_columns(cols.clone()).unwrap(), trace);
+
+    let err = sim::Trace::from_columns(cols[..21].to_vec()).unwrap_err();
+    assert!(err.contains("22 columns"), "{err}");
+    let mut short = cols.clone();
+    short[5].pop();
+    let err = sim::Trace::from_columns(short).unwrap_err();
+    assert!(err.contains("column ex"), "{err}");
+    let mut nan = cols;
+    nan[7][3] = f64::NAN;
+    let err = sim::Trace::from_columns(nan).unwrap_err();
+    assert!(
+        err.contains("column ux") && err.contains("non-finite"),
+        "{err}"
+    );
+}
