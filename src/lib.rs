@@ -1,8 +1,9 @@
 //! xytune-web: the Leptos dashboard that runs `xytune-core` in the browser.
 //!
 //! One `Scenario` signal ([`state::AppState::scenario`]) is the single source of truth; the
-//! run and its metrics are memos; editors write the scenario through validation; effects
-//! push it outward (canvases, `localStorage`, the URL fragment).
+//! run and its metrics follow it, computed in a Web Worker ([`runner`]); editors write the
+//! scenario through validation; effects push it outward (canvases, `localStorage`, the URL
+//! fragment).
 
 pub mod app;
 pub mod components;
@@ -12,6 +13,7 @@ pub mod fields;
 pub mod indices;
 pub mod io;
 pub mod plots;
+pub mod runner;
 pub mod state;
 pub mod url;
 

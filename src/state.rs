@@ -1,5 +1,6 @@
 //! The dashboard's state: one `Scenario` signal is the single source of truth; the run
-//! (trace and metrics) is a memo derived from it; editors go through [`AppState::edit`],
+//! (trace and metrics) follows it, computed off the main thread by [`crate::runner`] with
+//! edits that arrive during a run coalesced into one next run; editors go through [`AppState::edit`],
 //! which validates and never replaces the last good scenario with a bad one. Effects push
 //! the scenario outward only: to `localStorage` at once and, debounced, to the URL.
 
@@ -13,10 +14,11 @@ use xytune_core::metrics::Metrics;
 use xytune_core::nurbs::{ContourPreset, Nurbs};
 use xytune_core::presets;
 use xytune_core::scenario::{ControllerKind, Scenario};
-use xytune_core::sim::{self, Trace};
+use xytune_core::sim::Trace;
 
 use crate::diagnose;
 use crate::plots::transform::{Span, TimeWindow};
+use crate::runner::{self, Outcome};
 use crate::url;
 
 /// `localStorage` key of the working scenario (JSON).
@@ -136,22 +138,27 @@ pub struct Run {
     pub metrics: Metrics,
     /// The contour.
     pub curve: Nurbs,
+    /// Whether the simulation worker computed it.
+    pub in_worker: bool,
 }
 
-/// Run `s` and compute its metrics.
+/// Run `s` and compute its metrics, here and now.
 pub fn simulate(s: &Scenario) -> Result<Run, String> {
+    run_of(s.clone(), runner::compute(s))
+}
+
+/// The [`Run`] of `s` from a runner's outcome; records its timings.
+pub fn run_of(s: Scenario, outcome: Result<Outcome, String>) -> Result<Run, String> {
+    let o = outcome?;
+    push_timing(SIM_TIMINGS_GLOBAL, o.sim_ms);
+    push_timing(METRICS_TIMINGS_GLOBAL, o.metrics_ms);
     let curve = s.contour.build().map_err(|e| format!("contour: {e}"))?;
-    let t0 = now_ms();
-    let trace = sim::run(s).map_err(|e| e.to_string())?;
-    let t1 = now_ms();
-    let metrics = Metrics::of(&trace, &curve);
-    push_timing(SIM_TIMINGS_GLOBAL, t1 - t0);
-    push_timing(METRICS_TIMINGS_GLOBAL, now_ms() - t1);
     Ok(Run {
-        scenario: s.clone(),
-        trace,
-        metrics,
+        scenario: s,
+        trace: o.trace,
+        metrics: o.metrics,
         curve,
+        in_worker: o.in_worker,
     })
 }
 
@@ -199,12 +206,9 @@ pub fn preset_of(s: &Scenario) -> Option<ContourPreset> {
         .find(|p| p.spec() == s.contour)
 }
 
-/// `performance.now()` in ms (0 without a window).
+/// `performance.now()` in ms (0 where there is none).
 pub fn now_ms() -> f64 {
-    web_sys::window()
-        .and_then(|w| w.performance())
-        .map(|p| p.now())
-        .unwrap_or(0.0)
+    runner::now_ms()
 }
 
 /// Append `ms` to the global array `name` (created on first use), keeping the last
@@ -243,11 +247,13 @@ pub fn init_timing_globals() {
     }
 }
 
-/// Edit-to-redraw timing: an edit marks its start; every canvas draw marks its end; the
-/// duration from an edit to the last draw it caused goes to `window.__xytuneTimings`.
+/// Edit-to-redraw timing: an edit marks its start and the run it asks for; every canvas
+/// draw marks its end; once a run that includes the edit is shown, the duration from the
+/// edit to the last draw that run caused goes to `window.__xytuneTimings`.
 #[derive(Debug, Clone, Copy)]
 pub struct RedrawTimer {
-    pending: StoredValue<Option<f64>>,
+    /// Start time and run generation of the oldest edit not yet redrawn.
+    pending: StoredValue<Option<(f64, u64)>>,
     last_draw: StoredValue<f64>,
 }
 
@@ -259,18 +265,18 @@ impl RedrawTimer {
         }
     }
 
-    /// An edit is about to change the scenario.
-    pub fn mark_edit(&self) {
-        let now = now_ms();
-        // A previous edit whose redraw has finished is recorded now (pointer events can run
-        // before the timer below).
-        self.flush();
+    /// An edit at `t0` (ms) asked for run `generation`.
+    pub fn mark_edit(&self, t0: f64, generation: u64) {
         if self.pending.try_get_value() == Some(None) {
-            self.pending.try_set_value(Some(now));
-            let this = *self;
-            // Effects run as microtasks, so a zero timeout runs after the whole redraw.
-            set_timeout(move || this.flush(), Duration::ZERO);
+            self.pending.try_set_value(Some((t0, generation)));
         }
+    }
+
+    /// Run `generation` has just been handed to the plots.
+    pub fn mark_shown(&self, generation: u64) {
+        let this = *self;
+        // Effects run as microtasks, so a zero timeout runs after the whole redraw.
+        set_timeout(move || this.flush(generation), Duration::ZERO);
     }
 
     /// A canvas has just been drawn.
@@ -278,18 +284,26 @@ impl RedrawTimer {
         self.last_draw.try_set_value(now_ms());
     }
 
-    fn flush(&self) {
-        let Some(Some(t0)) = self.pending.try_get_value() else {
+    fn flush(&self, shown: u64) {
+        let Some(Some((t0, generation))) = self.pending.try_get_value() else {
             return;
         };
         let Some(end) = self.last_draw.try_get_value() else {
             return;
         };
-        if end >= t0 {
+        if generation <= shown && end >= t0 {
             push_timing(TIMINGS_GLOBAL, end - t0);
             self.pending.try_set_value(None);
         }
     }
+}
+
+/// The runs of the scenario: the newest asked for, whether one is on, and the one waiting.
+#[derive(Debug, Default)]
+struct RunQueue {
+    latest: u64,
+    in_flight: bool,
+    waiting: Option<(u64, Scenario)>,
 }
 
 /// Everything the components share. `Copy`: it holds only signal handles.
@@ -299,8 +313,12 @@ pub struct AppState {
     pub scenario: RwSignal<Scenario>,
     /// The contour of the scenario.
     pub curve: Memo<Nurbs>,
-    /// The run of the scenario.
-    pub run: Memo<Result<Arc<Run>, String>>,
+    /// The latest run shown: of the scenario, or of an earlier one while [`AppState::running`].
+    pub run: RwSignal<Result<Arc<Run>, String>>,
+    /// Whether the scenario has changed since the run shown was asked for (a run is on).
+    pub running: RwSignal<bool>,
+    /// Runs asked for, on, and waiting.
+    queue: StoredValue<RunQueue>,
     /// The error banner.
     pub notice: RwSignal<Option<Notice>>,
     /// A short status line (clamped values, copied links): polite, not an error.
@@ -347,10 +365,8 @@ impl AppState {
                     .unwrap_or_else(|_| ContourPreset::Circle.curve())
             })
         });
-        let run = Memo::new_with_compare(
-            move |_| scenario.with(|s| simulate(s).map(Arc::new)),
-            |_, _| true,
-        );
+        // The first run happens here, so the page never shows a scenario without its run.
+        let run = RwSignal::new(scenario.with_untracked(|s| simulate(s).map(Arc::new)));
         let theme_choice = RwSignal::new(None);
         let system_dark = RwSignal::new(false);
         let theme = Memo::new(move |_| {
@@ -364,6 +380,8 @@ impl AppState {
             scenario,
             curve,
             run,
+            running: RwSignal::new(false),
+            queue: StoredValue::new(RunQueue::default()),
             notice: RwSignal::new(startup.notice),
             status: RwSignal::new(None),
             baseline: RwSignal::new(None),
@@ -441,8 +459,51 @@ impl AppState {
         if self.scenario.with_untracked(|s| *s == next) {
             return;
         }
-        self.timer.mark_edit();
-        self.scenario.set(next);
+        let t0 = now_ms();
+        let generation = self.queue.with_value(|q| q.latest) + 1;
+        self.timer.mark_edit(t0, generation);
+        self.scenario.set(next.clone());
+        self.start_run(generation, next);
+    }
+
+    /// Ask for run `generation` of `s`: now if none is on, else once the one on is done
+    /// (replacing any run still waiting: only the newest scenario matters).
+    fn start_run(&self, generation: u64, s: Scenario) {
+        let busy = self.queue.try_update_value(|q| {
+            q.latest = generation;
+            if q.in_flight {
+                q.waiting = Some((generation, s.clone()));
+            }
+            q.in_flight
+        });
+        self.running.set(true);
+        if busy == Some(false) {
+            self.send_run(generation, s);
+        }
+    }
+
+    fn send_run(&self, generation: u64, s: Scenario) {
+        self.queue.update_value(|q| q.in_flight = true);
+        let st = *self;
+        runner::request(&s.clone(), move |outcome| {
+            st.finish_run(generation, run_of(s, outcome));
+        });
+    }
+
+    fn finish_run(&self, generation: u64, run: Result<Run, String>) {
+        let Some(next) = self.queue.try_update_value(|q| {
+            q.in_flight = false;
+            q.waiting.take()
+        }) else {
+            return; // the app is gone
+        };
+        // An older run is still shown while a newer one is on: the plots follow a drag.
+        self.run.set(run.map(Arc::new));
+        self.timer.mark_shown(generation);
+        match next {
+            Some((g, s)) => self.send_run(g, s),
+            None => self.running.set(false),
+        }
     }
 
     /// Show `text` in the error banner.
@@ -506,6 +567,7 @@ impl AppState {
     pub fn install_effects(&self) {
         let st = *self;
         init_timing_globals();
+        runner::start();
 
         // Saved at once on every change: nothing is lost on reload.
         Effect::new(move |_| {

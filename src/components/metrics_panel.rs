@@ -26,8 +26,21 @@ pub fn MetricsPanel() -> impl IntoView {
             <div class="card-head">
                 <h2 id="metrics-title">"Performance"</h2>
                 <span class="muted" data-testid="run-summary">{summary}</span>
+                <span
+                    class="run-status"
+                    data-testid="run-status"
+                    data-running=move || st.running.get().to_string()
+                    data-runner=move || {
+                        st.run.with(|r| match r {
+                            Ok(run) if run.in_worker => "worker",
+                            _ => "page",
+                        })
+                    }
+                >
+                    {move || st.running.get().then_some("updating…")}
+                </span>
             </div>
-            <div class="metrics-grid">
+            <div class="metrics-grid" class:stale=move || st.running.get()>
                 {INDICES
                     .iter()
                     .map(|ix| {
