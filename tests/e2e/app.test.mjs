@@ -41,7 +41,14 @@ async function clearStorageOf(page) {
   await page.evaluate(() => localStorage.clear());
 }
 
-const text = (page, id) => page.textContent(`[data-testid="${id}"]`);
+/** Wait until the run shown is the current scenario's (runs happen in a worker). */
+const settled = (page) =>
+  page.waitForSelector('[data-testid=run-status][data-running=false]', { state: 'attached', timeout: 20000 });
+/** Text of `id`; a metric is read once the run has settled. */
+async function text(page, id) {
+  if (/^(metric|delta)-/.test(id)) await settled(page);
+  return page.textContent(`[data-testid="${id}"]`);
+}
 const shot = (page, name) => page.screenshot({ path: path.join(ARTIFACTS, name) });
 
 /** Wait until the URL fragment differs from `prev` (the URL write is debounced). */
@@ -289,6 +296,42 @@ test('scenario JSON export and import round-trip; a bad file is refused', async 
   await page.close();
 });
 
+test('a heavy run happens off the main thread: the page paints and takes edits while it runs', async () => {
+  const { page, errors } = await open('', { clearStorage: true });
+  await page.click('[data-testid=tab-run]');
+  await page.fill('[data-testid="field-duration"]', '200');
+  // Count the frames the page paints from now on.
+  await page.evaluate(() => {
+    window.__frames = [];
+    const tick = (t) => { window.__frames.push(t); requestAnimationFrame(tick); };
+    requestAnimationFrame(tick);
+  });
+  await page.press('[data-testid="field-duration"]', 'Enter');
+  await page.waitForSelector('[data-testid=run-status][data-running=true]', { state: 'attached' });
+  const started = await page.evaluate(() => performance.now());
+  // An edit during the run is taken at once; the run after it is of the newest scenario.
+  await page.click('[data-testid=tab-controller]');
+  await page.fill('[data-testid="field-gains.cmac.c1"]', '250');
+  await page.press('[data-testid="field-gains.cmac.c1"]', 'Enter');
+  assert.equal(await page.inputValue('[data-testid="field-gains.cmac.c1"]'), '250');
+  await settled(page);
+  const ended = await page.evaluate(() => performance.now());
+  const frames = await page.evaluate(([a, b]) => window.__frames.filter((t) => t > a && t < b).length, [started, ended]);
+  assert.ok(frames >= 10, `only ${frames} frames painted during ${(ended - started).toFixed(0)} ms of runs`);
+  assert.match(await text(page, 'run-summary'), /200000 samples · 200(\.0)? s/);
+  assert.equal(await page.getAttribute('[data-testid=run-status]', 'data-runner'), 'worker');
+  let shared;
+  for (let i = 0; i < 50 && shared?.gains.cmac.c1 !== 250; i++) {
+    await page.waitForTimeout(100);
+    shared = decodeToken(tokenOf(await page.evaluate(() => location.hash)));
+  }
+  assert.equal(shared.gains.cmac.c1, 250, 'the newest scenario is the one shared');
+  assert.equal(shared.duration, 200);
+  assert.match(await text(page, 'metric-ate'), UM);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test('trace CSV export has the trace header; a run-log CSV imports as an overlay', async () => {
   const { page, errors } = await open('', { clearStorage: true });
   const file = await download(page, 'export-csv');
@@ -435,9 +478,20 @@ test('the browser and the native command give bit-identical metrics for the same
     const native = JSON.parse(execFileSync(bin, ['sim', '--scenario', token, '--json'], { encoding: 'utf8' }));
     for (const [id, key] of [['metric-ate', 'ate_um'], ['metric-tesd', 'tesd_um']]) {
       await page.waitForFunction((i) => document.querySelector(`[data-testid=${i}]`)?.dataset.value, id);
+      await settled(page);
       const inBrowser = Number(await page.getAttribute(`[data-testid=${id}]`, 'data-value'));
       assert.equal(inBrowser, native[key], `${preset} ${key}: browser ${inBrowser} vs native ${native[key]}`);
     }
+    // The page runs the link it opens; edits run in the simulation worker. Switch the
+    // controller away and back: the worker's run is bit-identical too.
+    const kind = await page.inputValue('[data-testid=controller-kind]');
+    const other = await page.$eval('[data-testid=controller-kind]', (el, k) => [...el.options].map((o) => o.value).find((v) => v !== k), kind);
+    await page.selectOption('[data-testid=controller-kind]', other);
+    await settled(page);
+    await page.selectOption('[data-testid=controller-kind]', kind);
+    await settled(page);
+    assert.equal(await page.getAttribute('[data-testid=run-status]', 'data-runner'), 'worker', 'edits run in the worker');
+    assert.equal(Number(await page.getAttribute('[data-testid=metric-ate]', 'data-value')), native.ate_um, `${preset}: the worker's ATE`);
     assert.deepEqual(errors, []);
     await page.close();
   }

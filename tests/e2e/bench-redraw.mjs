@@ -1,7 +1,10 @@
 // Benchmark (not a test): edit-to-redraw time of the release page in headless Chromium.
 // A scripted sequence of edits (control-point drag steps, gain changes, slider moves,
 // keyboard nudges); each edit records performance.now() from the edit to the end of the
-// last canvas redraw it caused in window.__xytuneTimings. Prints median and worst.
+// last canvas redraw it caused in window.__xytuneTimings. Prints median and worst, the
+// simulation and metrics times (in the simulation worker), and the main thread's long
+// tasks (over 50 ms, from a PerformanceObserver). Then one heavy edit (a 200 s run, 20×
+// the default) with the same figures: the page must keep painting while it runs.
 //
 //   bash scripts/build-page.sh && node tests/e2e/bench-redraw.mjs
 import path from 'node:path';
@@ -25,7 +28,8 @@ const stats = (xs) => {
 };
 const fmt = (x) => x.toFixed(1).padStart(6);
 
-const srv = await serveDist(path.resolve('dist'));
+// Optional argument: another build directory (default dist/).
+const srv = await serveDist(path.resolve(process.argv[2] ?? 'dist'));
 const ctx = await launch();
 const page = await ctx.newPage();
 await page.goto(srv.base + 'blank');
@@ -36,6 +40,12 @@ await page.waitForFunction(
   null, { timeout: 30000 },
 );
 await page.waitForTimeout(300);
+// Long tasks (≥ 50 ms) of the main thread from here on.
+await page.evaluate(() => {
+  window.__longTasks = [];
+  new PerformanceObserver((l) => window.__longTasks.push(...l.getEntries().map((e) => e.duration)))
+    .observe({ type: 'longtask' });
+});
 const count = () => page.evaluate(() => window.__xytuneTimings.length);
 /** Run `act`, then wait until it has recorded one more timing. */
 async function edit(act) {
@@ -84,7 +94,25 @@ const all = await page.evaluate(() => [...window.__xytuneTimings]);
 const timings = all.slice(warm);
 const sim = await page.evaluate(() => [...window.__xytuneSimTimings]).then((x) => x.slice(-timings.length));
 const metrics = await page.evaluate(() => [...window.__xytuneMetricsTimings]).then((x) => x.slice(-timings.length));
+const runner = await page.getAttribute('[data-testid=run-status]', 'data-runner');
+const long = await page.evaluate(() => window.__longTasks.splice(0));
 const ua = await page.evaluate(() => `${navigator.userAgent.match(/Chrome\/[\d.]+/)?.[0]} dpr=${devicePixelRatio}`);
+
+// 4. One heavy edit: a 200 s run. Frames painted while it runs, and its long tasks.
+await page.click('[data-testid=tab-run]');
+await page.fill('[data-testid="field-duration"]', '200');
+await page.evaluate(() => {
+  window.__frames = [];
+  const tick = (t) => { window.__frames.push(t); requestAnimationFrame(tick); };
+  requestAnimationFrame(tick);
+});
+await edit(() => page.press('[data-testid="field-duration"]', 'Enter'));
+const heavy = await page.evaluate(() => {
+  const t = window.__xytuneTimings.at(-1);
+  const end = performance.now();
+  const frames = window.__frames.filter((f) => f > end - t).length;
+  return { t, frames, sim: window.__xytuneSimTimings.at(-1), long: window.__longTasks.splice(0) };
+});
 await ctx.close();
 srv.server.close();
 
@@ -96,7 +124,12 @@ console.log('                     median    p90  worst   best   (ms)');
 console.log(`  edit → redraw      ${fmt(t.median)} ${fmt(t.p90)} ${fmt(t.worst)} ${fmt(t.best)}`);
 console.log(`  of which sim::run  ${fmt(s.median)} ${fmt(s.p90)} ${fmt(s.worst)} ${fmt(s.best)}`);
 console.log(`  of which metrics   ${fmt(m.median)} ${fmt(m.p90)} ${fmt(m.worst)} ${fmt(m.best)}`);
+console.log(`  runs computed in the ${runner === 'worker' ? 'simulation worker' : 'page (no worker)'}`);
+console.log(`  main-thread tasks over 50 ms: ${long.length}${long.length ? `, longest ${Math.max(...long).toFixed(0)} ms` : ''}`);
 console.log(`median edit-to-redraw ${t.median.toFixed(1)} ms, worst ${t.worst.toFixed(1)} ms`);
+const hl = heavy.long.length ? `, longest ${Math.max(...heavy.long).toFixed(0)} ms` : '';
+console.log(`heavy edit (200 s run, 200000 periods): edit → redraw ${heavy.t.toFixed(0)} ms (sim::run ${heavy.sim.toFixed(0)} ms); ` +
+  `${heavy.frames} frames painted meanwhile; main-thread tasks over 50 ms: ${heavy.long.length}${hl}`);
 if (t.n < 30) {
   console.error(`only ${t.n} edits were timed (need ≥ 30)`);
   process.exit(1);
