@@ -355,8 +355,8 @@ mod tests {
         }
         assert_eq!(runs[0].0[0], shown_point(&t, 0, 1.0));
         assert_eq!(
-            *runs.last().unwrap().0.last().unwrap(),
-            shown_point(&t, 4999, 1.0)
+            runs.last().and_then(|r| r.0.last()).copied(),
+            Some(shown_point(&t, 4999, 1.0))
         );
         // The spike's segment has the top colour.
         assert!(runs.iter().any(|(_, c)| *c == error_color(1.0)));
