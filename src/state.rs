@@ -182,15 +182,25 @@ pub struct PaperComparison {
     pub dfc: Arc<Run>,
 }
 
-/// Run the paper comparison on `s`.
-pub fn paper_comparison(s: &Scenario) -> Result<PaperComparison, String> {
-    let cmac = simulate(&s.clone().with_controller(ControllerKind::CmacSmc))?;
-    let dfc = simulate(&s.clone().with_controller(ControllerKind::Dfcmacsmc))?;
-    Ok(PaperComparison {
-        scenario: s.clone(),
-        cmac: Arc::new(cmac),
-        dfc: Arc::new(dfc),
-    })
+/// Run the paper comparison on `s` (both runs through [`runner::request`], one after the
+/// other) and hand it to `done`.
+pub fn paper_comparison(
+    s: &Scenario,
+    done: impl FnOnce(Result<PaperComparison, String>) + 'static,
+) {
+    let scenario = s.clone();
+    let sc = s.clone().with_controller(ControllerKind::CmacSmc);
+    let sd = s.clone().with_controller(ControllerKind::Dfcmacsmc);
+    runner::request(&sc.clone(), move |o| match run_of(sc, o) {
+        Ok(cmac) => runner::request(&sd.clone(), move |o| {
+            done(run_of(sd, o).map(|dfc| PaperComparison {
+                scenario,
+                cmac: Arc::new(cmac),
+                dfc: Arc::new(dfc),
+            }))
+        }),
+        Err(e) => done(Err(e)),
+    });
 }
 
 /// Improvement of `new` over `base` in percent (positive = `new` is lower, i.e. better).

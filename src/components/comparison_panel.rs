@@ -14,8 +14,7 @@ use crate::plots::palette::{css, Palette};
 use crate::plots::surface;
 use crate::plots::timeseries::{self, Series};
 use crate::plots::transform::TimeWindow;
-use crate::runner;
-use crate::state::{improvement, run_of, AppState, NoticeKind, PaperComparison};
+use crate::state::{improvement, paper_comparison, AppState, NoticeKind, PaperComparison};
 
 /// The comparison card.
 #[component]
@@ -23,27 +22,13 @@ pub fn ComparisonPanel() -> impl IntoView {
     let st = expect_context::<AppState>();
     let canvas = NodeRef::<html::Canvas>::new();
 
-    // Both runs go to the simulation worker, one after the other (see `state::paper_comparison`).
     let run_paper = move |_| {
-        let s = st.scenario.get_untracked();
-        let fail = move |e: String| {
-            st.report(
+        paper_comparison(&st.scenario.get_untracked(), move |r| match r {
+            Ok(c) => st.comparison.set(Some(Arc::new(c))),
+            Err(e) => st.report(
                 NoticeKind::Edit,
                 format!("The paper comparison failed: {e}."),
-            )
-        };
-        let sc = s.clone().with_controller(ControllerKind::CmacSmc);
-        let sd = s.clone().with_controller(ControllerKind::Dfcmacsmc);
-        runner::request(&sc.clone(), move |o| match run_of(sc, o) {
-            Ok(cmac) => runner::request(&sd.clone(), move |o| match run_of(sd, o) {
-                Ok(dfc) => st.comparison.set(Some(Arc::new(PaperComparison {
-                    scenario: s,
-                    cmac: Arc::new(cmac),
-                    dfc: Arc::new(dfc),
-                }))),
-                Err(e) => fail(e),
-            }),
-            Err(e) => fail(e),
+            ),
         });
     };
     let outdated = move || {
