@@ -4,7 +4,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { serveDist } from './serve.mjs';
-import { launch, inkedPixels, ARTIFACTS } from './browser.mjs';
+import { launch, inkedPixels, prepareHeavyEdit, ARTIFACTS } from './browser.mjs';
 import { decodeToken, encodeToken, tokenOf } from './token.mjs';
 
 const UM = /^\d+\.\d{2} µm$/;
@@ -298,14 +298,7 @@ test('scenario JSON export and import round-trip; a bad file is refused', async 
 
 test('a heavy run happens off the main thread: the page paints and takes edits while it runs', async () => {
   const { page, errors } = await open('', { clearStorage: true });
-  await page.click('[data-testid=tab-run]');
-  await page.fill('[data-testid="field-duration"]', '200');
-  // Count the frames the page paints from now on.
-  await page.evaluate(() => {
-    window.__frames = [];
-    const tick = (t) => { window.__frames.push(t); requestAnimationFrame(tick); };
-    requestAnimationFrame(tick);
-  });
+  await prepareHeavyEdit(page);
   await page.press('[data-testid="field-duration"]', 'Enter');
   await page.waitForSelector('[data-testid=run-status][data-running=true]', { state: 'attached' });
   const started = await page.evaluate(() => performance.now());

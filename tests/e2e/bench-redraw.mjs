@@ -9,7 +9,7 @@
 //   bash scripts/build-page.sh && node tests/e2e/bench-redraw.mjs
 import path from 'node:path';
 import { serveDist } from './serve.mjs';
-import { launch } from './browser.mjs';
+import { launch, prepareHeavyEdit } from './browser.mjs';
 
 const DRAG_STEPS = 24;
 const GAINS = [250, 200, 150, 120, 100, 80, 60, 90, 130, 170, 220, 300];
@@ -99,13 +99,7 @@ const long = await page.evaluate(() => window.__longTasks.splice(0));
 const ua = await page.evaluate(() => `${navigator.userAgent.match(/Chrome\/[\d.]+/)?.[0]} dpr=${devicePixelRatio}`);
 
 // 4. One heavy edit: a 200 s run. Frames painted while it runs, and its long tasks.
-await page.click('[data-testid=tab-run]');
-await page.fill('[data-testid="field-duration"]', '200');
-await page.evaluate(() => {
-  window.__frames = [];
-  const tick = (t) => { window.__frames.push(t); requestAnimationFrame(tick); };
-  requestAnimationFrame(tick);
-});
+await prepareHeavyEdit(page);
 await edit(() => page.press('[data-testid="field-duration"]', 'Enter'));
 const heavy = await page.evaluate(() => {
   const t = window.__xytuneTimings.at(-1);

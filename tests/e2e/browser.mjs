@@ -36,3 +36,17 @@ export async function inkedPixels(page, testid) {
     return n;
   }, testid);
 }
+
+/**
+ * Type a 200 s run length (20× the default scenario's) into the Run tab without committing
+ * it, and from now on record the time of every painted frame in `window.__frames`.
+ */
+export async function prepareHeavyEdit(page) {
+  await page.click('[data-testid=tab-run]');
+  await page.fill('[data-testid="field-duration"]', '200');
+  await page.evaluate(() => {
+    window.__frames = [];
+    const tick = (t) => { window.__frames.push(t); requestAnimationFrame(tick); };
+    requestAnimationFrame(tick);
+  });
+}
