@@ -345,7 +345,7 @@ pub struct AppState {
     pub cursor: RwSignal<Option<f64>>,
     /// Selected control point.
     pub selected_point: RwSignal<Option<usize>>,
-    /// Contour view ranges frozen while a point is dragged (mm).
+    /// Contour view ranges frozen while a point is dragged (cm).
     pub frozen_view: RwSignal<Option<(Span, Span)>>,
     /// Tracking-error exaggeration of the actual path on the contour plot.
     pub exaggeration: RwSignal<f64>,

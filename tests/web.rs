@@ -369,10 +369,14 @@ async fn keyboard_moves_inserts_and_removes_points() {
     let app = mount_app().await;
     app.key("contour-canvas", "]");
     sleep(30).await;
-    assert_eq!(app.input("point-x").value(), "25", "point #0 of the circle");
+    assert_eq!(
+        app.input("point-x").value(),
+        "2.5",
+        "point #0 of the circle, cm"
+    );
     app.key("contour-canvas", "ArrowRight");
     sleep(60).await;
-    assert_eq!(app.input("point-x").value(), "25.5");
+    assert_eq!(app.input("point-x").value(), "2.55", "moved by 0.5 mm");
     assert_eq!(
         app.get("preset-select")
             .dyn_into::<web_sys::HtmlSelectElement>()

@@ -8,6 +8,7 @@ use leptos::html;
 use leptos::prelude::*;
 use xytune_core::scenario::ControllerKind;
 
+use crate::components::plot_card::save_png;
 use crate::indices::{format_percent, INDICES};
 use crate::plots::decimate;
 use crate::plots::palette::{css, Palette};
@@ -184,7 +185,23 @@ pub fn ComparisonPanel() -> impl IntoView {
                     {baseline_view}
                 </div>
                 <div class="compare-col" data-testid="paper-panel">
-                    <h3>"Conventional CMAC SMC vs DFCMACSMC"</h3>
+                    <div class="card-head">
+                        <h3>"Conventional CMAC SMC vs DFCMACSMC"</h3>
+                        <button
+                            type="button"
+                            class="ghost small"
+                            data-testid="png-paper"
+                            title="Download the comparison chart as PNG"
+                            hidden=move || st.comparison.get().is_none()
+                            on:click=move |_| {
+                                if let Some(el) = canvas.get_untracked() {
+                                    save_png(st, &el, "paper-comparison");
+                                }
+                            }
+                        >
+                            "PNG"
+                        </button>
+                    </div>
                     {move || {
                         if st.comparison.get().is_none() {
                             Some(view! {

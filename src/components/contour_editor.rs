@@ -16,8 +16,8 @@ use crate::plots::surface::{self, Surface};
 use crate::plots::transform::PlotTransform;
 use crate::state::AppState;
 
-/// Largest coordinate a point can be dragged to, mm.
-pub const LIMIT_MM: f64 = 1000.0;
+/// Largest coordinate a point can be dragged to, in [`contour::UNIT`] (1 m).
+pub const LIMIT: f64 = contour::PER_METRE;
 
 /// Distance from `p` to the segment `a`–`b` (any units).
 pub fn segment_distance(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
@@ -31,11 +31,11 @@ pub fn segment_distance(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
     (p.0 - a.0 - t * dx).hypot(p.1 - a.1 - t * dy)
 }
 
-/// Move point `i` of the scenario's contour to `(x, y)` mm.
-pub fn move_point(st: AppState, i: usize, x_mm: f64, y_mm: f64) -> bool {
+/// Move point `i` of the scenario's contour to `(x, y)` in [`contour::UNIT`].
+pub fn move_point(st: AppState, i: usize, x: f64, y: f64) -> bool {
     let (x, y) = (
-        x_mm.clamp(-LIMIT_MM, LIMIT_MM) * 1e-3,
-        y_mm.clamp(-LIMIT_MM, LIMIT_MM) * 1e-3,
+        x.clamp(-LIMIT, LIMIT) / contour::PER_METRE,
+        y.clamp(-LIMIT, LIMIT) / contour::PER_METRE,
     );
     st.edit_curve(|c| c.with_point_moved(i, Vec2::new(x, y)))
 }
@@ -104,7 +104,7 @@ pub fn ContourEditor() -> impl IntoView {
                         .saturating_sub(1)
                         .min(tr.len() - 1);
                 Some((
-                    (tr.xd[i] * 1e3, tr.yd[i] * 1e3),
+                    (tr.xd[i] * contour::PER_METRE, tr.yd[i] * contour::PER_METRE),
                     contour::shown_point(tr, i, k),
                 ))
             })
@@ -139,7 +139,7 @@ pub fn ContourEditor() -> impl IntoView {
             };
             match contour::draw(&el, &s, &scene) {
                 Ok(t) => {
-                    let handles: Vec<String> = contour::points_mm(curve)
+                    let handles: Vec<String> = contour::points_shown(curve)
                         .iter()
                         .map(|&(x, y)| {
                             let (px, py) = t.to_pixel(x, y);
@@ -164,7 +164,7 @@ pub fn ContourEditor() -> impl IntoView {
     let hit = move |px: f64, py: f64, radius: f64| -> Option<usize> {
         let t = transform.get_value()?;
         st.curve
-            .with_untracked(|c| t.hit(&contour::points_mm(c), px, py, radius))
+            .with_untracked(|c| t.hit(&contour::points_shown(c), px, py, radius))
     };
     let on_down = move |ev: leptos::ev::PointerEvent| {
         let Some(el) = canvas.get_untracked() else {
@@ -229,7 +229,7 @@ pub fn ContourEditor() -> impl IntoView {
         if hit(px, py, 10.0).is_some() {
             return;
         }
-        let pts = st.curve.with_untracked(contour::points_mm);
+        let pts = st.curve.with_untracked(contour::points_shown);
         let best = pts
             .windows(2)
             .enumerate()
@@ -252,13 +252,15 @@ pub fn ContourEditor() -> impl IntoView {
             return;
         }
         let sel = st.selected_point.get_untracked();
-        let step = if ev.shift_key() {
-            5.0
-        } else if ev.alt_key() {
-            0.05
-        } else {
-            0.5
-        };
+        // 0.5 mm; Shift ×10, Alt ÷10.
+        let step = contour::PER_METRE
+            * if ev.shift_key() {
+                5e-3
+            } else if ev.alt_key() {
+                5e-5
+            } else {
+                5e-4
+            };
         let handled = match ev.key().as_str() {
             "]" | "PageDown" | "n" => {
                 st.selected_point
@@ -282,7 +284,7 @@ pub fn ContourEditor() -> impl IntoView {
                         "ArrowUp" => (0.0, step),
                         _ => (0.0, -step),
                     };
-                    if let Some(&(x, y)) = st.curve.with_untracked(contour::points_mm).get(i) {
+                    if let Some(&(x, y)) = st.curve.with_untracked(contour::points_shown).get(i) {
                         move_point(st, i, x + dx, y + dy);
                     }
                     true
@@ -321,6 +323,7 @@ pub fn ContourEditor() -> impl IntoView {
                 <span class="muted" data-testid="point-count">
                     {move || format!("{} control points", count())}
                 </span>
+                <span class="muted" data-testid="contour-unit">{format!("x, y in {}", contour::UNIT)}</span>
             </div>
             <div class="canvas-wrap square">
                 <canvas
@@ -343,7 +346,7 @@ pub fn ContourEditor() -> impl IntoView {
                 <canvas class="overlay" node_ref=overlay aria-hidden="true"></canvas>
             </div>
             <p id="contour-help" class="hint">
-                "Drag a point to move it; double-click the polygon to add one. Keyboard: [ and ] select, arrows move (Shift ×10), + inserts, Delete removes."
+                "Drag a point to move it; double-click the polygon to add one. Keyboard: [ and ] select, arrows move 0.5 mm (Shift ×10, Alt ÷10), + inserts, Delete removes."
             </p>
             <div class="contour-legend">
                 <div

@@ -40,7 +40,7 @@ pub fn MetricsPanel() -> impl IntoView {
                     {move || st.running.get().then_some("updating…")}
                 </span>
             </div>
-            <div class="metrics-grid" class:stale=move || st.running.get()>
+            <div class="metrics-grid" class:updating=move || st.running.get()>
                 {INDICES
                     .iter()
                     .map(|ix| {

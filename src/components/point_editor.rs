@@ -1,11 +1,15 @@
-//! The selected control point as numbers: position (mm) and weight; add and remove points
-//! (the core's editing methods keep the knot vector valid).
+//! The selected control point as numbers: position (cm, as in the paper's figures) and
+//! weight; add and remove points (the core's editing methods keep the knot vector valid).
 
 use leptos::prelude::*;
 
-use crate::components::contour_editor::{insert_after, move_point, remove_point, LIMIT_MM};
+use crate::components::contour_editor::{insert_after, move_point, remove_point, LIMIT};
 use crate::fields::{format_number, parse_number};
+use crate::plots::contour::{PER_METRE, UNIT};
 use crate::state::{AppState, NoticeKind};
+
+/// One nudge of the selected point: 0.5 mm, in [`UNIT`].
+const NUDGE: f64 = 5e-4 * PER_METRE;
 
 /// Largest weight the editor accepts.
 pub const MAX_WEIGHT: f64 = 100.0;
@@ -21,8 +25,8 @@ pub fn PointEditor() -> impl IntoView {
             let p = c.points().get(i)?;
             Some((
                 i,
-                p.x * 1e3,
-                p.y * 1e3,
+                p.x * PER_METRE,
+                p.y * PER_METRE,
                 c.weights().get(i).copied().unwrap_or(1.0),
             ))
         })
@@ -40,7 +44,7 @@ pub fn PointEditor() -> impl IntoView {
         let key = format!("contour.points[{i}][{axis}]");
         match parse_number(&text) {
             Err(e) => bad(&key, e),
-            Ok(v) if v.abs() > LIMIT_MM => bad(&key, format!("{v} mm is beyond ±{LIMIT_MM} mm")),
+            Ok(v) if v.abs() > LIMIT => bad(&key, format!("{v} {UNIT} is beyond ±{LIMIT} {UNIT}")),
             Ok(v) => {
                 let (nx, ny) = if axis == 0 { (v, y) } else { (x, v) };
                 move_point(st, i, nx, ny);
@@ -103,7 +107,7 @@ pub fn PointEditor() -> impl IntoView {
                     </select>
                 </label>
                 <label class="field compact-field">
-                    <span>"x (mm)"</span>
+                    <span>{format!("x ({UNIT})")}</span>
                     <input
                         type="text"
                         inputmode="decimal"
@@ -114,7 +118,7 @@ pub fn PointEditor() -> impl IntoView {
                     />
                 </label>
                 <label class="field compact-field">
-                    <span>"y (mm)"</span>
+                    <span>{format!("y ({UNIT})")}</span>
                     <input
                         type="text"
                         inputmode="decimal"
@@ -165,10 +169,10 @@ pub fn PointEditor() -> impl IntoView {
                     "Remove"
                 </button>
                 <span class="nudge" role="group" aria-label="Nudge the point by 0.5 mm">
-                    <button type="button" aria-label="Move left" disabled=move || point.get().is_none() on:click=move |_| nudge(-0.5, 0.0)>"←"</button>
-                    <button type="button" aria-label="Move down" disabled=move || point.get().is_none() on:click=move |_| nudge(0.0, -0.5)>"↓"</button>
-                    <button type="button" aria-label="Move up" disabled=move || point.get().is_none() on:click=move |_| nudge(0.0, 0.5)>"↑"</button>
-                    <button type="button" aria-label="Move right" disabled=move || point.get().is_none() on:click=move |_| nudge(0.5, 0.0)>"→"</button>
+                    <button type="button" aria-label="Move left" disabled=move || point.get().is_none() on:click=move |_| nudge(-NUDGE, 0.0)>"←"</button>
+                    <button type="button" aria-label="Move down" disabled=move || point.get().is_none() on:click=move |_| nudge(0.0, -NUDGE)>"↓"</button>
+                    <button type="button" aria-label="Move up" disabled=move || point.get().is_none() on:click=move |_| nudge(0.0, NUDGE)>"↑"</button>
+                    <button type="button" aria-label="Move right" disabled=move || point.get().is_none() on:click=move |_| nudge(NUDGE, 0.0)>"→"</button>
                 </span>
             </div>
         </fieldset>

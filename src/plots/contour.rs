@@ -1,5 +1,6 @@
 //! The contour plot: reference path, control polygon and points, and the actual path
-//! coloured by tracking error. Data in mm; equal scale on both axes.
+//! coloured by tracking error. Data in the paper's centimetres ([`UNIT`]); equal scale on
+//! both axes.
 
 use plotters::prelude::*;
 use plotters_canvas::CanvasBackend;
@@ -39,7 +40,7 @@ pub struct ContourScene<'a> {
     pub exaggeration: f64,
     /// Highlighted control point.
     pub selected: Option<usize>,
-    /// Fixed view ranges (mm), e.g. while dragging.
+    /// Fixed view ranges ([`UNIT`]), e.g. while dragging.
     pub view: Option<(Span, Span)>,
     /// Colours.
     pub palette: &'a Palette,
@@ -50,16 +51,21 @@ pub fn area(surface: &Surface) -> PixelRect {
     MARGINS.area(surface.width, surface.height)
 }
 
-/// Control points in mm.
-pub fn points_mm(curve: &Nurbs) -> Vec<(f64, f64)> {
+/// Unit of the contour's coordinates on screen (the paper's figures are in cm).
+pub const UNIT: &str = "cm";
+/// Screen units per metre.
+pub const PER_METRE: f64 = 1e2;
+
+/// Control points in [`UNIT`].
+pub fn points_shown(curve: &Nurbs) -> Vec<(f64, f64)> {
     curve
         .points()
         .iter()
-        .map(|p| (p.x * 1e3, p.y * 1e3))
+        .map(|p| (p.x * PER_METRE, p.y * PER_METRE))
         .collect()
 }
 
-/// View ranges (mm) showing the whole curve and its control polygon with equal scale.
+/// View ranges ([`UNIT`]) showing the whole curve and its control polygon with equal scale.
 pub fn fit_view(curve: &Nurbs, area: PixelRect) -> (Span, Span) {
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
@@ -69,10 +75,10 @@ pub fn fit_view(curve: &Nurbs, area: PixelRect) -> (Span, Span) {
     );
     let samples = curve.sample(200);
     for p in samples.iter().chain(curve.points()) {
-        x0 = x0.min(p.x * 1e3);
-        x1 = x1.max(p.x * 1e3);
-        y0 = y0.min(p.y * 1e3);
-        y1 = y1.max(p.y * 1e3);
+        x0 = x0.min(p.x * PER_METRE);
+        x1 = x1.max(p.x * PER_METRE);
+        y0 = y0.min(p.y * PER_METRE);
+        y1 = y1.max(p.y * PER_METRE);
     }
     if !(x0.is_finite() && x1.is_finite() && y0.is_finite() && y1.is_finite()) {
         return (Span::new(-30.0, 30.0), Span::new(-30.0, 30.0));
@@ -106,11 +112,11 @@ pub fn point_labels(points: &[(f64, f64)]) -> Vec<Option<String>> {
     labels
 }
 
-/// Point `i` of `trace` in mm, with the tracking error magnified `k` times.
+/// Point `i` of `trace` in [`UNIT`], with the tracking error magnified `k` times.
 pub fn shown_point(trace: &Trace, i: usize, k: f64) -> (f64, f64) {
     (
-        (trace.xd[i] + k * (trace.x[i] - trace.xd[i])) * 1e3,
-        (trace.yd[i] + k * (trace.y[i] - trace.yd[i])) * 1e3,
+        (trace.xd[i] + k * (trace.x[i] - trace.xd[i])) * PER_METRE,
+        (trace.yd[i] + k * (trace.y[i] - trace.yd[i])) * PER_METRE,
     )
 }
 
@@ -161,7 +167,7 @@ pub fn error_runs(t: &Trace, k: f64, error_max: f64) -> Vec<(Vec<(f64, f64)>, RG
         .collect()
 }
 
-/// Draw the scene; returns the transform used (CSS px ↔ mm).
+/// Draw the scene; returns the transform used (CSS px ↔ [`UNIT`]).
 pub fn draw(
     canvas: &HtmlCanvasElement,
     surface: &Surface,
@@ -202,7 +208,7 @@ pub fn draw(
         .draw()
         .map_err(|e| e.to_string())?;
 
-    let poly = points_mm(scene.curve);
+    let poly = points_shown(scene.curve);
     chart
         .draw_series(DashedLineSeries::new(
             poly.iter().copied(),
@@ -215,7 +221,7 @@ pub fn draw(
         .curve
         .sample(600)
         .iter()
-        .map(|p| (p.x * 1e3, p.y * 1e3))
+        .map(|p| (p.x * PER_METRE, p.y * PER_METRE))
         .collect();
     chart
         .draw_series(LineSeries::new(

@@ -406,6 +406,9 @@ test('paper comparison and a pinned baseline', async () => {
   for (const id of ['improve-ate', 'improve-tesd', 'improve-chattering']) {
     assert.match(await text(page, id), /^[+−±]\d+\.\d %$/, id);
   }
+  const png = fs.readFileSync(await download(page, 'png-paper'));
+  assert.deepEqual([...png.subarray(0, 4)], [0x89, 0x50, 0x4e, 0x47], 'the comparison chart downloads as PNG');
+  assert.ok(png.length > 2000, `the comparison PNG has a chart (${png.length} bytes)`);
   await page.click('[data-testid=pin-baseline]');
   await page.waitForSelector('[data-testid=baseline-table]');
   await page.fill('[data-testid="field-gains.cmac.c1"]', '100');
