@@ -31,6 +31,9 @@ pub const TIMINGS_GLOBAL: &str = "__xytuneTimings";
 pub const SIM_TIMINGS_GLOBAL: &str = "__xytuneSimTimings";
 /// Global array of the last metrics durations, ms.
 pub const METRICS_TIMINGS_GLOBAL: &str = "__xytuneMetricsTimings";
+/// Global array of the last redraw durations (from a run handed to the plots to their last
+/// draw, on the main thread), ms.
+pub const DRAW_TIMINGS_GLOBAL: &str = "__xytuneDrawTimings";
 /// How many durations the globals keep.
 pub const MAX_TIMINGS: u32 = 500;
 /// Delay of the URL write after the last edit.
@@ -246,7 +249,12 @@ pub fn push_timing(name: &str, ms: f64) {
 /// Make sure the timing globals exist (empty) so a benchmark can read them at once.
 pub fn init_timing_globals() {
     let Some(w) = web_sys::window() else { return };
-    for name in [TIMINGS_GLOBAL, SIM_TIMINGS_GLOBAL, METRICS_TIMINGS_GLOBAL] {
+    for name in [
+        TIMINGS_GLOBAL,
+        SIM_TIMINGS_GLOBAL,
+        METRICS_TIMINGS_GLOBAL,
+        DRAW_TIMINGS_GLOBAL,
+    ] {
         let key = JsValue::from_str(name);
         let exists = js_sys::Reflect::get(&w, &key)
             .map(|v| v.is_instance_of::<js_sys::Array>())
@@ -265,6 +273,8 @@ pub struct RedrawTimer {
     /// Start time and run generation of the oldest edit not yet redrawn.
     pending: StoredValue<Option<(f64, u64)>>,
     last_draw: StoredValue<f64>,
+    /// When the last run was handed to the plots.
+    shown_at: StoredValue<f64>,
 }
 
 impl RedrawTimer {
@@ -272,6 +282,7 @@ impl RedrawTimer {
         RedrawTimer {
             pending: StoredValue::new(None),
             last_draw: StoredValue::new(0.0),
+            shown_at: StoredValue::new(0.0),
         }
     }
 
@@ -284,6 +295,7 @@ impl RedrawTimer {
 
     /// Run `generation` has just been handed to the plots.
     pub fn mark_shown(&self, generation: u64) {
+        self.shown_at.try_set_value(now_ms());
         let this = *self;
         // Effects run as microtasks, so a zero timeout runs after the whole redraw.
         set_timeout(move || this.flush(generation), Duration::ZERO);
@@ -303,6 +315,9 @@ impl RedrawTimer {
         };
         if generation <= shown && end >= t0 {
             push_timing(TIMINGS_GLOBAL, end - t0);
+            if let Some(at) = self.shown_at.try_get_value() {
+                push_timing(DRAW_TIMINGS_GLOBAL, (end - at).max(0.0));
+            }
             self.pending.try_set_value(None);
         }
     }
@@ -638,6 +653,10 @@ impl AppState {
                     st.load_text(&tok, NoticeKind::Link, "The shared link");
                 }
             }
+        });
+        // A canvas that changes size (layout, not only the window) redraws.
+        crate::plots::surface::on_resize(move || {
+            st.layout_tick.update(|n| *n = n.wrapping_add(1));
         });
         let resize = window_event_listener(leptos::ev::resize, move |_| {
             st.layout_tick.update(|n| *n = n.wrapping_add(1));

@@ -31,11 +31,13 @@ pub fn min_max(
     let mut out = Vec::with_capacity(4 * columns + 2);
     let mut i = start;
     while i < end {
-        let bucket = ((t[i] - t0) / width).floor();
+        // The bucket's end time, computed once: one division per pixel column, not per
+        // sample. Sample i always belongs to its bucket, so the loop always advances.
+        let bucket_end = t0 + (((t[i] - t0) / width).floor() + 1.0) * width;
         let mut j = i;
         let (mut lo, mut hi) = (i, i);
         let (mut lo_v, mut hi_v) = (f64::INFINITY, f64::NEG_INFINITY);
-        while j < end && ((t[j] - t0) / width).floor() == bucket {
+        while j < end && (j == i || t[j] < bucket_end) {
             let v = value(j);
             if v.is_finite() {
                 if v < lo_v {

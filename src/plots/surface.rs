@@ -1,8 +1,12 @@
 //! Canvas sizing: the backing store is the CSS size × `devicePixelRatio`, so charts stay
 //! sharp on high-density screens (plotters-canvas does not do this itself).
 
-use wasm_bindgen::JsCast as _;
-use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement};
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use js_sys::{Array, Reflect};
+use wasm_bindgen::prelude::*;
+use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement, ResizeObserver, ResizeObserverEntry};
 
 /// The size a canvas is drawn at.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,11 +36,70 @@ impl Surface {
     }
 }
 
+/// Property of a canvas element holding its CSS content size `[w, h]` as its
+/// `ResizeObserver` last reported it.
+const SIZE_KEY: &str = "__xytuneCssSize";
+
+thread_local! {
+    /// Called when an observed canvas changes size (the app redraws its canvases).
+    static ON_RESIZE: RefCell<Option<Rc<dyn Fn()>>> = const { RefCell::new(None) };
+}
+
+/// Call `f` whenever a canvas drawn through [`fit`] changes size.
+pub fn on_resize(f: impl Fn() + 'static) {
+    ON_RESIZE.with_borrow_mut(|slot| *slot = Some(Rc::new(f)));
+}
+
+/// The CSS size of `canvas`: from its `ResizeObserver` once that has reported, so that a
+/// redraw does not force a synchronous layout of the page (reading `clientWidth` after
+/// the DOM changed does); from `clientWidth`/`clientHeight` the first time, when the
+/// observer is attached.
+fn css_size(canvas: &HtmlCanvasElement) -> (f64, f64) {
+    let key = JsValue::from_str(SIZE_KEY);
+    if let Ok(v) = Reflect::get(canvas, &key) {
+        if let Ok(a) = v.dyn_into::<Array>() {
+            if let (Some(w), Some(h)) = (a.get(0).as_f64(), a.get(1).as_f64()) {
+                return (w, h);
+            }
+        }
+    }
+    let size = (
+        f64::from(canvas.client_width()),
+        f64::from(canvas.client_height()),
+    );
+    let on_change = Closure::<dyn FnMut(Array)>::new(move |entries: Array| {
+        for e in entries.iter() {
+            let Ok(e) = e.dyn_into::<ResizeObserverEntry>() else {
+                continue;
+            };
+            let r = e.content_rect();
+            let now = Array::of2(&r.width().into(), &r.height().into());
+            let target = e.target();
+            let before = Reflect::get(&target, &JsValue::from_str(SIZE_KEY)).ok();
+            let changed = before
+                .and_then(|b| b.dyn_into::<Array>().ok())
+                .is_none_or(|b| b.get(0) != now.get(0) || b.get(1) != now.get(1));
+            let _ = Reflect::set(&target, &JsValue::from_str(SIZE_KEY), &now);
+            if changed {
+                if let Some(f) = ON_RESIZE.with_borrow(Clone::clone) {
+                    f();
+                }
+            }
+        }
+    });
+    if let Ok(observer) = ResizeObserver::new(on_change.as_ref().unchecked_ref()) {
+        observer.observe(canvas);
+        // Seed the size read now, so that the observer's first report is not a change.
+        let _ = Reflect::set(canvas, &key, &Array::of2(&size.0.into(), &size.1.into()));
+    }
+    on_change.forget();
+    size
+}
+
 /// Size `canvas`'s backing store to its CSS box × devicePixelRatio. `None` when the canvas
 /// is not laid out (hidden, zero size).
 pub fn fit(canvas: &HtmlCanvasElement) -> Option<Surface> {
-    let width = f64::from(canvas.client_width());
-    let height = f64::from(canvas.client_height());
+    let (width, height) = css_size(canvas);
     if width < 2.0 || height < 2.0 {
         return None;
     }
