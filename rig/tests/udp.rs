@@ -113,6 +113,11 @@ fn json_of(out: &std::process::Output) -> Value {
     })
 }
 
+/// Whether a UDP run had neither bad cycles nor overruns of the host's own period.
+fn clean_run(udp: &Value) -> bool {
+    udp["link"]["bad"] == 0 && udp["jitter"]["overruns"] == 0
+}
+
 #[test]
 fn a_whole_contour_over_udp_matches_the_in_process_simulation() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
@@ -126,8 +131,10 @@ fn a_whole_contour_over_udp_matches_the_in_process_simulation() {
     let sim = json_of(&sim);
 
     // This VM is not real-time: a reply the loaded host did not get in 4 ms is a bad
-    // cycle, handled correctly but changing the run. Compare metrics on a run without bad
-    // cycles (up to three attempts, each on a fresh emulator); every attempt must complete.
+    // cycle, and a period the host itself missed is an overrun (the drive holds the last
+    // command longer); both are handled correctly but change the run. Compare metrics on a
+    // run with neither (up to three attempts, each on a fresh emulator); every attempt
+    // must complete.
     let logs = dir.join("logs");
     let mut udp = Value::Null;
     for attempt in 0..3 {
@@ -147,16 +154,23 @@ fn a_whole_contour_over_udp_matches_the_in_process_simulation() {
         assert_eq!(udp["completed"], true);
         assert_eq!(udp["cycles"].as_u64(), Some(s.steps() as u64));
         assert!(udp["link"]["max_error_counter"].as_u64().unwrap() < 10);
-        if udp["link"]["bad"] == 0 {
+        if clean_run(&udp) {
             break;
         }
     }
-    let clean = udp["link"]["bad"] == 0;
     let m = |v: &Value, k: &str| v["metrics"][k].as_f64().unwrap();
-    for k in ["ate_um", "rms_um", "contour_mean_um"] {
-        let (a, b) = (m(&sim, k), m(&udp, k));
-        let tol = if clean { 0.2 * a + 1.0 } else { 0.2 * a + 30.0 };
-        assert!((a - b).abs() <= tol, "{k}: sim {a} vs udp {b}");
+    if clean_run(&udp) {
+        for k in ["ate_um", "rms_um", "contour_mean_um"] {
+            let (a, b) = (m(&sim, k), m(&udp, k));
+            assert!((a - b).abs() <= 0.2 * a + 1.0, "{k}: sim {a} vs udp {b}");
+        }
+    } else {
+        // Three late runs in a row: the averages must still agree loosely (a late period
+        // puts one spike in the error, which the RMS is made of, so it is not compared).
+        for k in ["ate_um", "contour_mean_um"] {
+            let (a, b) = (m(&sim, k), m(&udp, k));
+            assert!((a - b).abs() <= 0.2 * a + 30.0, "{k}: sim {a} vs udp {b}");
+        }
     }
 
     // The run log: four complete files, the trace in `xytune sim --csv` columns.
