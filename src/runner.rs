@@ -213,8 +213,9 @@ fn spawn() -> Option<Worker> {
     };
     let js = href("link[rel=modulepreload][href$='.js']")?;
     let wasm = href("link[rel=preload][href$='.wasm']")?;
-    // The first message is the page's compiled module, so the worker shares its code (and
-    // V8's optimised tiers) instead of compiling the wasm again; the URL is the fallback.
+    // The first message is the page's compiled module, so the worker instantiates it
+    // instead of fetching and compiling the wasm again; the URL is the fallback. (If the
+    // worker cannot start at all, it never says it is ready and runs stay on the page.)
     let source = format!(
         "import init, {{ xytune_worker_main }} from {js:?};\n\
          self.onmessage = async (e) => {{\n\
