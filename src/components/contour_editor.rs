@@ -16,6 +16,9 @@ use crate::plots::surface::{self, Surface};
 use crate::plots::transform::PlotTransform;
 use crate::state::AppState;
 
+/// One nudge of a point (arrow key, nudge button): 0.5 mm, in [`contour::UNIT`].
+pub const NUDGE: f64 = 5e-4 * contour::PER_METRE;
+
 /// Largest coordinate a point can be dragged to, in [`contour::UNIT`] (1 m).
 pub const LIMIT: f64 = contour::PER_METRE;
 
@@ -252,15 +255,14 @@ pub fn ContourEditor() -> impl IntoView {
             return;
         }
         let sel = st.selected_point.get_untracked();
-        // 0.5 mm; Shift ×10, Alt ÷10.
-        let step = contour::PER_METRE
-            * if ev.shift_key() {
-                5e-3
-            } else if ev.alt_key() {
-                5e-5
-            } else {
-                5e-4
-            };
+        // Shift ×10, Alt ÷10.
+        let step = if ev.shift_key() {
+            NUDGE * 10.0
+        } else if ev.alt_key() {
+            NUDGE / 10.0
+        } else {
+            NUDGE
+        };
         let handled = match ev.key().as_str() {
             "]" | "PageDown" | "n" => {
                 st.selected_point

@@ -3,13 +3,10 @@
 
 use leptos::prelude::*;
 
-use crate::components::contour_editor::{insert_after, move_point, remove_point, LIMIT};
+use crate::components::contour_editor::{insert_after, move_point, remove_point, LIMIT, NUDGE};
 use crate::fields::{format_number, parse_number};
 use crate::plots::contour::{PER_METRE, UNIT};
 use crate::state::{AppState, NoticeKind};
-
-/// One nudge of the selected point: 0.5 mm, in [`UNIT`].
-const NUDGE: f64 = 5e-4 * PER_METRE;
 
 /// Largest weight the editor accepts.
 pub const MAX_WEIGHT: f64 = 100.0;
