@@ -110,6 +110,9 @@ pub struct Cmac {
     /// exp(−2δ²), δ = 1/(Lσ): how much the ratio of neighbouring memberships on the
     /// grid of all layers shrinks per step (see [`Cmac::associate`]).
     shrink: f64,
+    /// Scratch for the memberships along the grid of all layers (kept between updates so
+    /// that it is not zeroed on every one).
+    grid: [f64; GRID],
 }
 
 impl Cmac {
@@ -132,6 +135,7 @@ impl Cmac {
             active: Vec::with_capacity(layout.layers),
             inv_sigma: a,
             shrink: libm::exp(-2.0 * delta * delta),
+            grid: [0.0; GRID],
         }
     }
 
@@ -213,6 +217,7 @@ impl Cmac {
             return;
         }
         let a = self.inv_sigma;
+        let shrink = self.shrink;
         let lf = l as f64;
         for (i, &pi) in p.iter().enumerate() {
             if a <= 2.0 {
@@ -225,7 +230,7 @@ impl Cmac {
                     g_max = g_max.max(g_of(layer, first));
                 }
                 let len = (g_max - g_min + 1) as usize;
-                let mut grid = [0.0; GRID];
+                let grid = &mut self.grid;
                 let delta = a / lf;
                 let x0 = (pi + 0.5 / lf - self.layout.mean) * a + g_min as f64 * delta;
                 let mut m = libm::exp(-x0 * x0);
@@ -233,7 +238,7 @@ impl Cmac {
                 for slot in grid[..len].iter_mut() {
                     *slot = m;
                     m *= ratio;
-                    ratio *= self.shrink;
+                    ratio *= shrink;
                 }
                 for (layer, assoc) in self.active.iter_mut().enumerate() {
                     let first = firsts[layer][i];
@@ -287,36 +292,42 @@ impl Cmac {
     }
 
     /// [`Cmac::adapt`] and [`Cmac::output`] in one pass over the active hypercubes.
+    ///
+    /// The output is summed per column of the neighbourhood (one partial sum per block of
+    /// the second input) and the partial sums added at the end: five short dependency
+    /// chains instead of one through every hypercube, which is what bounds the speed of
+    /// this loop.
     pub fn adapt_and_output(&mut self, gain: f64, bound: f64, leak: f64) -> f64 {
         if !gain.is_finite() {
             return self.output();
         }
         let side = self.layout.blocks + 1;
         let keep = 1.0 - leak;
-        let mut y = 0.0;
+        let mut acc = [0.0; NEIGHBOURS];
         for assoc in &self.active {
             let [c0, c1] = assoc.count;
             let m1 = &assoc.member[1][..c1];
             for (k0, m0) in assoc.member[0][..c0].iter().enumerate() {
                 let row = assoc.first + k0 * side;
                 let w = &mut self.weights[row..row + c1];
+                let cells = w.iter_mut().zip(m1).zip(acc.iter_mut());
                 if leak == 0.0 {
                     // w·1 = w exactly: the same result without the multiplication.
-                    for (w, m1) in w.iter_mut().zip(m1) {
+                    for ((w, m1), y) in cells {
                         let s = m0 * m1;
                         *w = (*w + gain * s).clamp(-bound, bound);
-                        y += s * *w;
+                        *y += s * *w;
                     }
                 } else {
-                    for (w, m1) in w.iter_mut().zip(m1) {
+                    for ((w, m1), y) in cells {
                         let s = m0 * m1;
                         *w = (*w * keep + gain * s).clamp(-bound, bound);
-                        y += s * *w;
+                        *y += s * *w;
                     }
                 }
             }
         }
-        y
+        acc.iter().sum()
     }
 
     /// Classic supervised CMAC training (paper eq. 9): move the output towards `target`

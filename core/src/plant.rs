@@ -59,7 +59,7 @@ impl AxisParams {
     /// Magnitude of the sliding friction at speed `v` (Stribeck curve), N.
     pub fn stribeck(&self, v: f64) -> f64 {
         let r = v / self.stribeck_velocity;
-        self.coulomb + (self.stiction - self.coulomb) * libm::exp(-r * r)
+        self.coulomb + (self.stiction - self.coulomb) * exp_neg(r * r)
     }
 
     /// The same axis with mass, friction and force constant scaled (model mismatch).
@@ -77,6 +77,22 @@ impl AxisParams {
     /// The nominal control gain b = K_t / M (paper eq. 4, b = g·c), 1/(kg/N·A).
     pub fn gain(&self) -> f64 {
         self.kt / self.mass
+    }
+}
+
+/// Below this argument [`exp_neg`] sums the series instead of calling libm.
+const SERIES_LIMIT: f64 = 1.0 / 512.0;
+
+/// e⁻ˣ for x ≥ 0. A tracking stage moves far below its Stribeck velocity, so the friction
+/// curve is nearly always evaluated at a tiny x: there the Taylor series to x⁵ is exact to
+/// rounding (the first term left out, x⁶/720 < 8·10⁻²⁰, is under half an ulp of the
+/// result), and it costs a few multiplications instead of a libm call (a fifth of a
+/// simulation's time, 10 sub-steps × 2 axes per period).
+pub fn exp_neg(x: f64) -> f64 {
+    if (0.0..=SERIES_LIMIT).contains(&x) {
+        1.0 - x * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0 - x * (1.0 / 120.0)))))
+    } else {
+        libm::exp(-x)
     }
 }
 
@@ -168,6 +184,22 @@ pub fn step_axis(p: &AxisParams, s: &mut AxisState, force: f64, h: f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn series_exponential_agrees_with_libm_to_an_ulp() {
+        // Dense over the series range, including its edge, then beyond it.
+        let mut worst = 0.0f64;
+        for k in 0..=100_000 {
+            let x = SERIES_LIMIT * k as f64 / 100_000.0;
+            let want = libm::exp(-x);
+            worst = worst.max((exp_neg(x) - want).abs() / f64::EPSILON);
+        }
+        assert!(worst <= 1.0, "{worst} ulp");
+        for x in [SERIES_LIMIT * 1.0001, 0.01, 0.5, 3.0, 800.0] {
+            assert_eq!(exp_neg(x), libm::exp(-x));
+        }
+        assert!(exp_neg(f64::NAN).is_nan());
+    }
 
     fn frictionless() -> AxisParams {
         AxisParams {
