@@ -11,7 +11,10 @@ use crate::sensor::VelocityEstimator;
 use crate::timelaw::{Reference, ReferencePlan};
 
 /// Any of the per-axis controllers (an enum rather than a trait object keeps the loop
-/// allocation-free and `Clone`).
+/// allocation-free and `Clone`). A run holds one per axis and never moves them in its
+/// loop, so the CMAC variant's size (its membership scratch inline, which is measurably
+/// faster in wasm than behind a `Box`) costs nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum AxisController {
     /// DFCMACSMC or conventional CMAC SMC.
