@@ -33,6 +33,21 @@ pub struct Outcome {
     pub metrics_ms: f64,
     /// Whether the simulation worker computed it (else the calling thread did).
     pub in_worker: bool,
+    /// Where the time of a run in the worker went, ms (zero for a run in this thread).
+    pub trip: Trip,
+}
+
+/// The legs of a run's trip through the worker, ms.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Trip {
+    /// From posting the request to the worker starting on it.
+    pub to_worker: f64,
+    /// In the worker: decoding the request, the run, its metrics, packing the reply.
+    pub in_worker: f64,
+    /// From the worker posting the reply to this thread starting on it.
+    pub from_worker: f64,
+    /// Unpacking the reply here.
+    pub unpack: f64,
 }
 
 /// Simulate `s` and compute its metrics, here and now.
@@ -48,16 +63,26 @@ pub fn compute(s: &Scenario) -> Result<Outcome, String> {
         sim_ms: t1 - t0,
         metrics_ms: now_ms() - t1,
         in_worker: false,
+        trip: Trip::default(),
     })
 }
 
 /// `performance.now()` in ms, on the page or in a worker (0 where there is none).
 pub fn now_ms() -> f64 {
+    performance().map_or(0.0, |p| p.now())
+}
+
+/// Milliseconds since the epoch, comparable between the page and the worker (each has
+/// its own `performance.now()` origin).
+fn epoch_ms() -> f64 {
+    performance().map_or(0.0, |p| p.time_origin() + p.now())
+}
+
+fn performance() -> Option<web_sys::Performance> {
     Reflect::get(&js_sys::global(), &JsValue::from_str("performance"))
         .ok()
         .filter(|p| !p.is_undefined())
-        .map(|p| p.unchecked_into::<web_sys::Performance>().now())
-        .unwrap_or(0.0)
+        .map(|p| p.unchecked_into::<web_sys::Performance>())
 }
 
 type Done = Box<dyn FnOnce(Result<Outcome, String>)>;
@@ -76,8 +101,9 @@ enum Mode {
 struct Runner {
     mode: Mode,
     next_id: u32,
-    /// Requests sent to the worker and not answered yet, by id (in sending order).
-    waiting: BTreeMap<u32, (Scenario, Done)>,
+    /// Requests sent to the worker and not answered yet, by id (in sending order), with
+    /// when each was posted ([`epoch_ms`]).
+    waiting: BTreeMap<u32, (Scenario, Done, f64)>,
 }
 
 thread_local! {
@@ -124,7 +150,7 @@ pub fn request(s: &Scenario, done: impl FnOnce(Result<Outcome, String>) + 'stati
             return Err(done);
         }
         r.next_id = r.next_id.wrapping_add(1);
-        r.waiting.insert(id, (s.clone(), done));
+        r.waiting.insert(id, (s.clone(), done, epoch_ms()));
         Ok(())
     });
     if let Err(done) = sent {
@@ -142,12 +168,13 @@ fn fail() {
         std::mem::take(&mut r.waiting)
     });
     leptos::logging::warn!("the simulation worker failed; simulating on the page");
-    for (_, (s, done)) in owed {
+    for (_, (s, done, _)) in owed {
         done(compute(&s));
     }
 }
 
 fn on_message(ev: MessageEvent) {
+    let arrived = epoch_ms();
     let data = ev.data();
     if Reflect::get(&data, &"ready".into()).is_ok_and(|v| v.is_truthy()) {
         RUNNER.with_borrow_mut(|r| {
@@ -163,10 +190,21 @@ fn on_message(ev: MessageEvent) {
     else {
         return;
     };
-    let Some((_, done)) = RUNNER.with_borrow_mut(|r| r.waiting.remove(&(id as u32))) else {
+    let Some((_, done, posted)) = RUNNER.with_borrow_mut(|r| r.waiting.remove(&(id as u32))) else {
         return;
     };
-    done(decode_reply(&data));
+    let reply = decode_reply(&data).map(|mut o| {
+        let stamp = |key| get(&data, key).as_f64().unwrap_or(arrived);
+        let (received, replied) = (stamp("received_at"), stamp("replied_at"));
+        o.trip = Trip {
+            to_worker: received - posted,
+            in_worker: replied - received,
+            from_worker: arrived - replied,
+            unpack: epoch_ms() - arrived,
+        };
+        o
+    });
+    done(reply);
 }
 
 fn get(obj: &JsValue, key: &str) -> JsValue {
@@ -195,6 +233,7 @@ fn decode_reply(data: &JsValue) -> Result<Outcome, String> {
         sim_ms: get(data, "sim_ms").as_f64().unwrap_or(0.0),
         metrics_ms: get(data, "metrics_ms").as_f64().unwrap_or(0.0),
         in_worker: true,
+        trip: Trip::default(),
     })
 }
 
@@ -236,13 +275,14 @@ fn spawn() -> Option<Worker> {
 }
 
 /// The worker's side: answer each `{id, token}` with `{id, metrics, columns, sim_ms,
-/// metrics_ms}` or `{id, error}`. Called by the worker's script once the module is
+/// metrics_ms, received_at, replied_at}` or `{id, error, …}` (times in ms since the epoch). Called by the worker's script once the module is
 /// loaded; the page's `main` does not mount the app there (a worker has no window).
 #[wasm_bindgen]
 pub fn xytune_worker_main() {
     let scope: DedicatedWorkerGlobalScope = js_sys::global().unchecked_into();
     let reply_to = scope.clone();
     let handler = Closure::<dyn FnMut(MessageEvent)>::new(move |ev: MessageEvent| {
+        let received = epoch_ms();
         let data = ev.data();
         let reply = Object::new();
         let _ = Reflect::set(&reply, &"id".into(), &get(&data, "id"));
@@ -274,6 +314,8 @@ pub fn xytune_worker_main() {
                 let _ = Reflect::set(&reply, &"error".into(), &e.into());
             }
         }
+        let _ = Reflect::set(&reply, &"received_at".into(), &received.into());
+        let _ = Reflect::set(&reply, &"replied_at".into(), &epoch_ms().into());
         let _ = reply_to.post_message_with_transfer(&reply, &transfer);
     });
     scope.set_onmessage(Some(handler.as_ref().unchecked_ref()));

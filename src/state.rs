@@ -34,6 +34,14 @@ pub const METRICS_TIMINGS_GLOBAL: &str = "__xytuneMetricsTimings";
 /// Global array of the last redraw durations (from a run handed to the plots to their last
 /// draw, on the main thread), ms.
 pub const DRAW_TIMINGS_GLOBAL: &str = "__xytuneDrawTimings";
+/// Where a run in the worker spent its time ([`runner::Trip`]: to the worker, in it, back,
+/// unpacking), ms, in four global arrays.
+pub const TRIP_GLOBALS: [&str; 4] = [
+    "__xytuneToWorkerTimings",
+    "__xytuneInWorkerTimings",
+    "__xytuneFromWorkerTimings",
+    "__xytuneUnpackTimings",
+];
 /// How many durations the globals keep.
 pub const MAX_TIMINGS: u32 = 500;
 /// Delay of the URL write after the last edit.
@@ -155,6 +163,16 @@ pub fn run_of(s: Scenario, outcome: Result<Outcome, String>) -> Result<Run, Stri
     let o = outcome?;
     push_timing(SIM_TIMINGS_GLOBAL, o.sim_ms);
     push_timing(METRICS_TIMINGS_GLOBAL, o.metrics_ms);
+    if o.in_worker {
+        let t = o.trip;
+        for (name, ms) in
+            TRIP_GLOBALS
+                .iter()
+                .zip([t.to_worker, t.in_worker, t.from_worker, t.unpack])
+        {
+            push_timing(name, ms);
+        }
+    }
     let curve = s.contour.build().map_err(|e| format!("contour: {e}"))?;
     Ok(Run {
         scenario: s,
@@ -275,7 +293,21 @@ pub struct RedrawTimer {
     last_draw: StoredValue<f64>,
     /// When the last run was handed to the plots.
     shown_at: StoredValue<f64>,
+    /// `timeStamp` of the last input event (pointer, key, field, wheel, drop) seen.
+    input_at: StoredValue<f64>,
 }
+
+/// Input events whose `timeStamp` starts an edit's clock.
+const INPUT_EVENTS: [&str; 8] = [
+    "pointerdown",
+    "pointermove",
+    "keydown",
+    "input",
+    "change",
+    "click",
+    "wheel",
+    "drop",
+];
 
 impl RedrawTimer {
     fn new() -> Self {
@@ -283,6 +315,37 @@ impl RedrawTimer {
             pending: StoredValue::new(None),
             last_draw: StoredValue::new(0.0),
             shown_at: StoredValue::new(0.0),
+            input_at: StoredValue::new(f64::NEG_INFINITY),
+        }
+    }
+
+    /// Note every input event's time stamp (in the capture phase, before any handler of
+    /// the page has run), so that an edit is timed from the event that caused it.
+    fn listen_for_input(&self) {
+        let Some(w) = web_sys::window() else { return };
+        let this = *self;
+        let note = wasm_bindgen::closure::Closure::<dyn FnMut(web_sys::Event)>::new(
+            move |ev: web_sys::Event| {
+                this.input_at.try_set_value(ev.time_stamp());
+            },
+        );
+        for name in INPUT_EVENTS {
+            let _ = w.add_event_listener_with_callback_and_bool(
+                name,
+                note.as_ref().unchecked_ref(),
+                true,
+            );
+        }
+        note.forget();
+    }
+
+    /// When the edit being committed now began: the input event being handled (if one
+    /// is, within the last second), else now.
+    fn edit_start(&self) -> f64 {
+        let now = now_ms();
+        match self.input_at.try_get_value() {
+            Some(at) if at <= now && now - at < 1000.0 => at,
+            _ => now,
         }
     }
 
@@ -484,7 +547,7 @@ impl AppState {
         if self.scenario.with_untracked(|s| *s == next) {
             return;
         }
-        let t0 = now_ms();
+        let t0 = self.timer.edit_start();
         let generation = self.queue.with_value(|q| q.latest) + 1;
         self.timer.mark_edit(t0, generation);
         self.scenario.set(next.clone());
@@ -592,6 +655,7 @@ impl AppState {
     pub fn install_effects(&self) {
         let st = *self;
         init_timing_globals();
+        st.timer.listen_for_input();
         runner::start();
 
         // Saved at once on every change: nothing is lost on reload.

@@ -528,11 +528,27 @@ impl Nurbs {
     /// (The NURBS Book, algorithm A2.3). `ders[k][j]` is the k-th derivative of
     /// `N_{span-p+j, p}(u)`.
     fn basis_ders(&self, span: usize, u: f64, nd: usize) -> [[f64; ORD]; 3] {
-        let p = self.degree;
+        // One copy per degree: the scratch is exactly (p + 1)² and every loop has a
+        // constant trip count, which the curve evaluation of each control period and
+        // each contour-error sample needs (the arithmetic is the same for every copy).
+        match self.degree {
+            1 => self.basis_ders_of::<2>(span, u, nd),
+            2 => self.basis_ders_of::<3>(span, u, nd),
+            3 => self.basis_ders_of::<4>(span, u, nd),
+            4 => self.basis_ders_of::<5>(span, u, nd),
+            5 => self.basis_ders_of::<6>(span, u, nd),
+            6 => self.basis_ders_of::<7>(span, u, nd),
+            _ => self.basis_ders_of::<ORD>(span, u, nd),
+        }
+    }
+
+    /// [`Nurbs::basis_ders`] for degree `N − 1`.
+    fn basis_ders_of<const N: usize>(&self, span: usize, u: f64, nd: usize) -> [[f64; ORD]; 3] {
+        let p = N - 1;
         let knots = &self.knots;
-        let mut ndu = [[0.0; ORD]; ORD];
-        let mut left = [0.0; ORD];
-        let mut right = [0.0; ORD];
+        let mut ndu = [[0.0; N]; N];
+        let mut left = [0.0; N];
+        let mut right = [0.0; N];
         ndu[0][0] = 1.0;
         for j in 1..=p {
             left[j] = u - knots[span + 1 - j];
@@ -557,7 +573,7 @@ impl Nurbs {
             return ders;
         }
         let pi = p as isize;
-        let mut a = [[0.0; ORD]; 2];
+        let mut a = [[0.0; N]; 2];
         for r in 0..=p {
             let ri = r as isize;
             let (mut s1, mut s2) = (0usize, 1usize);
@@ -1376,6 +1392,38 @@ mod tests {
     fn derivatives_match_finite_differences_on_presets() {
         for p in ContourPreset::ALL {
             check_derivatives_fd(&p.curve(), 500);
+        }
+    }
+
+    #[test]
+    fn every_degree_has_a_partition_of_unity_and_true_derivatives() {
+        // Each degree has its own copy of the basis algorithm: check them all.
+        for degree in 1..=MAX_DEGREE {
+            let n = degree + 4;
+            let pts = (0..n)
+                .map(|i| {
+                    let a = i as f64 * 0.9;
+                    Vec2::new(a.cos() * (1.0 + 0.1 * i as f64), a.sin())
+                })
+                .collect();
+            let weights = (0..n).map(|i| 1.0 + 0.3 * (i % 3) as f64).collect();
+            let inner = n - degree - 1;
+            let knots = (0..=degree)
+                .map(|_| 0.0)
+                .chain((1..=inner).map(|i| i as f64 / (inner + 1) as f64))
+                .chain((0..=degree).map(|_| 1.0))
+                .collect();
+            let c = Nurbs::try_new(degree, pts, weights, knots).unwrap();
+            for k in 0..=40 {
+                let b = c.basis(k as f64 / 40.0);
+                assert!(
+                    (b.iter().sum::<f64>() - 1.0).abs() < 1e-14,
+                    "degree {degree}"
+                );
+                assert!(b.iter().all(|&x| x >= 0.0));
+                assert!(b.iter().filter(|&&x| x != 0.0).count() <= degree + 1);
+            }
+            check_derivatives_fd(&c, 200);
         }
     }
 

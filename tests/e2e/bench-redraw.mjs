@@ -1,8 +1,9 @@
 // Benchmark (not a test): edit-to-redraw time of the release page in headless Chromium.
 // A scripted sequence of edits (control-point drag steps, gain changes, slider moves,
 // keyboard nudges); each edit records performance.now() from the edit to the end of the
-// last canvas redraw it caused in window.__xytuneTimings. Prints median and worst, the
-// simulation and metrics times (in the simulation worker), and the main thread's long
+// last canvas redraw it caused in window.__xytuneTimings (from the input event's
+// timeStamp). Prints median and worst, the simulation and metrics times (in the
+// simulation worker), the legs of the run's trip through the worker, and the main thread's long
 // tasks (over 50 ms, from a PerformanceObserver). Then one heavy edit (a 200 s run, 20×
 // the default) with the same figures: the page must keep painting while it runs.
 //
@@ -95,6 +96,11 @@ const timings = all.slice(warm);
 const sim = await page.evaluate(() => [...window.__xytuneSimTimings]).then((x) => x.slice(-timings.length));
 const metrics = await page.evaluate(() => [...window.__xytuneMetricsTimings]).then((x) => x.slice(-timings.length));
 const draws = await page.evaluate(() => [...(window.__xytuneDrawTimings ?? [])]).then((x) => x.slice(-timings.length));
+// The legs of each run's trip through the worker (see runner::Trip).
+const legs = {};
+for (const [name, key] of [['post → worker', 'ToWorker'], ['in the worker', 'InWorker'], ['worker → page', 'FromWorker'], ['unpack', 'Unpack']]) {
+  legs[name] = await page.evaluate((k) => [...(window[`__xytune${k}Timings`] ?? [])], key).then((x) => x.slice(-timings.length));
+}
 const runner = await page.evaluate(() => document.querySelector('[data-testid=run-status]')?.dataset.runner);
 const long = await page.evaluate(() => window.__longTasks.splice(0));
 const ua = await page.evaluate(() => `${navigator.userAgent.match(/Chrome\/[\d.]+/)?.[0]} dpr=${devicePixelRatio}`);
@@ -120,6 +126,11 @@ console.log('                     median    p90  worst   best   (ms)');
 console.log(`  edit → redraw      ${fmt(t.median)} ${fmt(t.p90)} ${fmt(t.worst)} ${fmt(t.best)}`);
 console.log(`  of which sim::run  ${fmt(s.median)} ${fmt(s.p90)} ${fmt(s.worst)} ${fmt(s.best)}`);
 console.log(`  of which metrics   ${fmt(m.median)} ${fmt(m.p90)} ${fmt(m.worst)} ${fmt(m.best)}`);
+for (const [name, xs] of Object.entries(legs)) {
+  if (!xs.length) continue;
+  const l = stats(xs);
+  console.log(`    ${(name + ' ').padEnd(17)}${fmt(l.median)} ${fmt(l.p90)} ${fmt(l.worst)} ${fmt(l.best)}`);
+}
 if (d.n) console.log(`  of which redraw    ${fmt(d.median)} ${fmt(d.p90)} ${fmt(d.worst)} ${fmt(d.best)}   (main thread, run shown → last canvas drawn)`);
 console.log(`  runs computed in the ${runner === 'worker' ? 'simulation worker' : 'page (no worker)'}`);
 console.log(`  main-thread tasks over 50 ms: ${long.length}${long.length ? `, longest ${Math.max(...long).toFixed(0)} ms` : ''}`);
