@@ -117,6 +117,7 @@ const heavy = await page.evaluate(() => {
 await ctx.close();
 srv.server.close();
 
+if (process.env.XY_SPLIT) for (const [n, a, b] of [["drag", 0, 24], ["gains", 24, 36], ["slider", 36, 40], ["keys", 40, 48]]) console.log(n, "edit", stats(timings.slice(a, b)).median.toFixed(1), "sim", stats(sim.slice(a, b)).median.toFixed(1), "worker", stats(legs["in the worker"].slice(a, b)).median.toFixed(1), "draw", stats(draws.slice(a, b)).median.toFixed(1));
 const t = stats(timings);
 const s = stats(sim);
 const m = stats(metrics);
