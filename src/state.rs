@@ -34,6 +34,10 @@ pub const METRICS_TIMINGS_GLOBAL: &str = "__xytuneMetricsTimings";
 /// Global array of the last redraw durations (from a run handed to the plots to their last
 /// draw, on the main thread), ms.
 pub const DRAW_TIMINGS_GLOBAL: &str = "__xytuneDrawTimings";
+/// How long a run may take before the page says that it is updating.
+pub const SLOW_RUN: Duration = Duration::from_millis(250);
+/// Edit to the end of the frame that shows its redraw, ms.
+pub const PAINT_TIMINGS_GLOBAL: &str = "__xytunePaintTimings";
 /// Where a run in the worker spent its time ([`runner::Trip`]: to the worker, in it, back,
 /// unpacking), ms, in four global arrays.
 pub const TRIP_GLOBALS: [&str; 4] = [
@@ -382,6 +386,15 @@ impl RedrawTimer {
                 push_timing(DRAW_TIMINGS_GLOBAL, (end - at).max(0.0));
             }
             self.pending.try_set_value(None);
+            // The frame with the new plots: the browser paints (and, without a GPU,
+            // rasterises the canvases) after the next animation-frame callbacks, so a
+            // task queued from one runs once that frame is produced.
+            request_animation_frame(move || {
+                set_timeout(
+                    move || push_timing(PAINT_TIMINGS_GLOBAL, now_ms() - t0),
+                    Duration::ZERO,
+                );
+            });
         }
     }
 }
@@ -405,6 +418,11 @@ pub struct AppState {
     pub run: RwSignal<Result<Arc<Run>, String>>,
     /// Whether the scenario has changed since the run shown was asked for (a run is on).
     pub running: RwSignal<bool>,
+    /// Whether the run on has taken longer than [`SLOW_RUN`]: only then does the page say
+    /// so, so a quick run changes nothing on screen until its plots are drawn.
+    pub slow: RwSignal<bool>,
+    /// Counts the times a run started with none on (tells a stale [`SLOW_RUN`] timer apart).
+    episode: StoredValue<u64>,
     /// Runs asked for, on, and waiting.
     queue: StoredValue<RunQueue>,
     /// The error banner.
@@ -469,6 +487,8 @@ impl AppState {
             curve,
             run,
             running: RwSignal::new(false),
+            slow: RwSignal::new(false),
+            episode: StoredValue::new(0),
             queue: StoredValue::new(RunQueue::default()),
             notice: RwSignal::new(startup.notice),
             status: RwSignal::new(None),
@@ -564,7 +584,24 @@ impl AppState {
             }
             q.in_flight
         });
-        self.running.set(true);
+        if !self.running.get_untracked() {
+            self.running.set(true);
+            let episode = self.episode.try_update_value(|e| {
+                *e += 1;
+                *e
+            });
+            let st = *self;
+            set_timeout(
+                move || {
+                    if st.running.try_get_untracked() == Some(true)
+                        && st.episode.try_get_value() == episode
+                    {
+                        st.slow.set(true);
+                    }
+                },
+                SLOW_RUN,
+            );
+        }
         if busy == Some(false) {
             self.send_run(generation, s);
         }
@@ -590,7 +627,12 @@ impl AppState {
         self.timer.mark_shown(generation);
         match next {
             Some((g, s)) => self.send_run(g, s),
-            None => self.running.set(false),
+            None => {
+                self.running.set(false);
+                if self.slow.get_untracked() {
+                    self.slow.set(false);
+                }
+            }
         }
     }
 

@@ -28,6 +28,7 @@ pub fn MetricsPanel() -> impl IntoView {
                 <span class="muted" data-testid="run-summary">{summary}</span>
                 <span
                     class="run-status"
+                    class:slow=move || st.slow.get()
                     data-testid="run-status"
                     data-running=move || st.running.get().to_string()
                     data-runner=move || {
@@ -37,10 +38,10 @@ pub fn MetricsPanel() -> impl IntoView {
                         })
                     }
                 >
-                    {move || st.running.get().then_some("updating…")}
+                    {move || st.slow.get().then_some("updating…")}
                 </span>
             </div>
-            <div class="metrics-grid" class:updating=move || st.running.get()>
+            <div class="metrics-grid" class:updating=move || st.slow.get()>
                 {INDICES
                     .iter()
                     .map(|ix| {

@@ -302,6 +302,9 @@ test('a heavy run happens off the main thread: the page paints and takes edits w
   await page.press('[data-testid="field-duration"]', 'Enter');
   await page.waitForSelector('[data-testid=run-status][data-running=true]', { state: 'attached' });
   const started = await page.evaluate(() => performance.now());
+  // A run this long says so (after state::SLOW_RUN); a quick one would not.
+  await page.waitForSelector('[data-testid=run-status].slow', { timeout: 5000 });
+  assert.equal(await text(page, 'run-status'), 'updating…');
   // An edit during the run is taken at once; the run after it is of the newest scenario.
   await page.click('[data-testid=tab-controller]');
   await page.fill('[data-testid="field-gains.cmac.c1"]', '250');
