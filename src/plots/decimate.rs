@@ -1,9 +1,13 @@
-//! Min/max decimation of a time series to about two points per pixel column.
+//! Min/max decimation of a time series to at most two points per pixel column.
 
 /// Points `(t, v)` of the samples of `t` (ascending) and `value(i)` that fall in
-/// `[t0, t1]`, reduced to the first, minimum, maximum and last sample of each of `columns`
-/// equal time buckets (in time order), plus one sample on each side of the window so lines
-/// run to the plot edges. Non-finite values are skipped.
+/// `[t0, t1]`, reduced to the minimum and maximum sample of each of `columns` equal time
+/// buckets (in time order), plus one sample on each side of the window so lines run to the
+/// plot edges. Non-finite values are skipped.
+///
+/// A line through these points covers, in each column, exactly the range of values the
+/// samples of that column cover: the segment joining two columns stays inside the range
+/// of the two (each one's first and last sample lie within its own minimum and maximum).
 pub fn min_max(
     t: &[f64],
     value: impl Fn(usize) -> f64,
@@ -27,17 +31,17 @@ pub fn min_max(
             .filter(|p| p.1.is_finite())
             .collect();
     }
-    let width = (t1 - t0) / columns as f64;
-    let mut out = Vec::with_capacity(4 * columns + 2);
+    // Bucket of a time: a multiplication per sample, no division.
+    let per_time = columns as f64 / (t1 - t0);
+    let bucket = |x: f64| ((x - t0) * per_time).floor();
+    let mut out = Vec::with_capacity(2 * columns + 2);
     let mut i = start;
     while i < end {
-        // The bucket's end time, computed once: one division per pixel column, not per
-        // sample. Sample i always belongs to its bucket, so the loop always advances.
-        let bucket_end = t0 + (((t[i] - t0) / width).floor() + 1.0) * width;
+        let b = bucket(t[i]);
         let mut j = i;
         let (mut lo, mut hi) = (i, i);
         let (mut lo_v, mut hi_v) = (f64::INFINITY, f64::NEG_INFINITY);
-        while j < end && (j == i || t[j] < bucket_end) {
+        while j < end && (j == i || bucket(t[j]) == b) {
             let v = value(j);
             if v.is_finite() {
                 if v < lo_v {
@@ -51,17 +55,12 @@ pub fn min_max(
             }
             j += 1;
         }
-        let last = j - 1;
-        let mut idx = [i, lo, hi, last];
-        idx.sort_unstable();
-        let mut prev = usize::MAX;
-        for k in idx {
-            if k != prev {
-                let v = value(k);
-                if v.is_finite() {
-                    out.push((t[k], v));
-                }
-                prev = k;
+        if lo_v <= hi_v {
+            let (first, second) = if lo <= hi { (lo, hi) } else { (hi, lo) };
+            let at = |k: usize| (t[k], if k == lo { lo_v } else { hi_v });
+            out.push(at(first));
+            if second != first {
+                out.push(at(second));
             }
         }
         i = j;
@@ -84,9 +83,20 @@ mod tests {
             }
         };
         let out = min_max(&t, v, 0.0, 10.0, 400);
-        assert!(out.len() <= 4 * 400 + 2, "{} points", out.len());
-        assert!(out.iter().any(|p| p.1 == 100.0), "the spike survives");
-        assert!(out.windows(2).all(|w| w[0].0 <= w[1].0), "time order");
+        assert!(out.len() <= 2 * 400 + 2, "{} points", out.len());
+        // Every column's extremes are kept: the drawn range of each column is the true one.
+        let column = |x: f64| ((x - 0.0) * (400.0 / 10.0)).floor() as usize;
+        let mut want = vec![(f64::INFINITY, f64::NEG_INFINITY); 400];
+        let mut got = want.clone();
+        for (i, &x) in t.iter().enumerate() {
+            let w = &mut want[column(x)];
+            *w = (w.0.min(v(i)), w.1.max(v(i)));
+        }
+        for &(x, y) in &out {
+            let g = &mut got[column(x)];
+            *g = (g.0.min(y), g.1.max(y));
+        }
+        assert_eq!(got, want);
     }
 
     #[test]
