@@ -1,11 +1,12 @@
 // Benchmark (not a test): edit-to-redraw time of the release page in headless Chromium.
 // A scripted sequence of edits (control-point drag steps, gain changes, slider moves,
-// keyboard nudges); each edit records performance.now() from the edit to the end of the
-// last canvas redraw it caused in window.__xytuneTimings (from the input event's
-// timeStamp). Prints median and worst, the simulation and metrics times (in the
-// simulation worker), the legs of the run's trip through the worker, and the main thread's long
-// tasks (over 50 ms, from a PerformanceObserver). Then one heavy edit (a 200 s run, 20×
-// the default) with the same figures: the page must keep painting while it runs.
+// keyboard nudges). Each edit is timed from its input event's timeStamp to the end of the
+// last canvas redraw it caused (window.__xytuneTimings) and to the end of the frame that
+// shows it (window.__xytunePaintTimings). Prints median and worst, the simulation and
+// metrics times (in the simulation worker), the legs of the run's trip through the
+// worker, and the main thread's long tasks (over 50 ms, from a PerformanceObserver).
+// Then one heavy edit (a 200 s run, 20× the default) with the same figures: the page must
+// keep painting while it runs. XY_SPLIT=1 also prints the medians per kind of edit.
 //
 //   bash scripts/build-page.sh && node tests/e2e/bench-redraw.mjs
 import path from 'node:path';
@@ -48,11 +49,14 @@ await page.evaluate(() => {
     .observe({ type: 'longtask' });
 });
 const count = () => page.evaluate(() => window.__xytuneTimings.length);
-/** Run `act`, then wait until it has recorded one more timing. */
+const painted = () => page.evaluate(() => (window.__xytunePaintTimings ?? []).length);
+/** Run `act`, then wait until it has recorded one more timing and its frame is painted. */
 async function edit(act) {
   const n = await count();
+  const p = await painted();
   await act();
   await page.waitForFunction((k) => window.__xytuneTimings.length > k, n, { timeout: 10000 });
+  await page.waitForFunction((k) => (window.__xytunePaintTimings ?? []).length > k, p, { timeout: 10000 });
 }
 
 // Warm-up edit (first run of freshly compiled wasm tiers up the JIT); not counted.
@@ -95,6 +99,7 @@ const all = await page.evaluate(() => [...window.__xytuneTimings]);
 const timings = all.slice(warm);
 const sim = await page.evaluate(() => [...window.__xytuneSimTimings]).then((x) => x.slice(-timings.length));
 const metrics = await page.evaluate(() => [...window.__xytuneMetricsTimings]).then((x) => x.slice(-timings.length));
+const paints = await page.evaluate(() => [...(window.__xytunePaintTimings ?? [])]).then((x) => x.slice(-timings.length));
 const draws = await page.evaluate(() => [...(window.__xytuneDrawTimings ?? [])]).then((x) => x.slice(-timings.length));
 // The legs of each run's trip through the worker (see runner::Trip).
 const legs = {};
@@ -125,6 +130,8 @@ const d = stats(draws);
 console.log(`edit-to-redraw benchmark: ${t.n} edits (${DRAG_STEPS} drag steps, ${GAINS.length} gain edits, 4 slider moves, ${KEYS} key nudges), ${ua}`);
 console.log('                     median    p90  worst   best   (ms)');
 console.log(`  edit → redraw      ${fmt(t.median)} ${fmt(t.p90)} ${fmt(t.worst)} ${fmt(t.best)}`);
+const pt = stats(paints);
+console.log(`  edit → frame shown ${fmt(pt.median)} ${fmt(pt.p90)} ${fmt(pt.worst)} ${fmt(pt.best)}   (the frame with the redraw produced: rAF, then a task)`);
 console.log(`  of which sim::run  ${fmt(s.median)} ${fmt(s.p90)} ${fmt(s.worst)} ${fmt(s.best)}`);
 console.log(`  of which metrics   ${fmt(m.median)} ${fmt(m.p90)} ${fmt(m.worst)} ${fmt(m.best)}`);
 for (const [name, xs] of Object.entries(legs)) {
@@ -135,7 +142,7 @@ for (const [name, xs] of Object.entries(legs)) {
 if (d.n) console.log(`  of which redraw    ${fmt(d.median)} ${fmt(d.p90)} ${fmt(d.worst)} ${fmt(d.best)}   (main thread, run shown → last canvas drawn)`);
 console.log(`  runs computed in the ${runner === 'worker' ? 'simulation worker' : 'page (no worker)'}`);
 console.log(`  main-thread tasks over 50 ms: ${long.length}${long.length ? `, longest ${Math.max(...long).toFixed(0)} ms` : ''}`);
-console.log(`median edit-to-redraw ${t.median.toFixed(1)} ms, worst ${t.worst.toFixed(1)} ms`);
+console.log(`median edit-to-redraw ${t.median.toFixed(1)} ms, worst ${t.worst.toFixed(1)} ms; to the frame shown: median ${pt.median.toFixed(1)} ms, worst ${pt.worst.toFixed(1)} ms`);
 const hl = heavy.long.length ? `, longest ${Math.max(...heavy.long).toFixed(0)} ms` : '';
 console.log(`heavy edit (200 s run, 200000 periods): edit → redraw ${heavy.t.toFixed(0)} ms (sim::run ${heavy.sim.toFixed(0)} ms); ` +
   `${heavy.frames} frames painted meanwhile; main-thread tasks over 50 ms: ${heavy.long.length}${hl}`);
