@@ -1,24 +1,23 @@
-//! Where a simulation runs: in a dedicated Web Worker that loads this same wasm module, so
-//! that the page keeps answering input however long a scenario takes; in the calling
-//! thread when no worker can be started (headless component tests, which have no page to
-//! load the module from, or a browser without module workers).
+//! Where a simulation runs: in the dedicated Web Worker `xytune-worker` (its own wasm
+//! binary, optimised for speed; see `worker/`), so that the page keeps answering input
+//! however long a scenario takes; in the calling thread when no worker can be started
+//! (headless component tests, which serve no worker, or a browser without module
+//! workers).
 //!
-//! The worker gets the scenario as its share token (which round-trips exactly) and
-//! answers with the trace's columns as transferred `Float64Array`s and the metrics as
-//! JSON (`float_roundtrip`), so a run in the worker is bit-identical to one on the page.
+//! The protocol (the scenario as its share token; the trace's columns as transferred
+//! `Float64Array`s and the metrics as JSON) is in the worker crate's library, so a run
+//! in the worker is bit-identical to one on the page.
 
 use std::cell::RefCell;
 use std::collections::BTreeMap;
 
-use js_sys::{Array, Float64Array, Object, Reflect};
 use wasm_bindgen::prelude::*;
-use web_sys::{
-    Blob, BlobPropertyBag, DedicatedWorkerGlobalScope, MessageEvent, Url, Worker, WorkerOptions,
-    WorkerType,
-};
+use web_sys::{MessageEvent, Url, Worker, WorkerOptions, WorkerType};
 use xytune_core::metrics::Metrics;
 use xytune_core::scenario::Scenario;
-use xytune_core::sim::{self, Trace};
+use xytune_core::sim::Trace;
+pub use xytune_worker::now_ms;
+use xytune_worker::{epoch_ms, Computed};
 
 /// A finished simulation: its trace and metrics, and how long each took (ms).
 #[derive(Debug)]
@@ -50,39 +49,22 @@ pub struct Trip {
     pub unpack: f64,
 }
 
+impl Outcome {
+    fn of(c: Computed, in_worker: bool) -> Self {
+        Outcome {
+            trace: c.trace,
+            metrics: c.metrics,
+            sim_ms: c.sim_ms,
+            metrics_ms: c.metrics_ms,
+            in_worker,
+            trip: Trip::default(),
+        }
+    }
+}
+
 /// Simulate `s` and compute its metrics, here and now.
 pub fn compute(s: &Scenario) -> Result<Outcome, String> {
-    let curve = s.contour.build().map_err(|e| format!("contour: {e}"))?;
-    let t0 = now_ms();
-    let trace = sim::run(s).map_err(|e| e.to_string())?;
-    let t1 = now_ms();
-    let metrics = Metrics::of(&trace, &curve);
-    Ok(Outcome {
-        trace,
-        metrics,
-        sim_ms: t1 - t0,
-        metrics_ms: now_ms() - t1,
-        in_worker: false,
-        trip: Trip::default(),
-    })
-}
-
-/// `performance.now()` in ms, on the page or in a worker (0 where there is none).
-pub fn now_ms() -> f64 {
-    performance().map_or(0.0, |p| p.now())
-}
-
-/// Milliseconds since the epoch, comparable between the page and the worker (each has
-/// its own `performance.now()` origin).
-fn epoch_ms() -> f64 {
-    performance().map_or(0.0, |p| p.time_origin() + p.now())
-}
-
-fn performance() -> Option<web_sys::Performance> {
-    Reflect::get(&js_sys::global(), &JsValue::from_str("performance"))
-        .ok()
-        .filter(|p| !p.is_undefined())
-        .map(|p| p.unchecked_into::<web_sys::Performance>())
+    xytune_worker::compute(s).map(|c| Outcome::of(c, false))
 }
 
 type Done = Box<dyn FnOnce(Result<Outcome, String>)>;
@@ -143,10 +125,7 @@ pub fn request(s: &Scenario, done: impl FnOnce(Result<Outcome, String>) + 'stati
             return Err(done);
         };
         let id = r.next_id;
-        let msg = Object::new();
-        let _ = Reflect::set(&msg, &"id".into(), &id.into());
-        let _ = Reflect::set(&msg, &"token".into(), &s.to_token().into());
-        if worker.post_message(&msg).is_err() {
+        if worker.post_message(&xytune_worker::request(id, s)).is_err() {
             return Err(done);
         }
         r.next_id = r.next_id.wrapping_add(1);
@@ -176,7 +155,7 @@ fn fail() {
 fn on_message(ev: MessageEvent) {
     let arrived = epoch_ms();
     let data = ev.data();
-    if Reflect::get(&data, &"ready".into()).is_ok_and(|v| v.is_truthy()) {
+    if xytune_worker::is_ready(&data) {
         RUNNER.with_borrow_mut(|r| {
             if let Mode::Starting(w) = std::mem::replace(&mut r.mode, Mode::Local) {
                 r.mode = Mode::Ready(w);
@@ -184,143 +163,37 @@ fn on_message(ev: MessageEvent) {
         });
         return;
     }
-    let Some(id) = Reflect::get(&data, &"id".into())
-        .ok()
-        .and_then(|v| v.as_f64())
-    else {
+    let Some(reply) = xytune_worker::unpack(&data) else {
         return;
     };
-    let Some((_, done, posted)) = RUNNER.with_borrow_mut(|r| r.waiting.remove(&(id as u32))) else {
+    let Some((_, done, posted)) = RUNNER.with_borrow_mut(|r| r.waiting.remove(&reply.id)) else {
         return;
     };
-    let reply = decode_reply(&data).map(|mut o| {
-        let stamp = |key| get(&data, key).as_f64().unwrap_or(arrived);
-        let (received, replied) = (stamp("received_at"), stamp("replied_at"));
-        o.trip = Trip {
+    let received = reply.received_at.unwrap_or(arrived);
+    let replied = reply.replied_at.unwrap_or(arrived);
+    done(reply.outcome.map(|c| Outcome {
+        trip: Trip {
             to_worker: received - posted,
             in_worker: replied - received,
             from_worker: arrived - replied,
             unpack: epoch_ms() - arrived,
-        };
-        o
-    });
-    done(reply);
+        },
+        ..Outcome::of(c, true)
+    }));
 }
 
-fn get(obj: &JsValue, key: &str) -> JsValue {
-    Reflect::get(obj, &JsValue::from_str(key)).unwrap_or(JsValue::UNDEFINED)
-}
-
-fn decode_reply(data: &JsValue) -> Result<Outcome, String> {
-    if let Some(e) = get(data, "error").as_string() {
-        return Err(e);
-    }
-    let metrics: Metrics =
-        serde_json::from_str(&get(data, "metrics").as_string().unwrap_or_default())
-            .map_err(|e| format!("the simulation worker sent bad metrics: {e}"))?;
-    let columns = get(data, "columns")
-        .dyn_into::<Array>()
-        .map_err(|_| "the simulation worker sent no trace".to_string())?
-        .iter()
-        .map(|c| c.dyn_into::<Float64Array>().map(|a| a.to_vec()))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|_| "the simulation worker sent a bad trace column".to_string())?;
-    let trace = Trace::from_columns(columns)
-        .map_err(|e| format!("the simulation worker sent a bad trace: {e}"))?;
-    Ok(Outcome {
-        trace,
-        metrics,
-        sim_ms: get(data, "sim_ms").as_f64().unwrap_or(0.0),
-        metrics_ms: get(data, "metrics_ms").as_f64().unwrap_or(0.0),
-        in_worker: true,
-        trip: Trip::default(),
-    })
-}
-
-/// A module worker from a small blob script that imports this page's module, instantiates
-/// its wasm and calls [`xytune_worker_main`].
+/// The worker, from the script that `<meta name="xytune-worker">` names (trunk's loader
+/// shim for the worker binary, next to the page). Only the page trunk builds has it;
+/// elsewhere runs stay in this thread.
 fn spawn() -> Option<Worker> {
-    let window = web_sys::window()?;
-    let doc = window.document()?;
-    let href = |sel: &str| -> Option<String> {
-        let rel = doc.query_selector(sel).ok()??.get_attribute("href")?;
-        Some(
-            Url::new_with_base(&rel, &window.location().href().ok()?)
-                .ok()?
-                .href(),
-        )
-    };
-    let js = href("link[rel=modulepreload][href$='.js']")?;
-    let wasm = href("link[rel=preload][href$='.wasm']")?;
-    // The first message is the page's compiled module, so the worker instantiates it
-    // instead of fetching and compiling the wasm again; the URL is the fallback. (If the
-    // worker cannot start at all, it never says it is ready and runs stay on the page.)
-    let source = format!(
-        "import init, {{ xytune_worker_main }} from {js:?};\n\
-         self.onmessage = async (e) => {{\n\
-           await init({{ module_or_path: e.data instanceof WebAssembly.Module ? e.data : {wasm:?} }});\n\
-           xytune_worker_main();\n\
-         }};\n"
-    );
-    let bag = BlobPropertyBag::new();
-    bag.set_type("text/javascript");
-    let blob = Blob::new_with_str_sequence_and_options(&Array::of1(&source.into()), &bag).ok()?;
-    let url = Url::create_object_url_with_blob(&blob).ok()?;
+    let doc = web_sys::window()?.document()?;
+    let script = doc
+        .query_selector("meta[name=xytune-worker]")
+        .ok()??
+        .get_attribute("content")?;
+    let url = Url::new_with_base(&script, &doc.base_uri().ok()??).ok()?;
     let options = WorkerOptions::new();
     options.set_type(WorkerType::Module);
     options.set_name("xytune-simulation");
-    let worker = Worker::new_with_options(&url, &options).ok()?;
-    worker.post_message(&wasm_bindgen::module()).ok()?;
-    Some(worker)
-}
-
-/// The worker's side: answer each `{id, token}` with `{id, metrics, columns, sim_ms,
-/// metrics_ms, received_at, replied_at}` or `{id, error, …}` (times in ms since the epoch). Called by the worker's script once the module is
-/// loaded; the page's `main` does not mount the app there (a worker has no window).
-#[wasm_bindgen]
-pub fn xytune_worker_main() {
-    let scope: DedicatedWorkerGlobalScope = js_sys::global().unchecked_into();
-    let reply_to = scope.clone();
-    let handler = Closure::<dyn FnMut(MessageEvent)>::new(move |ev: MessageEvent| {
-        let received = epoch_ms();
-        let data = ev.data();
-        let reply = Object::new();
-        let _ = Reflect::set(&reply, &"id".into(), &get(&data, "id"));
-        let transfer = Array::new();
-        let outcome = get(&data, "token")
-            .as_string()
-            .ok_or_else(|| "the request has no scenario".to_string())
-            .and_then(|t| Scenario::from_token(&t).map_err(|e| e.to_string()))
-            .and_then(|s| compute(&s));
-        match outcome {
-            Ok(o) => {
-                let columns: Array = o
-                    .trace
-                    .columns()
-                    .iter()
-                    .map(|c| {
-                        let a = Float64Array::from(c.as_slice());
-                        transfer.push(&a.buffer());
-                        JsValue::from(a)
-                    })
-                    .collect();
-                let metrics = serde_json::to_string(&o.metrics).unwrap_or_default();
-                let _ = Reflect::set(&reply, &"metrics".into(), &metrics.into());
-                let _ = Reflect::set(&reply, &"columns".into(), &columns);
-                let _ = Reflect::set(&reply, &"sim_ms".into(), &o.sim_ms.into());
-                let _ = Reflect::set(&reply, &"metrics_ms".into(), &o.metrics_ms.into());
-            }
-            Err(e) => {
-                let _ = Reflect::set(&reply, &"error".into(), &e.into());
-            }
-        }
-        let _ = Reflect::set(&reply, &"received_at".into(), &received.into());
-        let _ = Reflect::set(&reply, &"replied_at".into(), &epoch_ms().into());
-        let _ = reply_to.post_message_with_transfer(&reply, &transfer);
-    });
-    scope.set_onmessage(Some(handler.as_ref().unchecked_ref()));
-    handler.forget();
-    let ready = Object::new();
-    let _ = Reflect::set(&ready, &"ready".into(), &JsValue::TRUE);
-    let _ = scope.post_message(&ready);
+    Worker::new_with_options(&url.href(), &options).ok()
 }

@@ -1,0 +1,172 @@
+//! The protocol between the dashboard and its simulation worker, and the computation both
+//! sides can do: simulate a scenario and score it.
+//!
+//! A request is `{id, token}`: the scenario as its share token (which round-trips
+//! exactly). The reply is `{id, metrics, columns, sim_ms, metrics_ms, received_at,
+//! replied_at}`, or `{id, error, received_at, replied_at}`: the trace's columns as
+//! transferred `Float64Array`s and the metrics as JSON (`float_roundtrip`), so a run in
+//! the worker is bit-identical to one on the page; times are ms since the epoch.
+
+use js_sys::{Array, Float64Array, Object, Reflect};
+use wasm_bindgen::{JsCast as _, JsValue};
+use xytune_core::metrics::Metrics;
+use xytune_core::scenario::Scenario;
+use xytune_core::sim::{self, Trace};
+
+/// A simulated and scored scenario, with how long each part took (ms).
+#[derive(Debug)]
+pub struct Computed {
+    /// The samples.
+    pub trace: Trace,
+    /// Performance indices.
+    pub metrics: Metrics,
+    /// Duration of the simulation, ms.
+    pub sim_ms: f64,
+    /// Duration of the metrics, ms.
+    pub metrics_ms: f64,
+}
+
+/// A reply unpacked on the page.
+#[derive(Debug)]
+pub struct Reply {
+    /// The request it answers.
+    pub id: u32,
+    /// The run, or why there is none.
+    pub outcome: Result<Computed, String>,
+    /// When the worker started on the request and when it replied ([`epoch_ms`]).
+    pub received_at: Option<f64>,
+    /// See `received_at`.
+    pub replied_at: Option<f64>,
+}
+
+/// Simulate `s` and compute its metrics, here and now.
+pub fn compute(s: &Scenario) -> Result<Computed, String> {
+    let curve = s.contour.build().map_err(|e| format!("contour: {e}"))?;
+    let t0 = now_ms();
+    let trace = sim::run(s).map_err(|e| e.to_string())?;
+    let t1 = now_ms();
+    let metrics = Metrics::of(&trace, &curve);
+    Ok(Computed {
+        trace,
+        metrics,
+        sim_ms: t1 - t0,
+        metrics_ms: now_ms() - t1,
+    })
+}
+
+/// `performance.now()` in ms, on the page or in a worker (0 where there is none).
+pub fn now_ms() -> f64 {
+    performance().map_or(0.0, |p| p.now())
+}
+
+/// Milliseconds since the epoch, comparable between the page and the worker (each has
+/// its own `performance.now()` origin).
+pub fn epoch_ms() -> f64 {
+    performance().map_or(0.0, |p| p.time_origin() + p.now())
+}
+
+fn performance() -> Option<web_sys::Performance> {
+    Reflect::get(&js_sys::global(), &JsValue::from_str("performance"))
+        .ok()
+        .filter(|p| !p.is_undefined())
+        .map(|p| p.unchecked_into::<web_sys::Performance>())
+}
+
+fn get(obj: &JsValue, key: &str) -> JsValue {
+    Reflect::get(obj, &JsValue::from_str(key)).unwrap_or(JsValue::UNDEFINED)
+}
+
+fn set(obj: &Object, key: &str, value: &JsValue) {
+    let _ = Reflect::set(obj, &JsValue::from_str(key), value);
+}
+
+/// The request to run `s`, numbered `id`.
+pub fn request(id: u32, s: &Scenario) -> Object {
+    let msg = Object::new();
+    set(&msg, "id", &id.into());
+    set(&msg, "token", &s.to_token().into());
+    msg
+}
+
+/// The worker's answer to a request, and the buffers to transfer with it.
+pub fn answer(request: &JsValue) -> (Object, Array) {
+    let received = epoch_ms();
+    let reply = Object::new();
+    set(&reply, "id", &get(request, "id"));
+    let transfer = Array::new();
+    let outcome = get(request, "token")
+        .as_string()
+        .ok_or_else(|| "the request has no scenario".to_string())
+        .and_then(|t| Scenario::from_token(&t).map_err(|e| e.to_string()))
+        .and_then(|s| compute(&s));
+    match outcome {
+        Ok(c) => {
+            let columns: Array = c
+                .trace
+                .columns()
+                .iter()
+                .map(|col| {
+                    let a = Float64Array::from(col.as_slice());
+                    transfer.push(&a.buffer());
+                    JsValue::from(a)
+                })
+                .collect();
+            let metrics = serde_json::to_string(&c.metrics).unwrap_or_default();
+            set(&reply, "metrics", &metrics.into());
+            set(&reply, "columns", &columns);
+            set(&reply, "sim_ms", &c.sim_ms.into());
+            set(&reply, "metrics_ms", &c.metrics_ms.into());
+        }
+        Err(e) => set(&reply, "error", &e.into()),
+    }
+    set(&reply, "received_at", &received.into());
+    set(&reply, "replied_at", &epoch_ms().into());
+    (reply, transfer)
+}
+
+/// Whether `data` is the worker's first message, saying it is ready for requests.
+pub fn is_ready(data: &JsValue) -> bool {
+    get(data, "ready").is_truthy()
+}
+
+/// The worker's first message.
+pub fn ready() -> Object {
+    let msg = Object::new();
+    set(&msg, "ready", &JsValue::TRUE);
+    msg
+}
+
+/// Unpack a reply (`None` if `data` is not one).
+pub fn unpack(data: &JsValue) -> Option<Reply> {
+    let id = get(data, "id").as_f64()? as u32;
+    Some(Reply {
+        id,
+        outcome: unpack_outcome(data),
+        received_at: get(data, "received_at").as_f64(),
+        replied_at: get(data, "replied_at").as_f64(),
+    })
+}
+
+fn unpack_outcome(data: &JsValue) -> Result<Computed, String> {
+    if let Some(e) = get(data, "error").as_string() {
+        return Err(e);
+    }
+    let metrics: Metrics =
+        serde_json::from_str(&get(data, "metrics").as_string().unwrap_or_default())
+            .map_err(|e| format!("the simulation worker sent bad metrics: {e}"))?;
+    let columns = get(data, "columns")
+        .dyn_into::<Array>()
+        .map_err(|_| "the simulation worker sent no trace".to_string())?
+        .iter()
+        .map(|c| c.dyn_into::<Float64Array>().map(|a| a.to_vec()))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|_| "the simulation worker sent a bad trace column".to_string())?;
+    let trace = Trace::from_columns(columns)
+        .map_err(|e| format!("the simulation worker sent a bad trace: {e}"))?;
+    Ok(Computed {
+        trace,
+        metrics,
+        sim_ms: get(data, "sim_ms").as_f64().unwrap_or(0.0),
+        metrics_ms: get(data, "metrics_ms").as_f64().unwrap_or(0.0),
+    })
+}
