@@ -88,9 +88,16 @@ const SERIES_LIMIT: f64 = 1.0 / 512.0;
 /// rounding (the first term left out, x⁶/720 < 8·10⁻²⁰, is under half an ulp of the
 /// result), and it costs a few multiplications instead of a libm call (a fifth of a
 /// simulation's time, 10 sub-steps × 2 axes per period).
+///
+/// The series is summed by Estrin's scheme, (1 − x) + x²·((½ − x/6) + x²·(1/24 − x/120)):
+/// the friction is on the sub-step's critical path, and this is half as deep as Horner's.
 pub fn exp_neg(x: f64) -> f64 {
     if (0.0..=SERIES_LIMIT).contains(&x) {
-        1.0 - x * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0 - x * (1.0 / 120.0)))))
+        let x2 = x * x;
+        let low = 1.0 - x;
+        let mid = 0.5 - x * (1.0 / 6.0);
+        let high = 1.0 / 24.0 - x * (1.0 / 120.0);
+        low + x2 * (mid + x2 * high)
     } else {
         libm::exp(-x)
     }
@@ -124,8 +131,6 @@ pub struct AxisState {
     pub pos: f64,
     /// Velocity, m/s.
     pub vel: f64,
-    /// Acceleration over the last sub-step, m/s².
-    pub acc: f64,
     /// Effective current after the backlash, A.
     pub current: f64,
     /// Whether the axis is stuck by static friction.
@@ -176,7 +181,6 @@ pub fn step_axis(p: &AxisParams, s: &mut AxisState, force: f64, h: f64) {
             (candidate, candidate * h)
         }
     };
-    s.acc = (v_new - v) / h;
     s.vel = v_new;
     s.pos += dx;
 }
