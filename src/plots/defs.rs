@@ -68,8 +68,8 @@ pub struct Line {
     pub label: &'static str,
     /// Which trace.
     pub source: Source,
-    /// Sample `i` in display units.
-    pub value: fn(&Trace, usize) -> f64,
+    /// Its samples in display units.
+    pub value: Value,
     /// Colour role.
     pub ink: Ink,
     /// Stroke width, CSS px.
@@ -81,7 +81,7 @@ pub struct Line {
 const fn line(
     label: &'static str,
     source: Source,
-    value: fn(&Trace, usize) -> f64,
+    value: Value,
     ink: Ink,
     width: f64,
     dashed: bool,
@@ -96,6 +96,26 @@ const fn line(
     }
 }
 
+/// What a line plots.
+#[derive(Debug, Clone, Copy)]
+pub enum Value {
+    /// A column of the trace times a unit factor (m → mm, say). Decimation reads the
+    /// column directly rather than calling through a function for every sample.
+    Column(fn(&Trace) -> &[f64], f64),
+    /// The magnitude of the tracking error, µm.
+    ErrorUm,
+}
+
+impl Value {
+    /// Sample `i` in display units.
+    pub fn at(self, t: &Trace, i: usize) -> f64 {
+        match self {
+            Value::Column(column, unit) => column(t)[i] * unit,
+            Value::ErrorUm => err_um(t, i),
+        }
+    }
+}
+
 fn err_um(t: &Trace, i: usize) -> f64 {
     t.ex[i].hypot(t.ey[i]) * 1e6
 }
@@ -104,7 +124,7 @@ const POSITION_X: [Line; 4] = [
     line(
         "x_d reference",
         Source::Run,
-        |t, i| t.xd[i] * 1e3,
+        Value::Column(|t| &t.xd[..], 1e3),
         Ink::Reference,
         2.5,
         false,
@@ -112,7 +132,7 @@ const POSITION_X: [Line; 4] = [
     line(
         "x actual",
         Source::Run,
-        |t, i| t.x[i] * 1e3,
+        Value::Column(|t| &t.x[..], 1e3),
         Ink::Series(0),
         1.5,
         false,
@@ -120,7 +140,7 @@ const POSITION_X: [Line; 4] = [
     line(
         "x baseline",
         Source::Baseline,
-        |t, i| t.x[i] * 1e3,
+        Value::Column(|t| &t.x[..], 1e3),
         Ink::Baseline,
         1.2,
         true,
@@ -128,7 +148,7 @@ const POSITION_X: [Line; 4] = [
     line(
         "x log",
         Source::Log,
-        |t, i| t.x[i] * 1e3,
+        Value::Column(|t| &t.x[..], 1e3),
         Ink::Log,
         1.2,
         true,
@@ -138,7 +158,7 @@ const POSITION_Y: [Line; 4] = [
     line(
         "y_d reference",
         Source::Run,
-        |t, i| t.yd[i] * 1e3,
+        Value::Column(|t| &t.yd[..], 1e3),
         Ink::Reference,
         2.5,
         false,
@@ -146,7 +166,7 @@ const POSITION_Y: [Line; 4] = [
     line(
         "y actual",
         Source::Run,
-        |t, i| t.y[i] * 1e3,
+        Value::Column(|t| &t.y[..], 1e3),
         Ink::Series(1),
         1.5,
         false,
@@ -154,7 +174,7 @@ const POSITION_Y: [Line; 4] = [
     line(
         "y baseline",
         Source::Baseline,
-        |t, i| t.y[i] * 1e3,
+        Value::Column(|t| &t.y[..], 1e3),
         Ink::Baseline,
         1.2,
         true,
@@ -162,18 +182,25 @@ const POSITION_Y: [Line; 4] = [
     line(
         "y log",
         Source::Log,
-        |t, i| t.y[i] * 1e3,
+        Value::Column(|t| &t.y[..], 1e3),
         Ink::Log,
         1.2,
         true,
     ),
 ];
 const ERROR: [Line; 5] = [
-    line("|E|", Source::Run, err_um, Ink::Series(0), 1.6, false),
+    line(
+        "|E|",
+        Source::Run,
+        Value::ErrorUm,
+        Ink::Series(0),
+        1.6,
+        false,
+    ),
     line(
         "e_x",
         Source::Run,
-        |t, i| t.ex[i] * 1e6,
+        Value::Column(|t| &t.ex[..], 1e6),
         Ink::Series(1),
         1.0,
         false,
@@ -181,7 +208,7 @@ const ERROR: [Line; 5] = [
     line(
         "e_y",
         Source::Run,
-        |t, i| t.ey[i] * 1e6,
+        Value::Column(|t| &t.ey[..], 1e6),
         Ink::Series(2),
         1.0,
         false,
@@ -189,18 +216,18 @@ const ERROR: [Line; 5] = [
     line(
         "|E| baseline",
         Source::Baseline,
-        err_um,
+        Value::ErrorUm,
         Ink::Baseline,
         1.2,
         true,
     ),
-    line("|E| log", Source::Log, err_um, Ink::Log, 1.2, true),
+    line("|E| log", Source::Log, Value::ErrorUm, Ink::Log, 1.2, true),
 ];
 const CURRENT_X: [Line; 6] = [
     line(
         "u_x total",
         Source::Run,
-        |t, i| t.ux[i],
+        Value::Column(|t| &t.ux[..], 1.0),
         Ink::Series(0),
         1.5,
         false,
@@ -208,7 +235,7 @@ const CURRENT_X: [Line; 6] = [
     line(
         "equivalent / FF",
         Source::Run,
-        |t, i| t.ux_eq[i],
+        Value::Column(|t| &t.ux_eq[..], 1.0),
         Ink::Series(1),
         1.0,
         false,
@@ -216,7 +243,7 @@ const CURRENT_X: [Line; 6] = [
     line(
         "switching",
         Source::Run,
-        |t, i| t.ux_sw[i],
+        Value::Column(|t| &t.ux_sw[..], 1.0),
         Ink::Series(3),
         1.0,
         false,
@@ -224,7 +251,7 @@ const CURRENT_X: [Line; 6] = [
     line(
         "CMAC",
         Source::Run,
-        |t, i| t.ux_ad[i],
+        Value::Column(|t| &t.ux_ad[..], 1.0),
         Ink::Series(2),
         1.0,
         false,
@@ -232,7 +259,7 @@ const CURRENT_X: [Line; 6] = [
     line(
         "feedback",
         Source::Run,
-        |t, i| t.ux_fb[i],
+        Value::Column(|t| &t.ux_fb[..], 1.0),
         Ink::Series(4),
         1.0,
         false,
@@ -240,7 +267,7 @@ const CURRENT_X: [Line; 6] = [
     line(
         "u_x baseline",
         Source::Baseline,
-        |t, i| t.ux[i],
+        Value::Column(|t| &t.ux[..], 1.0),
         Ink::Baseline,
         1.2,
         true,
@@ -250,7 +277,7 @@ const CURRENT_Y: [Line; 6] = [
     line(
         "u_y total",
         Source::Run,
-        |t, i| t.uy[i],
+        Value::Column(|t| &t.uy[..], 1.0),
         Ink::Series(0),
         1.5,
         false,
@@ -258,7 +285,7 @@ const CURRENT_Y: [Line; 6] = [
     line(
         "equivalent / FF",
         Source::Run,
-        |t, i| t.uy_eq[i],
+        Value::Column(|t| &t.uy_eq[..], 1.0),
         Ink::Series(1),
         1.0,
         false,
@@ -266,7 +293,7 @@ const CURRENT_Y: [Line; 6] = [
     line(
         "switching",
         Source::Run,
-        |t, i| t.uy_sw[i],
+        Value::Column(|t| &t.uy_sw[..], 1.0),
         Ink::Series(3),
         1.0,
         false,
@@ -274,7 +301,7 @@ const CURRENT_Y: [Line; 6] = [
     line(
         "CMAC",
         Source::Run,
-        |t, i| t.uy_ad[i],
+        Value::Column(|t| &t.uy_ad[..], 1.0),
         Ink::Series(2),
         1.0,
         false,
@@ -282,7 +309,7 @@ const CURRENT_Y: [Line; 6] = [
     line(
         "feedback",
         Source::Run,
-        |t, i| t.uy_fb[i],
+        Value::Column(|t| &t.uy_fb[..], 1.0),
         Ink::Series(4),
         1.0,
         false,
@@ -290,7 +317,7 @@ const CURRENT_Y: [Line; 6] = [
     line(
         "u_y baseline",
         Source::Baseline,
-        |t, i| t.uy[i],
+        Value::Column(|t| &t.uy[..], 1.0),
         Ink::Baseline,
         1.2,
         true,
@@ -300,7 +327,7 @@ const SLIDING: [Line; 4] = [
     line(
         "s_x",
         Source::Run,
-        |t, i| t.sx[i] * 1e3,
+        Value::Column(|t| &t.sx[..], 1e3),
         Ink::Series(0),
         1.2,
         false,
@@ -308,7 +335,7 @@ const SLIDING: [Line; 4] = [
     line(
         "s_y",
         Source::Run,
-        |t, i| t.sy[i] * 1e3,
+        Value::Column(|t| &t.sy[..], 1e3),
         Ink::Series(1),
         1.2,
         false,
@@ -316,7 +343,7 @@ const SLIDING: [Line; 4] = [
     line(
         "s_x baseline",
         Source::Baseline,
-        |t, i| t.sx[i] * 1e3,
+        Value::Column(|t| &t.sx[..], 1e3),
         Ink::Baseline,
         1.0,
         true,
@@ -324,7 +351,7 @@ const SLIDING: [Line; 4] = [
     line(
         "s_y baseline",
         Source::Baseline,
-        |t, i| t.sy[i] * 1e3,
+        Value::Column(|t| &t.sy[..], 1e3),
         Ink::Baseline,
         1.0,
         true,
@@ -431,8 +458,14 @@ pub fn series(
         .filter(|(i, _)| !is_hidden(hidden, *i))
         .filter_map(|(_, l)| {
             let t = sources.get(l.source)?;
-            let points =
-                decimate::min_max(&t.t, |i| (l.value)(t, i), window.t0, window.t1, columns);
+            let (t0, t1) = (window.t0, window.t1);
+            let points = match l.value {
+                Value::Column(column, unit) => {
+                    let c = column(t);
+                    decimate::min_max(&t.t, |i| c[i] * unit, t0, t1, columns)
+                }
+                Value::ErrorUm => decimate::min_max(&t.t, |i| err_um(t, i), t0, t1, columns),
+            };
             Some(Series {
                 color: l.ink.color(palette),
                 width: l.width,
@@ -449,6 +482,6 @@ pub fn value_at(l: &Line, trace: &Trace, t: f64) -> Option<f64> {
         return None;
     }
     let i = trace.t.partition_point(|&x| x <= t).saturating_sub(1);
-    let v = (l.value)(trace, i.min(trace.len() - 1));
+    let v = l.value.at(trace, i.min(trace.len() - 1));
     v.is_finite().then_some(v)
 }
