@@ -276,6 +276,7 @@ pub fn init_timing_globals() {
         SIM_TIMINGS_GLOBAL,
         METRICS_TIMINGS_GLOBAL,
         DRAW_TIMINGS_GLOBAL,
+        PAINT_TIMINGS_GLOBAL,
     ] {
         let key = JsValue::from_str(name);
         let exists = js_sys::Reflect::get(&w, &key)

@@ -49,14 +49,16 @@ await page.evaluate(() => {
     .observe({ type: 'longtask' });
 });
 const count = () => page.evaluate(() => window.__xytuneTimings.length);
-const painted = () => page.evaluate(() => (window.__xytunePaintTimings ?? []).length);
+// Builds before the frame timing have no __xytunePaintTimings (then it is not printed).
+const hasPaint = await page.evaluate(() => Array.isArray(window.__xytunePaintTimings));
+const painted = () => page.evaluate(() => window.__xytunePaintTimings.length);
 /** Run `act`, then wait until it has recorded one more timing and its frame is painted. */
 async function edit(act) {
   const n = await count();
-  const p = await painted();
+  const p = hasPaint ? await painted() : 0;
   await act();
   await page.waitForFunction((k) => window.__xytuneTimings.length > k, n, { timeout: 10000 });
-  await page.waitForFunction((k) => (window.__xytunePaintTimings ?? []).length > k, p, { timeout: 10000 });
+  if (hasPaint) await page.waitForFunction((k) => window.__xytunePaintTimings.length > k, p, { timeout: 10000 });
 }
 
 // Warm-up edit (first run of freshly compiled wasm tiers up the JIT); not counted.
@@ -122,7 +124,15 @@ const heavy = await page.evaluate(() => {
 await ctx.close();
 srv.server.close();
 
-if (process.env.XY_SPLIT) for (const [n, a, b] of [["drag", 0, 24], ["gains", 24, 36], ["slider", 36, 40], ["keys", 40, 48]]) console.log(n, "edit", stats(timings.slice(a, b)).median.toFixed(1), "sim", stats(sim.slice(a, b)).median.toFixed(1), "worker", stats(legs["in the worker"].slice(a, b)).median.toFixed(1), "draw", stats(draws.slice(a, b)).median.toFixed(1));
+if (process.env.XY_SPLIT) {
+  const med = (xs, a, b) => (xs.length >= b ? stats(xs.slice(a, b)).median.toFixed(1) : 'n/a');
+  const kinds = [['drag steps', 0, DRAG_STEPS], ['gain edits', DRAG_STEPS, DRAG_STEPS + GAINS.length],
+    ['slider moves', DRAG_STEPS + GAINS.length, DRAG_STEPS + GAINS.length + 4], ['key nudges', DRAG_STEPS + GAINS.length + 4, timings.length]];
+  for (const [name, a, b] of kinds) {
+    console.log(`  ${name}: edit → redraw ${med(timings, a, b)}, frame shown ${med(paints, a, b)}, sim ${med(sim, a, b)}, ` +
+      `in the worker ${med(legs['in the worker'], a, b)}, redraw ${med(draws, a, b)} ms (medians)`);
+  }
+}
 const t = stats(timings);
 const s = stats(sim);
 const m = stats(metrics);
@@ -130,7 +140,7 @@ const d = stats(draws);
 console.log(`edit-to-redraw benchmark: ${t.n} edits (${DRAG_STEPS} drag steps, ${GAINS.length} gain edits, 4 slider moves, ${KEYS} key nudges), ${ua}`);
 console.log('                     median    p90  worst   best   (ms)');
 console.log(`  edit → redraw      ${fmt(t.median)} ${fmt(t.p90)} ${fmt(t.worst)} ${fmt(t.best)}`);
-const pt = stats(paints);
+const pt = hasPaint ? stats(paints) : { median: NaN, p90: NaN, worst: NaN, best: NaN };
 console.log(`  edit → frame shown ${fmt(pt.median)} ${fmt(pt.p90)} ${fmt(pt.worst)} ${fmt(pt.best)}   (the frame with the redraw produced: rAF, then a task)`);
 console.log(`  of which sim::run  ${fmt(s.median)} ${fmt(s.p90)} ${fmt(s.worst)} ${fmt(s.best)}`);
 console.log(`  of which metrics   ${fmt(m.median)} ${fmt(m.p90)} ${fmt(m.worst)} ${fmt(m.best)}`);
