@@ -306,6 +306,21 @@ impl Cmac {
         let mut acc = [0.0; NEIGHBOURS];
         for assoc in &self.active {
             let [c0, c1] = assoc.count;
+            if c1 == NEIGHBOURS && leak == 0.0 {
+                // The whole neighbourhood in the second input (every layer of an input away
+                // from the range's edges): fixed-length rows, which the compiler unrolls.
+                let m1 = &assoc.member[1];
+                for (k0, m0) in assoc.member[0][..c0].iter().enumerate() {
+                    let row = assoc.first + k0 * side;
+                    let w = &mut self.weights[row..row + NEIGHBOURS];
+                    for ((w, m1), y) in w.iter_mut().zip(m1).zip(acc.iter_mut()) {
+                        let s = m0 * m1;
+                        *w = (*w + gain * s).clamp(-bound, bound);
+                        *y += s * *w;
+                    }
+                }
+                continue;
+            }
             let m1 = &assoc.member[1][..c1];
             for (k0, m0) in assoc.member[0][..c0].iter().enumerate() {
                 let row = assoc.first + k0 * side;
@@ -491,6 +506,45 @@ mod tests {
             let ya = a.adapt_and_output(0.01 * k as f64, 1.0, 0.001);
             b.adapt(0.01 * k as f64, 1.0, 0.001);
             assert!((ya - b.output()).abs() < 1e-12);
+        }
+    }
+
+    /// θ ← clamp(θ + gain·ξ) and ξᵀθ, one hypercube at a time: what the fast paths of
+    /// `adapt_and_output` must equal.
+    fn adapt_reference(c: &mut Cmac, gain: f64, bound: f64, leak: f64) -> f64 {
+        let cells: Vec<(usize, f64)> = c.active().collect();
+        let mut y = 0.0;
+        for (k, s) in cells {
+            let w = &mut c.weights[k];
+            *w = (*w * (1.0 - leak) + gain * s).clamp(-bound, bound);
+            y += s * *w;
+        }
+        y
+    }
+
+    #[test]
+    fn adapt_and_output_equals_one_cell_at_a_time_inside_and_at_the_edges() {
+        for leak in [0.0, 0.002] {
+            let mut fast = Cmac::new(CmacLayout::default(), Basis::Gaussian);
+            let mut slow = fast.clone();
+            // Inputs over and beyond the whole range: full and clipped neighbourhoods.
+            for k in 0..400 {
+                let z = [
+                    1.3 * (k as f64 * 0.031).sin(),
+                    1.2 * (k as f64 * 0.017).cos(),
+                ];
+                fast.associate(z);
+                slow.associate(z);
+                let gain = 0.6 * (k as f64 * 0.011).sin();
+                let yf = fast.adapt_and_output(gain, 0.8, leak);
+                let ys = adapt_reference(&mut slow, gain, 0.8, leak);
+                assert_eq!(fast.weights, slow.weights, "step {k}, leak {leak}");
+                assert!((yf - ys).abs() <= 1e-12 * ys.abs().max(1.0), "{yf} vs {ys}");
+            }
+            assert!(
+                fast.weights.iter().any(|w| w.abs() == 0.8),
+                "the bound was reached"
+            );
         }
     }
 
