@@ -135,23 +135,28 @@ test('dragging a control point updates the URL and the ATE; the link restores it
   await page.close();
 });
 
-test('touch drags move a point too', async () => {
+test('touch drags move a point too (touch input through the browser, not synthetic events)', async () => {
   const { page } = await open('', { clearStorage: true });
   const hash0 = await page.evaluate(() => location.hash);
   const p = await handle(page, 3);
-  await page.evaluate(({ x, y }) => {
-    const c = document.querySelector('[data-testid=contour-canvas]');
-    const ev = (type, dx) => new PointerEvent(type, {
-      bubbles: true, cancelable: true, pointerType: 'touch', pointerId: 7, isPrimary: true,
-      button: 0, buttons: 1, clientX: x + dx + 9, clientY: y + 9,
-    });
-    c.dispatchEvent(ev('pointerdown', 0));
-    for (let k = 1; k <= 4; k++) c.dispatchEvent(ev('pointermove', -8 * k));
-    c.dispatchEvent(ev('pointerup', -32));
-  }, p);
+  // Input.dispatchTouchEvent goes through Chromium's input pipeline: touch-action, gesture
+  // handling and the pointer events the browser derives from touches, as a finger would.
+  const cdp = await page.context().newCDPSession(page);
+  await cdp.send('Emulation.setTouchEmulationEnabled', { enabled: true, maxTouchPoints: 1 });
+  // Up and to the left: on a page taller than the window, a finger moving up would scroll
+  // it, unless the canvas claims the gesture (touch-action: none).
+  const touch = (type, k) => cdp.send('Input.dispatchTouchEvent', {
+    type, touchPoints: type === 'touchEnd' ? [] : [{ x: p.x - 8 * k, y: p.y - 8 * k, id: 1 }],
+  });
+  const before = decodeToken(tokenOf(hash0)).contour.points[3];
+  await touch('touchStart', 0);
+  for (let k = 1; k <= 4; k++) await touch('touchMove', k);
+  await touch('touchEnd', 0);
   const hash1 = await fragmentChange(page, hash0);
   const pt = decodeToken(tokenOf(hash1)).contour.points[3];
-  assert.ok(pt[0] < -0.025, `point 3 moved left: ${pt}`);
+  assert.ok(pt[0] < before[0] - 0.002 && pt[1] > before[1] + 0.002, `point 3 moved left and up: ${before} → ${pt}`);
+  assert.equal(await page.evaluate(() => window.scrollY), 0, 'the page did not scroll');
+  await cdp.detach();
   await page.close();
 });
 
@@ -280,15 +285,18 @@ test('scenario JSON export and import round-trip; a bad file is refused', async 
   assert.match(await text(page, 'error-banner'), /broken\.json.*weights\[2\]/);
   assert.equal(await text(page, 'metric-ate'), ate, 'the current scenario is kept');
 
-  // Drag and drop a scenario file anywhere on the page.
+  // Drag a scenario file from disk and drop it on the page, through Chromium's drag and
+  // drop (Input.dispatchDragEvent with a file path), not a synthetic DragEvent.
   const dropped = structuredClone(json); dropped.name = 'dropped scenario'; dropped.gains.cmac.eta = 50;
-  await page.evaluate((t) => {
-    const dt = new DataTransfer();
-    dt.items.add(new File([t], 'dropped.json', { type: 'application/json' }));
-    const app = document.querySelector('.app');
-    app.dispatchEvent(new DragEvent('dragover', { dataTransfer: dt, bubbles: true, cancelable: true }));
-    app.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
-  }, JSON.stringify(dropped));
+  const dropFile = path.join(ARTIFACTS, 'dropped.json');
+  fs.writeFileSync(dropFile, JSON.stringify(dropped));
+  const cdp = await page.context().newCDPSession(page);
+  const at = await page.locator('[data-testid=contour-canvas]').boundingBox();
+  const data = { items: [], files: [dropFile], dragOperationsMask: 1 };
+  for (const type of ['dragEnter', 'dragOver', 'drop']) {
+    await cdp.send('Input.dispatchDragEvent', { type, x: at.x + 20, y: at.y + 20, data });
+  }
+  await cdp.detach();
   await page.waitForFunction(() => document.querySelector('[data-testid=scenario-name]').value === 'dropped scenario');
   assert.equal(await page.inputValue('[data-testid="field-gains.cmac.eta"]'), '50');
   assert.equal(await page.locator('[data-testid=error-banner]').count(), 0, 'a good import clears the import error');
