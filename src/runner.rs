@@ -30,6 +30,8 @@ pub struct Outcome {
     pub sim_ms: f64,
     /// Duration of the metrics, ms.
     pub metrics_ms: f64,
+    /// Periods taken unchanged from the previous run of the same thread.
+    pub reused: usize,
     /// Whether the simulation worker computed it (else the calling thread did).
     pub in_worker: bool,
     /// Where the time of a run in the worker went, ms (zero for a run in this thread).
@@ -56,6 +58,7 @@ impl Outcome {
             metrics: c.metrics,
             sim_ms: c.sim_ms,
             metrics_ms: c.metrics_ms,
+            reused: c.reused,
             in_worker,
             trip: Trip::default(),
         }

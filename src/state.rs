@@ -31,6 +31,9 @@ pub const TIMINGS_GLOBAL: &str = "__xytuneTimings";
 pub const SIM_TIMINGS_GLOBAL: &str = "__xytuneSimTimings";
 /// Global array of the last metrics durations, ms.
 pub const METRICS_TIMINGS_GLOBAL: &str = "__xytuneMetricsTimings";
+/// Global array of how many periods each of the last runs took unchanged from the run
+/// before it (`xytune_core::rerun`).
+pub const REUSED_GLOBAL: &str = "__xytuneReusedPeriods";
 /// Global array of the last redraw durations (from a run handed to the plots to their last
 /// draw, on the main thread), ms.
 pub const DRAW_TIMINGS_GLOBAL: &str = "__xytuneDrawTimings";
@@ -167,6 +170,7 @@ pub fn run_of(s: Scenario, outcome: Result<Outcome, String>) -> Result<Run, Stri
     let o = outcome?;
     push_timing(SIM_TIMINGS_GLOBAL, o.sim_ms);
     push_timing(METRICS_TIMINGS_GLOBAL, o.metrics_ms);
+    push_timing(REUSED_GLOBAL, o.reused as f64);
     if o.in_worker {
         let t = o.trip;
         for (name, ms) in
@@ -275,6 +279,7 @@ pub fn init_timing_globals() {
         TIMINGS_GLOBAL,
         SIM_TIMINGS_GLOBAL,
         METRICS_TIMINGS_GLOBAL,
+        REUSED_GLOBAL,
         DRAW_TIMINGS_GLOBAL,
         PAINT_TIMINGS_GLOBAL,
     ] {

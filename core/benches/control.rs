@@ -1,5 +1,6 @@
 //! Criterion benchmarks: one control update per controller, one 10 s simulation, the
-//! metrics of a run, and the whole `xytune reproduce` workload (4 contours × 3 controllers).
+//! metrics of a run, the whole `xytune reproduce` workload (4 contours × 3 controllers),
+//! and the re-run of that simulation after a control point is moved.
 
 #[cfg(target_arch = "wasm32")]
 fn main() {}
@@ -14,6 +15,7 @@ mod native {
     use xytune_core::metrics::Metrics;
     use xytune_core::nurbs::ContourPreset;
     use xytune_core::presets;
+    use xytune_core::rerun::Rerun;
     use xytune_core::scenario::ControllerKind;
     use xytune_core::sim;
 
@@ -55,6 +57,22 @@ mod native {
         g.bench_function("metrics_10s", |b| {
             b.iter(|| black_box(Metrics::of(&trace, &curve)))
         });
+        // Each iteration moves one control point of the circle (back and forth by 0.1 mm)
+        // and re-runs: point 1's span starts at u = 0 (all 10 000 periods again), point 4's
+        // at u = 0.5 (the last 5 000), point 6's at u = 0.75 (the last 2 500).
+        for point in [1, 4, 6] {
+            let mut edited = s.clone();
+            let mut rerun = Rerun::new();
+            let _ = rerun.run(&edited);
+            let mut k = 0u32;
+            g.bench_function(format!("rerun_after_moving_point_{point}"), |b| {
+                b.iter(|| {
+                    k += 1;
+                    edited.contour.points[point][0] += if k % 2 == 1 { 1e-4 } else { -1e-4 };
+                    black_box(rerun.run(black_box(&edited)).map(|(t, r)| (t.len(), r)))
+                })
+            });
+        }
         g.bench_function("reproduce_all", |b| {
             b.iter(|| {
                 let mut total = 0.0;

@@ -136,6 +136,16 @@ impl ControlLoop {
         &self.plan
     }
 
+    /// Replace the reference plan, keeping the controllers' and estimators' state.
+    pub(crate) fn set_plan(&mut self, plan: ReferencePlan) {
+        self.plan = plan;
+    }
+
+    /// The reference plan, taken out of the loop.
+    pub(crate) fn into_plan(self) -> ReferencePlan {
+        self.plan
+    }
+
     /// Control period, s.
     pub fn period(&self) -> f64 {
         self.period

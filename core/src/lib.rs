@@ -16,6 +16,7 @@ pub mod noise;
 pub mod nurbs;
 pub mod plant;
 pub mod presets;
+pub mod rerun;
 pub mod safety;
 pub mod scenario;
 pub mod sensor;

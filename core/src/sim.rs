@@ -70,6 +70,13 @@ impl Trace {
         self.t.len()
     }
 
+    /// Keep the first `n` samples.
+    pub fn truncate(&mut self, n: usize) {
+        for c in self.columns_mut() {
+            c.truncate(n);
+        }
+    }
+
     /// Whether the trace has no samples.
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
@@ -276,6 +283,15 @@ impl Simulation {
             trace.push(&rec);
         }
         trace
+    }
+
+    /// This simulation's state with the reference plan of `other` (see [`crate::rerun`]:
+    /// valid when both come from scenarios that differ only in the reference, and the
+    /// references agree on every period this one has run).
+    pub(crate) fn with_plan_of(mut self, other: Simulation) -> Self {
+        self.control.set_plan(other.control.into_plan());
+        self.steps = other.steps;
+        self
     }
 
     /// The simulated stage.

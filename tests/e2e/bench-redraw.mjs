@@ -6,7 +6,10 @@
 // metrics times (in the simulation worker), the legs of the run's trip through the
 // worker, and the main thread's long tasks (over 50 ms, from a PerformanceObserver).
 // Then one heavy edit (a 200 s run, 20× the default) with the same figures: the page must
-// keep painting while it runs. XY_SPLIT=1 also prints the medians per kind of edit.
+// keep painting while it runs. XY_SPLIT=1 also prints the medians per kind of edit;
+// XY_POINT=k drags and nudges control point k instead of point 1 (whose knot span starts
+// at u = 0, so no run of the default script can continue an earlier one: see
+// xytune_core::rerun).
 //
 //   bash scripts/build-page.sh && node tests/e2e/bench-redraw.mjs
 import path from 'node:path';
@@ -16,6 +19,7 @@ import { launch, prepareHeavyEdit } from './browser.mjs';
 const DRAG_STEPS = 24;
 const GAINS = [250, 200, 150, 120, 100, 80, 60, 90, 130, 170, 220, 300];
 const KEYS = 8;
+const POINT = Number(process.env.XY_POINT ?? 1);
 
 const stats = (xs) => {
   const s = [...xs].sort((a, b) => a - b);
@@ -68,11 +72,11 @@ await edit(async () => {
 });
 const warm = await count();
 
-// 1. Drag control point 1 in small steps.
+// 1. Drag control point POINT (default 1) in small steps.
 await page.evaluate(() => window.scrollTo(0, 0));
 const box = await page.locator('[data-testid=contour-canvas]').boundingBox();
 const [hx, hy] = (await page.getAttribute('[data-testid=contour-canvas]', 'data-handles'))
-  .split(';')[1].split(',').map(Number);
+  .split(';')[POINT].split(',').map(Number);
 await page.mouse.move(box.x + hx, box.y + hy);
 await page.mouse.down();
 for (let k = 1; k <= DRAG_STEPS; k++) {
@@ -101,6 +105,8 @@ const all = await page.evaluate(() => [...window.__xytuneTimings]);
 const timings = all.slice(warm);
 const sim = await page.evaluate(() => [...window.__xytuneSimTimings]).then((x) => x.slice(-timings.length));
 const metrics = await page.evaluate(() => [...window.__xytuneMetricsTimings]).then((x) => x.slice(-timings.length));
+// Periods each run took unchanged from the run before (older builds have none).
+const reused = await page.evaluate(() => [...(window.__xytuneReusedPeriods ?? [])]).then((x) => x.slice(-timings.length));
 const paints = await page.evaluate(() => [...(window.__xytunePaintTimings ?? [])]).then((x) => x.slice(-timings.length));
 const draws = await page.evaluate(() => [...(window.__xytuneDrawTimings ?? [])]).then((x) => x.slice(-timings.length));
 // The legs of each run's trip through the worker (see runner::Trip).
@@ -137,7 +143,7 @@ const t = stats(timings);
 const s = stats(sim);
 const m = stats(metrics);
 const d = stats(draws);
-console.log(`edit-to-redraw benchmark: ${t.n} edits (${DRAG_STEPS} drag steps, ${GAINS.length} gain edits, 4 slider moves, ${KEYS} key nudges), ${ua}`);
+console.log(`edit-to-redraw benchmark: ${t.n} edits (${DRAG_STEPS} drag steps of point ${POINT}, ${GAINS.length} gain edits, 4 slider moves, ${KEYS} key nudges), ${ua}`);
 console.log('                     median    p90  worst   best   (ms)');
 console.log(`  edit → redraw      ${fmt(t.median)} ${fmt(t.p90)} ${fmt(t.worst)} ${fmt(t.best)}`);
 const pt = hasPaint ? stats(paints) : { median: NaN, p90: NaN, worst: NaN, best: NaN };
@@ -150,6 +156,11 @@ for (const [name, xs] of Object.entries(legs)) {
   console.log(`    ${(name + ' ').padEnd(17)}${fmt(l.median)} ${fmt(l.p90)} ${fmt(l.worst)} ${fmt(l.best)}`);
 }
 if (d.n) console.log(`  of which redraw    ${fmt(d.median)} ${fmt(d.p90)} ${fmt(d.worst)} ${fmt(d.best)}   (main thread, run shown → last canvas drawn)`);
+if (reused.length) {
+  const resumed = reused.filter((r) => r > 0);
+  console.log(`  runs continuing the run before: ${resumed.length} of ${reused.length}` +
+    (resumed.length ? `, reusing a median ${stats(resumed).median} of 10000 periods` : ''));
+}
 console.log(`  runs computed in the ${runner === 'worker' ? 'simulation worker' : 'page (no worker)'}`);
 console.log(`  main-thread tasks over 50 ms: ${long.length}${long.length ? `, longest ${Math.max(...long).toFixed(0)} ms` : ''}`);
 console.log(`median edit-to-redraw ${t.median.toFixed(1)} ms, worst ${t.worst.toFixed(1)} ms; to the frame shown: median ${pt.median.toFixed(1)} ms, worst ${pt.worst.toFixed(1)} ms`);

@@ -2,16 +2,19 @@
 //! sides can do: simulate a scenario and score it.
 //!
 //! A request is `{id, token}`: the scenario as its share token (which round-trips
-//! exactly). The reply is `{id, metrics, columns, sim_ms, metrics_ms, received_at,
+//! exactly). The reply is `{id, metrics, columns, sim_ms, metrics_ms, reused, received_at,
 //! replied_at}`, or `{id, error, received_at, replied_at}`: the trace's columns as
 //! transferred `Float64Array`s and the metrics as JSON (`float_roundtrip`), so a run in
 //! the worker is bit-identical to one on the page; times are ms since the epoch.
 
+use std::cell::RefCell;
+
 use js_sys::{Array, Float64Array, Object, Reflect};
 use wasm_bindgen::{JsCast as _, JsValue};
 use xytune_core::metrics::Metrics;
+use xytune_core::rerun::Rerun;
 use xytune_core::scenario::Scenario;
-use xytune_core::sim::{self, Trace};
+use xytune_core::sim::Trace;
 
 /// A simulated and scored scenario, with how long each part took (ms).
 #[derive(Debug)]
@@ -24,6 +27,8 @@ pub struct Computed {
     pub sim_ms: f64,
     /// Duration of the metrics, ms.
     pub metrics_ms: f64,
+    /// Periods taken unchanged from the previous run (see [`compute_with`]).
+    pub reused: usize,
 }
 
 /// A reply unpacked on the page.
@@ -39,19 +44,53 @@ pub struct Reply {
     pub replied_at: Option<f64>,
 }
 
+thread_local! {
+    /// The last run of this thread, which the next one continues where it can (an edit of
+    /// the contour late in the path re-simulates only from there; see `xytune_core::rerun`).
+    static RERUN: RefCell<Rerun> = RefCell::new(Rerun::new());
+}
+
+/// Simulate `s` and compute its metrics, here and now; `f` gets the trace, the metrics and
+/// the run's figures. The trace is bit-identical to `sim::run(s)`.
+pub fn compute_with<R>(
+    s: &Scenario,
+    f: impl FnOnce(&Trace, Metrics, Figures) -> R,
+) -> Result<R, String> {
+    let curve = s.contour.build().map_err(|e| format!("contour: {e}"))?;
+    RERUN.with_borrow_mut(|rerun| {
+        let t0 = now_ms();
+        let (trace, resumed) = rerun.run(s).map_err(|e| e.to_string())?;
+        let t1 = now_ms();
+        let metrics = Metrics::of(trace, &curve);
+        let figures = Figures {
+            sim_ms: t1 - t0,
+            metrics_ms: now_ms() - t1,
+            reused: resumed.reused,
+        };
+        Ok(f(trace, metrics, figures))
+    })
+}
+
 /// Simulate `s` and compute its metrics, here and now.
 pub fn compute(s: &Scenario) -> Result<Computed, String> {
-    let curve = s.contour.build().map_err(|e| format!("contour: {e}"))?;
-    let t0 = now_ms();
-    let trace = sim::run(s).map_err(|e| e.to_string())?;
-    let t1 = now_ms();
-    let metrics = Metrics::of(&trace, &curve);
-    Ok(Computed {
-        trace,
+    compute_with(s, |trace, metrics, figures| Computed {
+        trace: trace.clone(),
         metrics,
-        sim_ms: t1 - t0,
-        metrics_ms: now_ms() - t1,
+        sim_ms: figures.sim_ms,
+        metrics_ms: figures.metrics_ms,
+        reused: figures.reused,
     })
+}
+
+/// How long a run took, and how much of it came from the run before.
+#[derive(Debug, Clone, Copy)]
+pub struct Figures {
+    /// Duration of the simulation, ms.
+    pub sim_ms: f64,
+    /// Duration of the metrics, ms.
+    pub metrics_ms: f64,
+    /// Periods taken unchanged from the previous run.
+    pub reused: usize,
 }
 
 /// `performance.now()` in ms, on the page or in a worker (0 where there is none).
@@ -98,26 +137,27 @@ pub fn answer(request: &JsValue) -> (Object, Array) {
         .as_string()
         .ok_or_else(|| "the request has no scenario".to_string())
         .and_then(|t| Scenario::from_token(&t).map_err(|e| e.to_string()))
-        .and_then(|s| compute(&s));
-    match outcome {
-        Ok(c) => {
-            let columns: Array = c
-                .trace
-                .columns()
-                .iter()
-                .map(|col| {
-                    let a = Float64Array::from(col.as_slice());
-                    transfer.push(&a.buffer());
-                    JsValue::from(a)
-                })
-                .collect();
-            let metrics = serde_json::to_string(&c.metrics).unwrap_or_default();
-            set(&reply, "metrics", &metrics.into());
-            set(&reply, "columns", &columns);
-            set(&reply, "sim_ms", &c.sim_ms.into());
-            set(&reply, "metrics_ms", &c.metrics_ms.into());
-        }
-        Err(e) => set(&reply, "error", &e.into()),
+        .and_then(|s| {
+            compute_with(&s, |trace, metrics, figures| {
+                let columns: Array = trace
+                    .columns()
+                    .iter()
+                    .map(|col| {
+                        let a = Float64Array::from(col.as_slice());
+                        transfer.push(&a.buffer());
+                        JsValue::from(a)
+                    })
+                    .collect();
+                let metrics = serde_json::to_string(&metrics).unwrap_or_default();
+                set(&reply, "metrics", &metrics.into());
+                set(&reply, "columns", &columns);
+                set(&reply, "sim_ms", &figures.sim_ms.into());
+                set(&reply, "metrics_ms", &figures.metrics_ms.into());
+                set(&reply, "reused", &(figures.reused as f64).into());
+            })
+        });
+    if let Err(e) = outcome {
+        set(&reply, "error", &e.into());
     }
     set(&reply, "received_at", &received.into());
     set(&reply, "replied_at", &epoch_ms().into());
@@ -168,5 +208,6 @@ fn unpack_outcome(data: &JsValue) -> Result<Computed, String> {
         metrics,
         sim_ms: get(data, "sim_ms").as_f64().unwrap_or(0.0),
         metrics_ms: get(data, "metrics_ms").as_f64().unwrap_or(0.0),
+        reused: get(data, "reused").as_f64().unwrap_or(0.0) as usize,
     })
 }
