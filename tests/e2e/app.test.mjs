@@ -499,6 +499,27 @@ test('the browser and the native command give bit-identical metrics for the same
     await settled(page);
     assert.equal(await page.getAttribute('[data-testid=run-status]', 'data-runner'), 'worker', 'edits run in the worker');
     assert.equal(Number(await page.getAttribute('[data-testid=metric-ate]', 'data-value')), native.ate_um, `${preset}: the worker's ATE`);
+    if (preset === 'circle') {
+      // Drag point 4 (its span starts half-way): the worker continues each drag step's run
+      // from a checkpoint of the one before (core::rerun), and still equals a native run
+      // of the resulting link from the start.
+      const hash0 = await page.evaluate(() => location.hash);
+      const p = await handle(page, 4);
+      await page.mouse.move(p.x, p.y);
+      await page.mouse.down();
+      for (let k = 1; k <= 3; k++) await page.mouse.move(p.x + 5 * k, p.y + 3 * k);
+      await page.mouse.up();
+      await fragmentChange(page, hash0);
+      await settled(page);
+      await page.waitForTimeout(600); // the URL is written 250 ms after the last edit
+      const hash1 = await page.evaluate(() => location.hash);
+      const reused = await page.evaluate(() => window.__xytuneReusedPeriods.at(-1));
+      assert.ok(reused >= 2500, `the last drag step continued the run before it (${reused} periods reused)`);
+      const edited = JSON.parse(execFileSync(bin, ['sim', '--scenario', tokenOf(hash1), '--json'], { encoding: 'utf8' }));
+      assert.notEqual(edited.ate_um, native.ate_um, 'the drag changed the run');
+      assert.equal(Number(await page.getAttribute('[data-testid=metric-ate]', 'data-value')), edited.ate_um, 'a resumed run in the worker');
+      assert.equal(Number(await page.getAttribute('[data-testid=metric-tesd]', 'data-value')), edited.tesd_um);
+    }
     assert.deepEqual(errors, []);
     await page.close();
   }
