@@ -97,5 +97,9 @@ pub enum Command {
         /// With `--stage sim`: run on a virtual clock, as fast as possible.
         #[arg(long)]
         lockstep: bool,
+        /// Real-time overruns (periods the host missed) in a row that stop the stage
+        /// (category 0), 1 to 1000.
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+        max_overruns: u32,
     },
 }

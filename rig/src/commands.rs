@@ -93,6 +93,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
             limits,
             realtime,
             lockstep,
+            max_overruns,
         } => {
             return crate::drive::run(&crate::drive::RunArgs {
                 stage,
@@ -102,6 +103,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
                 limits,
                 realtime,
                 lockstep,
+                max_overruns,
             })
         }
     }

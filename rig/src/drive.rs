@@ -39,6 +39,7 @@ pub struct RunArgs {
     pub limits: Option<PathBuf>,
     pub realtime: bool,
     pub lockstep: bool,
+    pub max_overruns: u32,
 }
 
 /// Arguments of `xytune emulate`.
@@ -163,6 +164,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let period = Duration::from_secs_f64(s.control_period);
     let spin = (period / 4).min(Duration::from_micros(500));
     let mut opts = RunOptions::new(s.steps());
+    opts.max_overruns = args.max_overruns;
     opts.operator = Some(operator_presses());
     let enable = |lp: &mut SupervisedLoop| {
         lp.enable()

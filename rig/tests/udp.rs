@@ -89,12 +89,18 @@ fn emulator(scenario: &Path) -> (Killed, String) {
     (Killed(child), addr)
 }
 
+/// `xytune run` on `stage`. This VM is not real-time: it can miss a few 5 ms periods in a
+/// row (seen: three in a row in each of five runs one after another), which the default
+/// policy (three in a row stop the stage) would turn into a safety stop; these tests are
+/// about the transport, so they allow 20 (the stop on overruns has its own lockstep tests).
 fn run_args(stage: &str, scenario: &Path) -> Command {
     let mut c = Command::new(BIN);
     c.args([
         "run",
         "--json",
         "--realtime",
+        "--max-overruns",
+        "20",
         "--stage",
         stage,
         "--scenario",
@@ -111,6 +117,11 @@ fn json_of(out: &std::process::Output) -> Value {
             String::from_utf8_lossy(&out.stderr)
         )
     })
+}
+
+/// Whether the host missed any of its own periods during a run (this VM is not real-time).
+fn missed_periods(run: &Value) -> bool {
+    run["jitter"]["overruns"].as_u64().unwrap_or(0) > 0
 }
 
 /// Whether a UDP run had neither bad cycles nor overruns of the host's own period.
@@ -132,32 +143,49 @@ fn a_whole_contour_over_udp_matches_the_in_process_simulation() {
 
     // This VM is not real-time: a reply the loaded host did not get in 4 ms is a bad
     // cycle, and a period the host itself missed is an overrun (the drive holds the last
-    // command longer); both are handled correctly but change the run. Compare metrics on a
-    // run with neither (up to three attempts, each on a fresh emulator); every attempt
-    // must complete.
+    // command longer); both are handled correctly but change the run, and the supervisor
+    // stops a run that three overruns in a row, or the overshoot after a long one, make
+    // unsafe, as it must. Compare metrics on a completed run with neither bad cycles nor
+    // overruns (up to five attempts, each on a fresh emulator); an attempt may only end
+    // complete, or in a safety stop after overruns.
     let logs = dir.join("logs");
-    let mut udp = Value::Null;
-    for attempt in 0..3 {
+    let mut completed: Option<Value> = None;
+    let mut overrun_stops = 0;
+    for attempt in 0..5 {
         let (_emu, addr) = emulator(&file);
         let out = run_args(&format!("udp://{addr}"), &file)
             .arg("--log")
             .arg(&logs)
             .output()
             .unwrap();
+        let udp = json_of(&out);
+        eprintln!("udp jitter {} link {}", udp["jitter"], udp["link"]);
+        if out.status.code() == Some(3) && missed_periods(&udp) {
+            eprintln!(
+                "attempt {attempt}: stopped after the host missed periods: {}",
+                udp["stop_message"]
+            );
+            assert_eq!(udp["completed"], false);
+            overrun_stops += 1;
+            continue;
+        }
         assert_eq!(out.status.code(), Some(0), "{out:?}");
-        udp = json_of(&out);
         eprintln!(
             "attempt {attempt}: sim {}\nudp {}",
             sim["metrics"], udp["metrics"]
         );
-        eprintln!("udp jitter {} link {}", udp["jitter"], udp["link"]);
         assert_eq!(udp["completed"], true);
         assert_eq!(udp["cycles"].as_u64(), Some(s.steps() as u64));
         assert!(udp["link"]["max_error_counter"].as_u64().unwrap() < 10);
-        if clean_run(&udp) {
+        let clean = clean_run(&udp);
+        completed = Some(udp);
+        if clean {
             break;
         }
     }
+    let udp = completed.unwrap_or_else(|| {
+        panic!("all {overrun_stops} attempts stopped on real-time overruns: the host is too loaded")
+    });
     let m = |v: &Value, k: &str| v["metrics"][k].as_f64().unwrap();
     if clean_run(&udp) {
         for k in ["ate_um", "rms_um", "contour_mean_um"] {
@@ -165,7 +193,7 @@ fn a_whole_contour_over_udp_matches_the_in_process_simulation() {
             assert!((a - b).abs() <= 0.2 * a + 1.0, "{k}: sim {a} vs udp {b}");
         }
     } else {
-        // Three late runs in a row: the averages must still agree loosely (a late period
+        // No clean run in five attempts: the averages must still agree loosely (a late period
         // puts one spike in the error, which the RMS is made of, so it is not compared).
         for k in ["ate_um", "contour_mean_um"] {
             let (a, b) = (m(&sim, k), m(&udp, k));
@@ -202,36 +230,52 @@ fn killing_the_emulator_mid_run_ends_the_run_with_exit_3_within_a_few_cycles() {
     let file = dir.join("scenario.json");
     let s = scenario_5ms();
     std::fs::write(&file, s.to_json()).unwrap();
-    let (mut emu, addr) = emulator(&file);
-    let run = run_args(&format!("udp://{addr}"), &file)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut run = Killed(run);
-    std::thread::sleep(Duration::from_millis(1000));
-    emu.0.kill().unwrap();
-    emu.0.wait().unwrap();
-    // Generous bound so a hung driver fails the test instead of hanging it.
-    let give_up = Instant::now() + Duration::from_secs(20);
-    while run.0.try_wait().unwrap().is_none() {
-        assert!(Instant::now() < give_up, "xytune run did not stop");
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    let child = std::mem::replace(
-        &mut run.0,
-        Command::new(BIN).arg("--version").spawn().unwrap(),
-    );
-    let out = child.wait_with_output().unwrap();
+    // On this VM the host can miss periods before the kill, and the supervisor may stop
+    // the run for that first (overruns, or the overshoot they cause): then try again.
+    let mut attempts = 0;
+    let (out, v) = loop {
+        let (mut emu, addr) = emulator(&file);
+        let run = run_args(&format!("udp://{addr}"), &file)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut run = Killed(run);
+        std::thread::sleep(Duration::from_millis(1000));
+        emu.0.kill().unwrap();
+        emu.0.wait().unwrap();
+        // Generous bound so a hung driver fails the test instead of hanging it.
+        let give_up = Instant::now() + Duration::from_secs(20);
+        while run.0.try_wait().unwrap().is_none() {
+            assert!(Instant::now() < give_up, "xytune run did not stop");
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        let child = std::mem::replace(
+            &mut run.0,
+            Command::new(BIN).arg("--version").spawn().unwrap(),
+        );
+        let out = child.wait_with_output().unwrap();
+        let v = json_of(&out);
+        attempts += 1;
+        if v["stop"]["reason"]["reason"] != "stage" && missed_periods(&v) && attempts < 3 {
+            eprintln!(
+                "attempt {attempts}: stopped after missed periods: {}",
+                v["stop_message"]
+            );
+            continue;
+        }
+        break (out, v);
+    };
     assert_eq!(out.status.code(), Some(3), "{out:?}");
-    let v = json_of(&out);
     assert_eq!(v["completed"], false);
     assert_eq!(v["stop"]["category"], "Cat0", "{}", v["stop_message"]);
     assert_eq!(v["stop"]["reason"]["reason"], "stage");
     assert_eq!(v["stop"]["reason"]["kind"], "link_lost");
     let cycles = v["cycles"].as_u64().unwrap();
     assert!(
-        (100..s.steps() as u64 - 10).contains(&cycles),
+        // At least 20 cycles before the kill: on this VM, starting both processes and the
+        // handshake can take 600 ms of the 1 s before it.
+        (20..s.steps() as u64 - 10).contains(&cycles),
         "stopped mid-run at {cycles}"
     );
     // The stop came on the fifth bad cycle after the last good reply.
@@ -261,5 +305,15 @@ fn invalid_input_exits_2() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
+    for n in ["0", "1001", "many"] {
+        let out = Command::new(BIN)
+            .args(["run", "--stage", "sim", "--max-overruns", n, "--scenario"])
+            .arg(&file)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "--max-overruns {n}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("--max-overruns"), "{err}");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
