@@ -57,6 +57,24 @@ async function fragmentChange(page, prev) {
   return page.evaluate(() => location.hash);
 }
 
+/**
+ * The URL fragment once an edit (or a drag of several) has settled: it differs from
+ * `prev`, the run shown is the scenario's, and it has not changed for twice the URL
+ * debounce (on a slow machine a drag takes longer than the debounce, so the first
+ * fragment written can be one of its intermediate steps).
+ */
+async function settledFragment(page, prev) {
+  await fragmentChange(page, prev);
+  let hash = await page.evaluate(() => location.hash);
+  for (;;) {
+    await settled(page);
+    await page.waitForTimeout(500);
+    const now = await page.evaluate(() => location.hash);
+    if (now === hash) return hash;
+    hash = now;
+  }
+}
+
 /** Centre of control point `i` in page coordinates. */
 async function handle(page, i) {
   const box = await page.locator('[data-testid=contour-canvas]').boundingBox();
@@ -117,7 +135,7 @@ test('dragging a control point updates the URL and the ATE; the link restores it
   await page.mouse.down();
   for (let k = 1; k <= 6; k++) await page.mouse.move(p.x + 6 * k, p.y - 4 * k);
   await page.mouse.up();
-  const hash1 = await fragmentChange(page, hash0);
+  const hash1 = await settledFragment(page, hash0);
   const ate1 = await text(page, 'metric-ate');
   assert.notEqual(ate1, ate0, 'the run changed');
   assert.equal(await page.inputValue('[data-testid=point-index]'), '1', 'the dragged point is selected');
@@ -152,7 +170,7 @@ test('touch drags move a point too (touch input through the browser, not synthet
   await touch('touchStart', 0);
   for (let k = 1; k <= 4; k++) await touch('touchMove', k);
   await touch('touchEnd', 0);
-  const hash1 = await fragmentChange(page, hash0);
+  const hash1 = await settledFragment(page, hash0);
   const pt = decodeToken(tokenOf(hash1)).contour.points[3];
   assert.ok(pt[0] < before[0] - 0.002 && pt[1] > before[1] + 0.002, `point 3 moved left and up: ${before} → ${pt}`);
   assert.equal(await page.evaluate(() => window.scrollY), 0, 'the page did not scroll');
@@ -509,10 +527,7 @@ test('the browser and the native command give bit-identical metrics for the same
       await page.mouse.down();
       for (let k = 1; k <= 3; k++) await page.mouse.move(p.x + 5 * k, p.y + 3 * k);
       await page.mouse.up();
-      await fragmentChange(page, hash0);
-      await settled(page);
-      await page.waitForTimeout(600); // the URL is written 250 ms after the last edit
-      const hash1 = await page.evaluate(() => location.hash);
+      const hash1 = await settledFragment(page, hash0);
       const reused = await page.evaluate(() => window.__xytuneReusedPeriods.at(-1));
       assert.ok(reused >= 2500, `the last drag step continued the run before it (${reused} periods reused)`);
       const edited = JSON.parse(execFileSync(bin, ['sim', '--scenario', tokenOf(hash1), '--json'], { encoding: 'utf8' }));
