@@ -103,8 +103,7 @@ impl Rerun {
         let every = CHECKPOINT_EVERY.max(steps.div_ceil(MAX_CHECKPOINTS));
         let rest = rest_of(scenario);
         let period = scenario.control_period;
-        let mut references = Vec::with_capacity(steps);
-        let (mut sim, mut trace, mut checkpoints, start) =
+        let (mut sim, mut trace, mut references, mut checkpoints, start) =
             match self.kept.take().filter(|k| k.rest == rest) {
                 Some(mut kept) => {
                     // Periods whose reference is unchanged, from the start.
@@ -112,12 +111,7 @@ impl Rerun {
                     let limit = kept.references.len().min(steps);
                     let same = (0..limit)
                         .take_while(|&k| {
-                            let bits = reference_bits(plan, k as f64 * period);
-                            let equal = bits == kept.references[k];
-                            if equal {
-                                references.push(bits);
-                            }
-                            equal
+                            reference_bits(plan, k as f64 * period) == kept.references[k]
                         })
                         .count();
                     kept.checkpoints.retain(|(k, _)| *k <= same);
@@ -125,17 +119,26 @@ impl Rerun {
                         Some((k, cp)) => {
                             let k = *k;
                             let sim = cp.clone().with_plan_of(fresh);
-                            references.truncate(k);
+                            kept.references.truncate(k);
                             kept.trace.truncate(k);
-                            (sim, kept.trace, kept.checkpoints, k)
+                            (sim, kept.trace, kept.references, kept.checkpoints, k)
                         }
-                        None => {
-                            references.clear();
-                            (fresh, Trace::with_capacity(steps), Vec::new(), 0)
-                        }
+                        None => (
+                            fresh,
+                            Trace::with_capacity(steps),
+                            Vec::new(),
+                            Vec::new(),
+                            0,
+                        ),
                     }
                 }
-                None => (fresh, Trace::with_capacity(steps), Vec::new(), 0),
+                None => (
+                    fresh,
+                    Trace::with_capacity(steps),
+                    Vec::new(),
+                    Vec::new(),
+                    0,
+                ),
             };
         for k in start..steps {
             if k > 0 && k % every == 0 && checkpoints.last().is_none_or(|(c, _)| *c < k) {
