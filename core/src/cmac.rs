@@ -241,10 +241,19 @@ impl Cmac {
                     ratio *= shrink;
                 }
                 for (layer, assoc) in self.active.iter_mut().enumerate() {
-                    let first = firsts[layer][i];
-                    for k in 0..assoc.count[i] {
-                        let g = g_of(layer, first + k);
-                        assoc.member[i][k] = grid[(g - g_min) as usize];
+                    // Block `first + k` of this layer is grid slot `top − L·k`: one
+                    // bounds check per layer, then a strided walk down the grid.
+                    let count = assoc.count[i];
+                    let top = (g_of(layer, firsts[layer][i]) - g_min) as usize;
+                    let lowest = top - (count - 1) * l;
+                    let slots = &grid[lowest..=top];
+                    if count == NEIGHBOURS {
+                        // The whole neighbourhood (every layer away from the range's edges).
+                        assoc.member[i] = std::array::from_fn(|k| slots[(NEIGHBOURS - 1 - k) * l]);
+                    } else {
+                        for (k, m) in assoc.member[i][..count].iter_mut().enumerate() {
+                            *m = slots[(count - 1 - k) * l];
+                        }
                     }
                 }
             } else {
