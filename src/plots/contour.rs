@@ -2,13 +2,15 @@
 //! coloured by tracking error. Data in the paper's centimetres ([`UNIT`]); equal scale on
 //! both axes.
 
+use plotters::coord::CoordTranslate as _;
 use plotters::prelude::*;
 use plotters_canvas::CanvasBackend;
 use web_sys::HtmlCanvasElement;
 use xytune_core::nurbs::Nurbs;
 use xytune_core::sim::Trace;
 
-use super::palette::{error_color, Palette};
+use super::palette::{css, error_color, Palette};
+use super::strokes::{self, Pen};
 use super::surface::Surface;
 use super::transform::{fit_equal_aspect, Margins, PixelRect, PlotTransform, Span};
 
@@ -136,11 +138,11 @@ fn path_of(trace: &Trace, k: f64) -> Vec<(f64, f64)> {
 /// Colour levels of the error-coloured actual path.
 pub const ERROR_LEVELS: usize = 32;
 
-/// The actual path in at most [`MAX_SEGMENTS`] segments, each coloured by the largest
-/// tracking error it covers (relative to `error_max`, in [`ERROR_LEVELS`] levels), with
-/// consecutive segments of one level joined into one polyline: a few dozen strokes for the
-/// canvas instead of one per segment.
-pub fn error_runs(t: &Trace, k: f64, error_max: f64) -> Vec<(Vec<(f64, f64)>, RGBColor)> {
+/// The actual path in at most [`MAX_SEGMENTS`] segments, each given the colour level of
+/// the largest tracking error it covers (relative to `error_max`, in [`ERROR_LEVELS`]
+/// levels, 0 the smallest), with consecutive segments of one level joined into one
+/// polyline. [`draw`] strokes all polylines of a level as one path.
+pub fn error_runs(t: &Trace, k: f64, error_max: f64) -> Vec<(Vec<(f64, f64)>, usize)> {
     let n = t.len();
     let step = n.div_ceil(MAX_SEGMENTS).max(1);
     let emax = error_max.max(f64::MIN_POSITIVE);
@@ -162,9 +164,12 @@ pub fn error_runs(t: &Trace, k: f64, error_max: f64) -> Vec<(Vec<(f64, f64)>, RG
         }
         i = j;
     }
-    runs.into_iter()
-        .map(|(points, l)| (points, error_color(l as f64 / top)))
-        .collect()
+    runs
+}
+
+/// The colour of error level `level` of [`error_runs`].
+pub fn level_color(level: usize) -> RGBColor {
+    error_color(level as f64 / (ERROR_LEVELS - 1) as f64)
 }
 
 /// Draw the scene; returns the transform used (CSS px ↔ [`UNIT`]).
@@ -208,15 +213,24 @@ pub fn draw(
         .draw()
         .map_err(|e| e.to_string())?;
 
+    let ctx =
+        super::surface::context(canvas).ok_or_else(|| "canvas has no 2d context".to_string())?;
+    // The chart's own data → pixel mapping, so that these strokes sit on its axes.
+    let coords = chart.as_coord_spec().clone();
+    let px = |p: &(f64, f64)| {
+        let (x, y) = coords.translate(p);
+        (f64::from(x), f64::from(y))
+    };
     let poly = points_shown(scene.curve);
-    chart
-        .draw_series(DashedLineSeries::new(
-            poly.iter().copied(),
-            surface.ipx(5.0),
-            surface.ipx(4.0),
-            pal.polygon.stroke_width(surface.upx(1.0)),
-        ))
-        .map_err(|e| e.to_string())?;
+    strokes::polylines(
+        &ctx,
+        [poly.iter().map(px)],
+        &Pen {
+            color: css(pal.polygon),
+            width: f64::from(surface.upx(1.0)),
+            dash: Some((surface.px(5.0), surface.px(4.0))),
+        },
+    );
     let reference: Vec<(f64, f64)> = scene
         .curve
         .sample(600)
@@ -233,26 +247,35 @@ pub fn draw(
     let k = scene.exaggeration;
     for (trace, color) in [(scene.baseline, pal.baseline), (scene.log, pal.log)] {
         if let Some(t) = trace {
-            chart
-                .draw_series(DashedLineSeries::new(
-                    path_of(t, k),
-                    surface.ipx(6.0),
-                    surface.ipx(3.0),
-                    color.stroke_width(surface.upx(1.5)),
-                ))
-                .map_err(|e| e.to_string())?;
+            strokes::polylines(
+                &ctx,
+                [path_of(t, k).iter().map(px)],
+                &Pen {
+                    color: css(color),
+                    width: f64::from(surface.upx(1.5)),
+                    dash: Some((surface.px(6.0), surface.px(3.0))),
+                },
+            );
         }
     }
 
     if let Some(t) = scene.trace {
-        let width = surface.upx(2.5);
+        let width = f64::from(surface.upx(2.5));
         let runs = error_runs(t, k, scene.error_max);
-        chart
-            .draw_series(
-                runs.into_iter()
-                    .map(|(points, c)| PathElement::new(points, c.stroke_width(width))),
-            )
-            .map_err(|e| e.to_string())?;
+        // One stroke per colour level, the larger errors drawn over the smaller.
+        let mut levels = strokes::group_by(&runs, |(_, level)| *level);
+        levels.sort_by_key(|(level, _)| *level);
+        for (level, members) in levels {
+            strokes::polylines(
+                &ctx,
+                members.iter().map(|&i| runs[i].0.iter().map(px)),
+                &Pen {
+                    color: css(level_color(level)),
+                    width,
+                    dash: None,
+                },
+            );
+        }
     }
 
     let r = surface.ipx(4.5);
@@ -365,7 +388,8 @@ mod tests {
             Some(shown_point(&t, 4999, 1.0))
         );
         // The spike's segment has the top colour.
-        assert!(runs.iter().any(|(_, c)| *c == error_color(1.0)));
+        assert!(runs.iter().any(|(_, l)| *l == ERROR_LEVELS - 1));
+        assert_eq!(level_color(ERROR_LEVELS - 1), error_color(1.0));
         let segments: usize = runs.iter().map(|(p, _)| p.len() - 1).sum();
         assert_eq!(
             segments,

@@ -4,6 +4,7 @@ pub mod contour;
 pub mod decimate;
 pub mod defs;
 pub mod palette;
+pub mod strokes;
 pub mod surface;
 pub mod timeseries;
 pub mod transform;
