@@ -9,6 +9,7 @@ use web_sys::HtmlCanvasElement;
 use xytune_core::nurbs::Nurbs;
 use xytune_core::sim::Trace;
 
+use super::axes::Axis;
 use super::palette::{css, error_color, Palette};
 use super::strokes::{self, Pen};
 use super::surface::Surface;
@@ -187,34 +188,26 @@ pub fn draw(
         .ok_or_else(|| "canvas has no 2d context".to_string())?;
     let root = backend.into_drawing_area();
     root.fill(&pal.background).map_err(|e| e.to_string())?;
-    let font = ("sans-serif", surface.px(11.0))
-        .into_font()
-        .color(&pal.text);
-    let mut chart = ChartBuilder::on(&root)
-        .margin_top(surface.ipx(MARGINS.top))
-        .margin_right(surface.ipx(MARGINS.right))
-        .x_label_area_size(surface.ipx(MARGINS.bottom))
-        .y_label_area_size(surface.ipx(MARGINS.left))
-        .build_cartesian_2d(xr.lo..xr.hi, yr.lo..yr.hi)
-        .map_err(|e| e.to_string())?;
+    let mut chart = super::axes::chart(&root, surface, MARGINS, xr.lo..xr.hi, yr.lo..yr.hi)?;
     let dec = super::timeseries::tick_decimals(xr.len());
-    let fmt = move |v: &f64| format!("{v:.dec$}");
-    chart
-        .configure_mesh()
-        .max_light_lines(0)
-        .bold_line_style(pal.grid.stroke_width(surface.upx(1.0)))
-        .axis_style(pal.axis.stroke_width(surface.upx(1.0)))
-        .set_all_tick_mark_size(surface.ipx(4.0))
-        .label_style(font.clone())
-        .x_labels(7)
-        .y_labels(7)
-        .x_label_formatter(&fmt)
-        .y_label_formatter(&fmt)
-        .draw()
-        .map_err(|e| e.to_string())?;
+    let fmt = move |v: f64| format!("{v:.dec$}");
 
     let ctx =
         super::surface::context(canvas).ok_or_else(|| "canvas has no 2d context".to_string())?;
+    super::axes::draw(
+        &ctx,
+        chart.as_coord_spec(),
+        Axis {
+            labels: 7,
+            format: &fmt,
+        },
+        Axis {
+            labels: 7,
+            format: &fmt,
+        },
+        surface,
+        pal,
+    );
     // The chart's own data → pixel mapping, so that these strokes sit on its axes.
     let coords = chart.as_coord_spec().clone();
     let px = |p: &(f64, f64)| {

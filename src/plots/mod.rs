@@ -1,5 +1,6 @@
 //! Canvas drawing with plotters-canvas, and the pure geometry behind it.
 
+pub mod axes;
 pub mod contour;
 pub mod decimate;
 pub mod defs;

@@ -5,6 +5,7 @@ use plotters::prelude::*;
 use plotters_canvas::CanvasBackend;
 use web_sys::HtmlCanvasElement;
 
+use super::axes::Axis;
 use super::palette::Palette;
 use super::surface::Surface;
 use super::transform::{Margins, PixelRect, PlotTransform, Span, TimeWindow};
@@ -72,33 +73,25 @@ pub fn draw(
         .ok_or_else(|| "canvas has no 2d context".to_string())?;
     let root = backend.into_drawing_area();
     root.fill(&palette.background).map_err(|e| e.to_string())?;
-    let font = ("sans-serif", surface.px(11.0))
-        .into_font()
-        .color(&palette.text);
-    let mut chart = ChartBuilder::on(&root)
-        .margin_top(surface.ipx(MARGINS.top))
-        .margin_right(surface.ipx(MARGINS.right))
-        .x_label_area_size(surface.ipx(MARGINS.bottom))
-        .y_label_area_size(surface.ipx(MARGINS.left))
-        .build_cartesian_2d(window.t0..window.t1, y.lo..y.hi)
-        .map_err(|e| e.to_string())?;
+    let mut chart = super::axes::chart(&root, surface, MARGINS, window.t0..window.t1, y.lo..y.hi)?;
     let xd = tick_decimals(window.span());
     let yd = tick_decimals(y.len());
-    let xf = move |v: &f64| format!("{v:.xd$}");
-    let yf = move |v: &f64| format!("{v:.yd$}");
-    chart
-        .configure_mesh()
-        .max_light_lines(0)
-        .bold_line_style(palette.grid.stroke_width(surface.upx(1.0)))
-        .axis_style(palette.axis.stroke_width(surface.upx(1.0)))
-        .set_all_tick_mark_size(surface.ipx(4.0))
-        .label_style(font)
-        .x_labels(8)
-        .y_labels(6)
-        .x_label_formatter(&xf)
-        .y_label_formatter(&yf)
-        .draw()
-        .map_err(|e| e.to_string())?;
+    let ctx =
+        super::surface::context(canvas).ok_or_else(|| "canvas has no 2d context".to_string())?;
+    super::axes::draw(
+        &ctx,
+        chart.as_coord_spec(),
+        Axis {
+            labels: 8,
+            format: &|v| format!("{v:.xd$}"),
+        },
+        Axis {
+            labels: 6,
+            format: &|v| format!("{v:.yd$}"),
+        },
+        surface,
+        palette,
+    );
     for s in series {
         let style = s.color.stroke_width(surface.upx(s.width));
         if s.dashed {
