@@ -4,7 +4,7 @@
 //! (headless component tests, which serve no worker, or a browser without module
 //! workers).
 //!
-//! The protocol (the scenario as its share token; the trace's columns as transferred
+//! The protocol (the scenario as exact JSON; the trace's columns as transferred
 //! `Float64Array`s and the metrics as JSON) is in the worker crate's library, so a run
 //! in the worker is bit-identical to one on the page.
 

@@ -257,6 +257,52 @@ fn hostile_tokens_name_their_problem() {
     }
 }
 
+#[wasm_bindgen_test]
+fn a_worker_request_answered_and_unpacked_is_the_run_itself() {
+    // The page and the worker speak through `request`, `answer` and `unpack`; here all
+    // three run in this thread, so the round trip itself is what is checked.
+    let mut s = presets::reproduction();
+    s.duration = 0.5;
+    let (reply, transfer) = xytune_worker::answer(&xytune_worker::request(7, &s).into());
+    assert!(transfer.length() > 0, "the trace's buffers are transferred");
+    let r = xytune_worker::unpack(&reply.into()).expect("a reply");
+    assert_eq!(r.id, 7);
+    let got = r.outcome.expect("a run");
+    let want = xytune_core::sim::run(&s).expect("valid");
+    assert_eq!(got.trace, want);
+    let curve = s.contour.build().expect("contour");
+    assert_eq!(
+        got.metrics,
+        xytune_core::metrics::Metrics::of(&want, &curve)
+    );
+}
+
+#[wasm_bindgen_test]
+fn a_bad_worker_request_gets_an_error_reply_naming_the_problem() {
+    let set = |msg: &js_sys::Object, k: &str, v: &wasm_bindgen::JsValue| {
+        js_sys::Reflect::set(msg, &k.into(), v).unwrap();
+    };
+    let mut nan = presets::reproduction();
+    nan.plant.x.mass = f64::NAN;
+    let cases = [
+        (None, "no scenario"),
+        (Some("{\"version\": 1".to_string()), "EOF while parsing"),
+        (Some(serde_json::to_string(&nan).unwrap()), "plant.x.mass"),
+    ];
+    for (scenario, needle) in cases {
+        let msg = js_sys::Object::new();
+        set(&msg, "id", &3.into());
+        if let Some(text) = scenario {
+            set(&msg, "scenario", &text.into());
+        }
+        let (reply, _) = xytune_worker::answer(&msg.into());
+        let r = xytune_worker::unpack(&reply.into()).expect("a reply");
+        assert_eq!(r.id, 3);
+        let e = r.outcome.expect_err("refused");
+        assert!(e.contains(needle), "{needle:?} in {e:?}");
+    }
+}
+
 // ---- mounted components -------------------------------------------------------------------
 
 #[wasm_bindgen_test]

@@ -1,8 +1,9 @@
 //! The protocol between the dashboard and its simulation worker, and the computation both
 //! sides can do: simulate a scenario and score it.
 //!
-//! A request is `{id, token}`: the scenario as its share token (which round-trips
-//! exactly). The reply is `{id, metrics, columns, sim_ms, metrics_ms, reused, received_at,
+//! A request is `{id, scenario}`: the scenario as compact JSON (`float_roundtrip`, so it
+//! round-trips exactly; the share token is the same JSON deflated, which costs the page
+//! a millisecond or more per edit that the worker would only undo). The reply is `{id, metrics, columns, sim_ms, metrics_ms, reused, received_at,
 //! replied_at}`, or `{id, error, received_at, replied_at}`: the trace's columns as
 //! transferred `Float64Array`s and the metrics as JSON (`float_roundtrip`), so a run in
 //! the worker is bit-identical to one on the page; times are ms since the epoch.
@@ -123,7 +124,11 @@ fn set(obj: &Object, key: &str, value: &JsValue) {
 pub fn request(id: u32, s: &Scenario) -> Object {
     let msg = Object::new();
     set(&msg, "id", &id.into());
-    set(&msg, "token", &s.to_token().into());
+    set(
+        &msg,
+        "scenario",
+        &serde_json::to_string(s).unwrap_or_default().into(),
+    );
     msg
 }
 
@@ -133,10 +138,10 @@ pub fn answer(request: &JsValue) -> (Object, Array) {
     let reply = Object::new();
     set(&reply, "id", &get(request, "id"));
     let transfer = Array::new();
-    let outcome = get(request, "token")
+    let outcome = get(request, "scenario")
         .as_string()
         .ok_or_else(|| "the request has no scenario".to_string())
-        .and_then(|t| Scenario::from_token(&t).map_err(|e| e.to_string()))
+        .and_then(|t| Scenario::from_json(&t).map_err(|e| e.to_string()))
         .and_then(|s| {
             compute_with(&s, |trace, metrics, figures| {
                 let columns: Array = trace
