@@ -17,7 +17,7 @@ use xytune_core::metrics::Metrics;
 use xytune_core::scenario::Scenario;
 use xytune_core::sim::Trace;
 pub use xytune_worker::now_ms;
-use xytune_worker::{epoch_ms, Computed};
+use xytune_worker::{epoch_ms, Computed, Unpacking};
 
 /// A finished simulation: its trace and metrics, and how long each took (ms).
 #[derive(Debug)]
@@ -47,7 +47,7 @@ pub struct Trip {
     pub in_worker: f64,
     /// From the worker posting the reply to this thread starting on it.
     pub from_worker: f64,
-    /// Unpacking the reply here.
+    /// Unpacking the reply here (a long run's over several tasks: [`COPY_PER_TASK`]).
     pub unpack: f64,
 }
 
@@ -155,6 +155,10 @@ fn fail() {
     }
 }
 
+/// Samples of a reply's trace copied per task: a default run's (22 columns of 10 000) in
+/// one go; a long run's over several tasks, so that the page keeps painting meanwhile.
+pub const COPY_PER_TASK: usize = 400_000;
+
 fn on_message(ev: MessageEvent) {
     let arrived = epoch_ms();
     let data = ev.data();
@@ -166,9 +170,22 @@ fn on_message(ev: MessageEvent) {
         });
         return;
     }
-    let Some(reply) = xytune_worker::unpack(&data) else {
+    if let Some(unpacking) = Unpacking::of(&data) {
+        unpack_in_steps(unpacking, arrived);
+    }
+}
+
+/// Copy the reply's trace [`COPY_PER_TASK`] samples per task, then hand it over.
+fn unpack_in_steps(mut unpacking: Unpacking, arrived: f64) {
+    if unpacking.samples_left() > COPY_PER_TASK {
+        unpacking.step(COPY_PER_TASK);
+        leptos::prelude::set_timeout(
+            move || unpack_in_steps(unpacking, arrived),
+            std::time::Duration::ZERO,
+        );
         return;
-    };
+    }
+    let reply = unpacking.finish();
     let Some((_, done, posted)) = RUNNER.with_borrow_mut(|r| r.waiting.remove(&reply.id)) else {
         return;
     };

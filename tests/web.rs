@@ -275,6 +275,23 @@ fn a_worker_request_answered_and_unpacked_is_the_run_itself() {
         got.metrics,
         xytune_core::metrics::Metrics::of(&want, &curve)
     );
+
+    // The same reply copied a column at a time (as the page does for a long run).
+    let (reply, _) = xytune_worker::answer(&xytune_worker::request(8, &s).into());
+    let mut u = xytune_worker::Unpacking::of(&reply.into()).expect("a reply");
+    let total = u.samples_left();
+    assert_eq!(total, want.len() * want.columns().len());
+    u.step(1);
+    assert_eq!(
+        u.samples_left(),
+        total - want.len(),
+        "one column per step of 1"
+    );
+    u.step(3 * want.len());
+    assert_eq!(u.samples_left(), total - 4 * want.len());
+    let stepped = u.finish().outcome.expect("a run");
+    assert_eq!(stepped.trace, want);
+    assert_eq!(stepped.metrics, got.metrics);
 }
 
 #[wasm_bindgen_test]

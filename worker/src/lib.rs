@@ -181,38 +181,116 @@ pub fn ready() -> Object {
     msg
 }
 
-/// Unpack a reply (`None` if `data` is not one).
+/// Unpack a reply (`None` if `data` is not one), all at once.
 pub fn unpack(data: &JsValue) -> Option<Reply> {
-    let id = get(data, "id").as_f64()? as u32;
-    Some(Reply {
-        id,
-        outcome: unpack_outcome(data),
-        received_at: get(data, "received_at").as_f64(),
-        replied_at: get(data, "replied_at").as_f64(),
-    })
+    Unpacking::of(data).map(Unpacking::finish)
 }
 
-fn unpack_outcome(data: &JsValue) -> Result<Computed, String> {
+/// A reply whose trace is still in the message's JavaScript arrays. Copying a long run's
+/// columns into this module's memory takes a while (35 MB for a 200 s run), so the page
+/// can copy them a few at a time in separate tasks ([`Unpacking::step`]) and keep painting.
+#[derive(Debug)]
+pub struct Unpacking {
+    id: u32,
+    received_at: Option<f64>,
+    replied_at: Option<f64>,
+    /// The metrics and figures, or why there is no run.
+    head: Result<Head, String>,
+    /// Columns not copied yet, in order.
+    arrays: std::vec::IntoIter<Float64Array>,
+    /// Columns copied so far.
+    columns: Vec<Vec<f64>>,
+}
+
+#[derive(Debug)]
+struct Head {
+    metrics: Metrics,
+    sim_ms: f64,
+    metrics_ms: f64,
+    reused: usize,
+}
+
+impl Unpacking {
+    /// Start unpacking `data` (`None` if it is not a reply).
+    pub fn of(data: &JsValue) -> Option<Self> {
+        let id = get(data, "id").as_f64()? as u32;
+        let (head, arrays) = match head_and_arrays(data) {
+            Ok((head, arrays)) => (Ok(head), arrays),
+            Err(e) => (Err(e), Vec::new()),
+        };
+        Some(Unpacking {
+            id,
+            received_at: get(data, "received_at").as_f64(),
+            replied_at: get(data, "replied_at").as_f64(),
+            head,
+            arrays: arrays.into_iter(),
+            columns: Vec::new(),
+        })
+    }
+
+    /// Samples still to copy.
+    pub fn samples_left(&self) -> usize {
+        self.arrays
+            .as_slice()
+            .iter()
+            .map(|a| a.length() as usize)
+            .sum()
+    }
+
+    /// Copy whole columns until at least `budget` samples (and at least one column) have
+    /// been copied, or none are left.
+    pub fn step(&mut self, budget: usize) {
+        let mut copied = 0;
+        while copied < budget.max(1) {
+            let Some(a) = self.arrays.next() else { break };
+            copied += a.length() as usize;
+            self.columns.push(a.to_vec());
+        }
+    }
+
+    /// Copy what is left and assemble the reply.
+    pub fn finish(mut self) -> Reply {
+        self.step(usize::MAX);
+        let columns = self.columns;
+        let outcome = self.head.and_then(|h| {
+            let trace = Trace::from_columns(columns)
+                .map_err(|e| format!("the simulation worker sent a bad trace: {e}"))?;
+            Ok(Computed {
+                trace,
+                metrics: h.metrics,
+                sim_ms: h.sim_ms,
+                metrics_ms: h.metrics_ms,
+                reused: h.reused,
+            })
+        });
+        Reply {
+            id: self.id,
+            outcome,
+            received_at: self.received_at,
+            replied_at: self.replied_at,
+        }
+    }
+}
+
+fn head_and_arrays(data: &JsValue) -> Result<(Head, Vec<Float64Array>), String> {
     if let Some(e) = get(data, "error").as_string() {
         return Err(e);
     }
     let metrics: Metrics =
         serde_json::from_str(&get(data, "metrics").as_string().unwrap_or_default())
             .map_err(|e| format!("the simulation worker sent bad metrics: {e}"))?;
-    let columns = get(data, "columns")
+    let arrays = get(data, "columns")
         .dyn_into::<Array>()
         .map_err(|_| "the simulation worker sent no trace".to_string())?
         .iter()
-        .map(|c| c.dyn_into::<Float64Array>().map(|a| a.to_vec()))
+        .map(|c| c.dyn_into::<Float64Array>())
         .collect::<Result<Vec<_>, _>>()
         .map_err(|_| "the simulation worker sent a bad trace column".to_string())?;
-    let trace = Trace::from_columns(columns)
-        .map_err(|e| format!("the simulation worker sent a bad trace: {e}"))?;
-    Ok(Computed {
-        trace,
+    let head = Head {
         metrics,
         sim_ms: get(data, "sim_ms").as_f64().unwrap_or(0.0),
         metrics_ms: get(data, "metrics_ms").as_f64().unwrap_or(0.0),
         reused: get(data, "reused").as_f64().unwrap_or(0.0) as usize,
-    })
+    };
+    Ok((head, arrays))
 }
