@@ -295,6 +295,36 @@ fn a_worker_request_answered_and_unpacked_is_the_run_itself() {
 }
 
 #[wasm_bindgen_test]
+fn cmac_weight_update_equals_one_cell_at_a_time_in_wasm() {
+    // The wasm build updates full rows of the neighbourhood with SIMD (core's `full_row`):
+    // it must give exactly the weights of the cell-by-cell rule, inside the range and at
+    // its edges, with the bound reached.
+    use xytune_core::cmac::{Basis, Cmac, CmacLayout};
+    let mut c = Cmac::new(CmacLayout::default(), Basis::Gaussian);
+    for k in 0..400 {
+        let z = [
+            1.3 * (k as f64 * 0.031).sin(),
+            1.2 * (k as f64 * 0.017).cos(),
+        ];
+        c.associate(z);
+        let gain = 0.6 * (k as f64 * 0.011).sin();
+        let mut want = c.weights().to_vec();
+        let mut y = 0.0;
+        for (i, s) in c.active().collect::<Vec<_>>() {
+            want[i] = (want[i] + gain * s).clamp(-0.8, 0.8);
+            y += s * want[i];
+        }
+        let got = c.adapt_and_output(gain, 0.8, 0.0);
+        assert_eq!(c.weights(), &want[..], "step {k}");
+        assert!((got - y).abs() <= 1e-12 * y.abs().max(1.0), "{got} vs {y}");
+    }
+    assert!(
+        c.weights().iter().any(|w| w.abs() == 0.8),
+        "the bound was reached"
+    );
+}
+
+#[wasm_bindgen_test]
 fn a_bad_worker_request_gets_an_error_reply_naming_the_problem() {
     let set = |msg: &js_sys::Object, k: &str, v: &wasm_bindgen::JsValue| {
         js_sys::Reflect::set(msg, &k.into(), v).unwrap();

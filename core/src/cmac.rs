@@ -317,16 +317,11 @@ impl Cmac {
             let [c0, c1] = assoc.count;
             if c1 == NEIGHBOURS && leak == 0.0 {
                 // The whole neighbourhood in the second input (every layer of an input away
-                // from the range's edges): fixed-length rows, which the compiler unrolls.
-                let m1 = &assoc.member[1];
-                for (k0, m0) in assoc.member[0][..c0].iter().enumerate() {
+                // from the range's edges): fixed-length rows.
+                for (k0, &m0) in assoc.member[0][..c0].iter().enumerate() {
                     let row = assoc.first + k0 * side;
                     let w = &mut self.weights[row..row + NEIGHBOURS];
-                    for ((w, m1), y) in w.iter_mut().zip(m1).zip(acc.iter_mut()) {
-                        let s = m0 * m1;
-                        *w = (*w + gain * s).clamp(-bound, bound);
-                        *y += s * *w;
-                    }
+                    full_row(w, m0, &assoc.member[1], gain, bound, &mut acc);
                 }
                 continue;
             }
@@ -361,6 +356,57 @@ impl Cmac {
         let norm = self.strength_sq().max(1e-12);
         self.adapt(alpha * (target - y) / norm, f64::INFINITY, 0.0);
     }
+}
+
+/// One row of a full neighbourhood: `w ← clamp(w + gain·m0·m1, ±bound)` and
+/// `acc += m0·m1·w`, cell by cell, in this order of operations.
+#[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+#[inline(always)]
+fn full_row(
+    w: &mut [f64],
+    m0: f64,
+    m1: &[f64; NEIGHBOURS],
+    gain: f64,
+    bound: f64,
+    acc: &mut [f64; NEIGHBOURS],
+) {
+    for ((w, m1), y) in w.iter_mut().zip(m1).zip(acc.iter_mut()) {
+        let s = m0 * m1;
+        *w = (*w + gain * s).clamp(-bound, bound);
+        *y += s * *w;
+    }
+}
+
+/// [`full_row`] with wasm SIMD: two cells per instruction for the first four, the fifth
+/// alone. Every lane does the scalar code's operations in the same order (IEEE products
+/// and sums, the clamp as its two comparisons), so the result is the same to the bit.
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+#[inline(always)]
+fn full_row(
+    w: &mut [f64],
+    m0: f64,
+    m1: &[f64; NEIGHBOURS],
+    gain: f64,
+    bound: f64,
+    acc: &mut [f64; NEIGHBOURS],
+) {
+    use core::arch::wasm32::*;
+    let (lo, hi) = (f64x2_splat(-bound), f64x2_splat(bound));
+    let (m0v, gv) = (f64x2_splat(m0), f64x2_splat(gain));
+    for p in [0, 2] {
+        let s = f64x2_mul(m0v, f64x2(m1[p], m1[p + 1]));
+        let x = f64x2_add(f64x2(w[p], w[p + 1]), f64x2_mul(gv, s));
+        let x = v128_bitselect(lo, x, f64x2_lt(x, lo));
+        let x = v128_bitselect(hi, x, f64x2_gt(x, hi));
+        let y = f64x2_add(f64x2(acc[p], acc[p + 1]), f64x2_mul(s, x));
+        w[p] = f64x2_extract_lane::<0>(x);
+        w[p + 1] = f64x2_extract_lane::<1>(x);
+        acc[p] = f64x2_extract_lane::<0>(y);
+        acc[p + 1] = f64x2_extract_lane::<1>(y);
+    }
+    let s = m0 * m1[4];
+    w[4] = (w[4] + gain * s).clamp(-bound, bound);
+    acc[4] += s * w[4];
 }
 
 #[cfg(test)]
