@@ -31,29 +31,29 @@ pub fn min_max(
             .filter(|p| p.1.is_finite())
             .collect();
     }
-    // Bucket of a time: a multiplication per sample, no division.
+    // Bucket of a time. Times ascend, so buckets do too: each bucket's end is found by a
+    // binary search, and the loop over its samples only compares values.
     let per_time = columns as f64 / (t1 - t0);
     let bucket = |x: f64| ((x - t0) * per_time).floor();
     let mut out = Vec::with_capacity(2 * columns + 2);
     let mut i = start;
     while i < end {
         let b = bucket(t[i]);
-        let mut j = i;
+        let j = (i + 1 + t[i + 1..end].partition_point(|&x| bucket(x) <= b)).min(end);
         let (mut lo, mut hi) = (i, i);
         let (mut lo_v, mut hi_v) = (f64::INFINITY, f64::NEG_INFINITY);
-        while j < end && (j == i || bucket(t[j]) == b) {
-            let v = value(j);
+        for k in i..j {
+            let v = value(k);
             if v.is_finite() {
                 if v < lo_v {
                     lo_v = v;
-                    lo = j;
+                    lo = k;
                 }
                 if v > hi_v {
                     hi_v = v;
-                    hi = j;
+                    hi = k;
                 }
             }
-            j += 1;
         }
         if lo_v <= hi_v {
             let (first, second) = if lo <= hi { (lo, hi) } else { (hi, lo) };
@@ -94,6 +94,42 @@ mod tests {
         }
         for &(x, y) in &out {
             let g = &mut got[column(x)];
+            *g = (g.0.min(y), g.1.max(y));
+        }
+        assert_eq!(got, want);
+    }
+
+    #[test]
+    fn uneven_times_keep_every_columns_extremes_in_time_order() {
+        // A log's times need not be evenly spaced: bunched samples, gaps, repeats.
+        let t: Vec<f64> = (0..20_000)
+            .map(|i| {
+                let x = i as f64 / 20_000.0;
+                (10.0 * x * x * (3.0 - 2.0 * x) * 1e4).round() / 1e4
+            })
+            .collect();
+        let v = |i: usize| ((i * 7919) % 1000) as f64 - (i % 13) as f64 * 0.5;
+        let (t0, t1, cols) = (1.3, 8.7, 300);
+        let out = min_max(&t, v, t0, t1, cols);
+        assert!(out.windows(2).all(|w| w[0].0 <= w[1].0), "time order");
+        // Two points per column, plus a column's worth on each side of the window.
+        assert!(out.len() <= 2 * (cols + 2), "{} points", out.len());
+        let per = cols as f64 / (t1 - t0);
+        let column = |x: f64| ((x - t0) * per).floor() as i64;
+        let mut want = std::collections::BTreeMap::new();
+        let mut got = std::collections::BTreeMap::new();
+        let first = t.partition_point(|&x| x < t0).saturating_sub(1);
+        let last = (t.partition_point(|&x| x <= t1) + 1).min(t.len());
+        for (i, &x) in t.iter().enumerate().take(last).skip(first) {
+            let w = want
+                .entry(column(x))
+                .or_insert((f64::INFINITY, f64::NEG_INFINITY));
+            *w = (w.0.min(v(i)), w.1.max(v(i)));
+        }
+        for &(x, y) in &out {
+            let g = got
+                .entry(column(x))
+                .or_insert((f64::INFINITY, f64::NEG_INFINITY));
             *g = (g.0.min(y), g.1.max(y));
         }
         assert_eq!(got, want);
