@@ -1,0 +1,105 @@
+// Profiling aid (not a test, not a benchmark): V8 CPU profiles of the page's main thread and
+// of the simulation worker over scripted edits, from a Chromium trace (CDP `Tracing`, the
+// `v8.cpu_profiler` category, which samples every thread). Prints each thread's functions by
+// self time and by inclusive time. Use a build that keeps wasm function names:
+//
+//   bash scripts/build-profiling-page.sh && node tests/e2e/profile-edits.mjs dist-prof
+//
+// XY_EDITS=drag (default: 24 drag steps of control point 1, as in bench-redraw.mjs) or
+// XY_EDITS=gains (12 gain edits); XY_TOP=n rows per table (default 25).
+import path from 'node:path';
+import { serveDist } from './serve.mjs';
+import { launch } from './browser.mjs';
+
+const EDITS = process.env.XY_EDITS ?? 'drag';
+const TOP = Number(process.env.XY_TOP ?? 25);
+const srv = await serveDist(path.resolve(process.argv[2] ?? 'dist-prof'));
+const ctx = await launch();
+const page = await ctx.newPage();
+await page.goto(srv.base + 'blank');
+await page.evaluate(() => localStorage.clear());
+await page.goto(srv.base);
+await page.waitForFunction(
+  () => /µm$/.test(document.querySelector('[data-testid=metric-ate]')?.textContent ?? ''),
+  null, { timeout: 30000 },
+);
+const count = () => page.evaluate(() => window.__xytuneTimings.length);
+async function edit(act) {
+  const n = await count();
+  await act();
+  await page.waitForFunction((k) => window.__xytuneTimings.length > k, n, { timeout: 10000 });
+}
+const gain = (g) => edit(async () => {
+  await page.fill('[data-testid="field-gains.cmac.c1"]', String(g));
+  await page.press('[data-testid="field-gains.cmac.c1"]', 'Enter');
+});
+await gain(310); // warm-up, not profiled
+
+const cdp = await ctx.newCDPSession(page);
+const events = [];
+cdp.on('Tracing.dataCollected', (e) => events.push(...e.value));
+const complete = new Promise((resolve) => cdp.once('Tracing.tracingComplete', resolve));
+await page.evaluate(() => window.scrollTo(0, 0));
+const box = await page.locator('[data-testid=contour-canvas]').boundingBox();
+const [hx, hy] = (await page.getAttribute('[data-testid=contour-canvas]', 'data-handles'))
+  .split(';')[1].split(',').map(Number);
+await page.mouse.move(box.x + hx, box.y + hy);
+await page.mouse.down();
+await cdp.send('Tracing.start', { categories: 'disabled-by-default-v8.cpu_profiler', transferMode: 'ReportEvents' });
+if (EDITS === 'gains') {
+  for (const g of [250, 200, 150, 120, 100, 80, 60, 90, 130, 170, 220, 300]) await gain(g);
+} else {
+  for (let k = 1; k <= 24; k++) await edit(() => page.mouse.move(box.x + hx + 2 * k, box.y + hy - 1.5 * k));
+}
+await cdp.send('Tracing.end');
+await complete;
+await page.mouse.up();
+await ctx.close();
+srv.server.close();
+
+// Thread names, then each profile's nodes and samples (a profile is one thread's).
+const threads = new Map();
+for (const e of events) if (e.ph === 'M' && e.name === 'thread_name') threads.set(`${e.pid}:${e.tid}`, e.args.name);
+const profiles = new Map();
+for (const e of events) {
+  const key = `${e.pid}:${e.id}`;
+  if (e.name === 'Profile') profiles.set(key, { thread: threads.get(`${e.pid}:${e.tid}`) ?? '?', nodes: new Map(), parent: new Map(), samples: [], deltas: [] });
+  if (e.name !== 'ProfileChunk' || !profiles.has(key)) continue;
+  const p = profiles.get(key);
+  const d = e.args.data;
+  for (const n of d.cpuProfile?.nodes ?? []) {
+    p.nodes.set(n.id, n);
+    if (n.parent !== undefined) p.parent.set(n.id, n.parent);
+  }
+  p.samples.push(...(d.cpuProfile?.samples ?? []));
+  p.deltas.push(...(d.timeDeltas ?? []));
+}
+const clean = (name) => (name || '(anonymous)').replace(/::h[0-9a-f]{16}/g, '').slice(0, 130);
+const table = (title, m, total) => {
+  console.log(`  ${title}`);
+  for (const [name, ms] of [...m.entries()].sort((a, b) => b[1] - a[1]).slice(0, TOP)) {
+    console.log(`  ${ms.toFixed(1).padStart(8)} ms ${(100 * ms / total).toFixed(1).padStart(5)} %  ${name}`);
+  }
+};
+for (const p of profiles.values()) {
+  if (!/CrRendererMain|DedicatedWorker/.test(p.thread)) continue;
+  const self = new Map();
+  const incl = new Map();
+  let busy = 0;
+  p.samples.forEach((id, i) => {
+    const ms = (p.deltas[i + 1] ?? 0) / 1000;
+    const name = clean(p.nodes.get(id)?.callFrame?.functionName);
+    if (name === '(idle)') return;
+    busy += ms;
+    self.set(name, (self.get(name) ?? 0) + ms);
+    const seen = new Set();
+    for (let cur = id; cur !== undefined; cur = p.parent.get(cur)) {
+      const n = clean(p.nodes.get(cur)?.callFrame?.functionName);
+      if (!seen.has(n)) { seen.add(n); incl.set(n, (incl.get(n) ?? 0) + ms); }
+    }
+  });
+  if (busy < 1) continue;
+  console.log(`\n${p.thread}: ${busy.toFixed(0)} ms busy over ${EDITS === 'gains' ? '12 gain edits' : '24 drag steps'}`);
+  table('by self time', self, busy);
+  table('by inclusive time', incl, busy);
+}
