@@ -12,9 +12,8 @@
 // xytune_core::rerun).
 //
 //   bash scripts/build-page.sh && node tests/e2e/bench-redraw.mjs
-import path from 'node:path';
-import { serveDist } from './serve.mjs';
-import { launch, prepareHeavyEdit } from './browser.mjs';
+import { prepareHeavyEdit } from './browser.mjs';
+import { openDashboard } from './open.mjs';
 
 const DRAG_STEPS = 24;
 const GAINS = [250, 200, 150, 120, 100, 80, 60, 90, 130, 170, 220, 300];
@@ -35,16 +34,7 @@ const stats = (xs) => {
 const fmt = (x) => x.toFixed(1).padStart(6);
 
 // Optional argument: another build directory (default dist/).
-const srv = await serveDist(path.resolve(process.argv[2] ?? 'dist'));
-const ctx = await launch();
-const page = await ctx.newPage();
-await page.goto(srv.base + 'blank');
-await page.evaluate(() => localStorage.clear());
-await page.goto(srv.base);
-await page.waitForFunction(
-  () => /µm$/.test(document.querySelector('[data-testid=metric-ate]')?.textContent ?? ''),
-  null, { timeout: 30000 },
-);
+const { srv, ctx, page } = await openDashboard(process.argv[2] ?? 'dist');
 await page.waitForTimeout(300);
 // Long tasks (≥ 50 ms) of the main thread from here on.
 await page.evaluate(() => {

@@ -7,22 +7,11 @@
 //
 // XY_EDITS=drag (default: 24 drag steps of control point 1, as in bench-redraw.mjs) or
 // XY_EDITS=gains (12 gain edits); XY_TOP=n rows per table (default 25).
-import path from 'node:path';
-import { serveDist } from './serve.mjs';
-import { launch } from './browser.mjs';
+import { openDashboard } from './open.mjs';
 
 const EDITS = process.env.XY_EDITS ?? 'drag';
 const TOP = Number(process.env.XY_TOP ?? 25);
-const srv = await serveDist(path.resolve(process.argv[2] ?? 'dist-prof'));
-const ctx = await launch();
-const page = await ctx.newPage();
-await page.goto(srv.base + 'blank');
-await page.evaluate(() => localStorage.clear());
-await page.goto(srv.base);
-await page.waitForFunction(
-  () => /µm$/.test(document.querySelector('[data-testid=metric-ate]')?.textContent ?? ''),
-  null, { timeout: 30000 },
-);
+const { srv, ctx, page } = await openDashboard(process.argv[2] ?? 'dist-prof');
 const count = () => page.evaluate(() => window.__xytuneTimings.length);
 async function edit(act) {
   const n = await count();
