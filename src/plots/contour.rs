@@ -256,9 +256,11 @@ pub fn draw(
         let width = f64::from(surface.upx(2.5));
         let runs = error_runs(t, k, scene.error_max);
         // One stroke per colour level, the larger errors drawn over the smaller.
-        let mut levels = strokes::group_by(&runs, |(_, level)| *level);
-        levels.sort_by_key(|(level, _)| *level);
-        for (level, members) in levels {
+        let mut levels: [Vec<usize>; ERROR_LEVELS] = std::array::from_fn(|_| Vec::new());
+        for (i, (_, level)) in runs.iter().enumerate() {
+            levels[*level].push(i);
+        }
+        for (level, members) in levels.iter().enumerate() {
             strokes::polylines(
                 &ctx,
                 members.iter().map(|&i| runs[i].0.iter().map(px)),

@@ -57,35 +57,3 @@ where
         let _ = ctx.set_line_dash(&JsValue::from(Array::new()));
     }
 }
-
-/// Group the indices of `items` by `key`, keys in the order they first appear: one stroke
-/// per group instead of one per item.
-pub fn group_by<T, K: PartialEq + Copy>(
-    items: &[T],
-    key: impl Fn(&T) -> K,
-) -> Vec<(K, Vec<usize>)> {
-    let mut groups: Vec<(K, Vec<usize>)> = Vec::new();
-    for (i, item) in items.iter().enumerate() {
-        let k = key(item);
-        match groups.iter_mut().find(|(g, _)| *g == k) {
-            Some((_, members)) => members.push(i),
-            None => groups.push((k, vec![i])),
-        }
-    }
-    groups
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn groups_keep_first_appearance_order_and_every_member_once() {
-        let items = [3, 1, 3, 2, 1, 3];
-        let g = group_by(&items, |&x| x);
-        assert_eq!(g, vec![(3, vec![0, 2, 5]), (1, vec![1, 4]), (2, vec![3])]);
-        let total: usize = g.iter().map(|(_, m)| m.len()).sum();
-        assert_eq!(total, items.len());
-        assert!(group_by(&[] as &[i32], |&x| x).is_empty());
-    }
-}

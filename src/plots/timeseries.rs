@@ -1,12 +1,15 @@
 //! A time plot: several series against time over a window, with axes, drawn with
 //! plotters on a canvas sized to devicePixelRatio.
 
+use plotters::coord::CoordTranslate as _;
 use plotters::prelude::*;
 use plotters_canvas::CanvasBackend;
 use web_sys::HtmlCanvasElement;
 
 use super::axes::Axis;
+use super::palette::css;
 use super::palette::Palette;
+use super::strokes::{self, Pen};
 use super::surface::Surface;
 use super::transform::{Margins, PixelRect, PlotTransform, Span, TimeWindow};
 
@@ -92,18 +95,25 @@ pub fn draw(
         surface,
         palette,
     );
+    // Dashed series as one stroke each (plotters-canvas strokes every dash on its own),
+    // through the chart's own mapping so that they sit on its axes.
+    let coords = chart.as_coord_spec().clone();
     for s in series {
-        let style = s.color.stroke_width(surface.upx(s.width));
         if s.dashed {
-            chart
-                .draw_series(DashedLineSeries::new(
-                    s.points.iter().copied(),
-                    surface.ipx(6.0),
-                    surface.ipx(4.0),
-                    style,
-                ))
-                .map_err(|e| e.to_string())?;
+            strokes::polylines(
+                &ctx,
+                [s.points.iter().map(|p| {
+                    let (x, y) = coords.translate(p);
+                    (f64::from(x), f64::from(y))
+                })],
+                &Pen {
+                    color: css(s.color),
+                    width: f64::from(surface.upx(s.width)),
+                    dash: Some((surface.px(6.0), surface.px(4.0))),
+                },
+            );
         } else {
+            let style = s.color.stroke_width(surface.upx(s.width));
             chart
                 .draw_series(LineSeries::new(s.points.iter().copied(), style))
                 .map_err(|e| e.to_string())?;
