@@ -5,31 +5,27 @@
 //! workers).
 //!
 //! The protocol (the scenario as exact JSON; the trace's columns as transferred
-//! `Float64Array`s and the metrics as JSON) is in the worker crate's library, so a run
-//! in the worker is bit-identical to one on the page.
+//! `Float64Array`s, then the metrics as JSON in a second message) is in the worker
+//! crate's library, so a run in the worker is bit-identical to one on the page. A run
+//! reaches its caller before its scores: the page draws it while the worker scores it.
 
 use std::cell::RefCell;
 use std::collections::BTreeMap;
 
 use wasm_bindgen::prelude::*;
 use web_sys::{MessageEvent, Url, Worker, WorkerOptions, WorkerType};
-use xytune_core::metrics::Metrics;
 use xytune_core::scenario::Scenario;
 use xytune_core::sim::Trace;
-pub use xytune_worker::now_ms;
-use xytune_worker::{epoch_ms, Computed, Unpacking};
+use xytune_worker::{epoch_ms, Computed, Message, Unpacking};
+pub use xytune_worker::{now_ms, Scores};
 
-/// A finished simulation: its trace and metrics, and how long each took (ms).
+/// A finished simulation: its trace and how long it took (ms). Its [`Scores`] follow.
 #[derive(Debug)]
 pub struct Outcome {
     /// The samples.
     pub trace: Trace,
-    /// Performance indices.
-    pub metrics: Metrics,
     /// Duration of the simulation, ms.
     pub sim_ms: f64,
-    /// Duration of the metrics, ms.
-    pub metrics_ms: f64,
     /// Periods taken unchanged from the previous run of the same thread.
     pub reused: usize,
     /// Whether the simulation worker computed it (else the calling thread did).
@@ -43,7 +39,7 @@ pub struct Outcome {
 pub struct Trip {
     /// From posting the request to the worker starting on it.
     pub to_worker: f64,
-    /// In the worker: decoding the request, the run, its metrics, packing the reply.
+    /// In the worker: decoding the request, the run, packing the reply.
     pub in_worker: f64,
     /// From the worker posting the reply to this thread starting on it.
     pub from_worker: f64,
@@ -55,9 +51,7 @@ impl Outcome {
     fn of(c: Computed, in_worker: bool) -> Self {
         Outcome {
             trace: c.trace,
-            metrics: c.metrics,
             sim_ms: c.sim_ms,
-            metrics_ms: c.metrics_ms,
             reused: c.reused,
             in_worker,
             trip: Trip::default(),
@@ -65,12 +59,35 @@ impl Outcome {
     }
 }
 
-/// Simulate `s` and compute its metrics, here and now.
-pub fn compute(s: &Scenario) -> Result<Outcome, String> {
-    xytune_worker::compute(s).map(|c| Outcome::of(c, false))
+/// Simulate `s` and score it, here and now.
+pub fn compute(s: &Scenario) -> Result<(Outcome, Scores), String> {
+    xytune_worker::compute(s).map(|(c, scores)| (Outcome::of(c, false), scores))
 }
 
 type Done = Box<dyn FnOnce(Result<Outcome, String>)>;
+type Scored = Box<dyn FnOnce(Result<Scores, String>)>;
+
+/// A request posted to the worker and not answered yet.
+struct Waiting {
+    scenario: Scenario,
+    done: Done,
+    scored: Scored,
+    /// When it was posted ([`epoch_ms`]).
+    posted: f64,
+    /// Its scores, if they came while its run was still being unpacked.
+    scores: Option<Result<Scores, String>>,
+}
+
+/// Hand a run and then its scores to their callbacks (no scores after an error).
+fn deliver(outcome: Result<(Outcome, Scores), String>, done: Done, scored: Scored) {
+    match outcome {
+        Ok((o, scores)) => {
+            done(Ok(o));
+            scored(Ok(scores));
+        }
+        Err(e) => done(Err(e)),
+    }
+}
 
 enum Mode {
     /// No worker yet: runs happen in the calling thread.
@@ -86,14 +103,20 @@ enum Mode {
 struct Runner {
     mode: Mode,
     next_id: u32,
-    /// Requests sent to the worker and not answered yet, by id (in sending order), with
-    /// when each was posted ([`epoch_ms`]).
-    waiting: BTreeMap<u32, (Scenario, Done, f64)>,
+    /// Requests sent to the worker whose run has not come yet, by id (in sending order).
+    waiting: BTreeMap<u32, Waiting>,
+    /// Runs handed over whose scores have not come yet, by id.
+    scoring: BTreeMap<u32, (Scenario, Scored)>,
 }
 
 thread_local! {
     static RUNNER: RefCell<Runner> = const {
-        RefCell::new(Runner { mode: Mode::Local, next_id: 0, waiting: BTreeMap::new() })
+        RefCell::new(Runner {
+            mode: Mode::Local,
+            next_id: 0,
+            waiting: BTreeMap::new(),
+            scoring: BTreeMap::new(),
+        })
     };
 }
 
@@ -119,39 +142,56 @@ pub fn start() {
     RUNNER.with_borrow_mut(|r| r.mode = Mode::Starting(worker));
 }
 
-/// Run `s` and hand the outcome to `done`: later, from the worker, or at once in this
-/// thread when there is no worker.
-pub fn request(s: &Scenario, done: impl FnOnce(Result<Outcome, String>) + 'static) {
-    let done: Done = Box::new(done);
+/// Run `s`: hand the outcome to `done`, then (after a run, not after an error) its scores
+/// to `scored`; later, from the worker, or at once in this thread when there is no worker.
+pub fn request(
+    s: &Scenario,
+    done: impl FnOnce(Result<Outcome, String>) + 'static,
+    scored: impl FnOnce(Result<Scores, String>) + 'static,
+) {
+    let (done, scored): (Done, Scored) = (Box::new(done), Box::new(scored));
     let sent = RUNNER.with_borrow_mut(|r| {
         let Mode::Ready(worker) = &r.mode else {
-            return Err(done);
+            return Err((done, scored));
         };
         let id = r.next_id;
         if worker.post_message(&xytune_worker::request(id, s)).is_err() {
-            return Err(done);
+            return Err((done, scored));
         }
         r.next_id = r.next_id.wrapping_add(1);
-        r.waiting.insert(id, (s.clone(), done, epoch_ms()));
+        let waiting = Waiting {
+            scenario: s.clone(),
+            done,
+            scored,
+            posted: epoch_ms(),
+            scores: None,
+        };
+        r.waiting.insert(id, waiting);
         Ok(())
     });
-    if let Err(done) = sent {
-        done(compute(s));
+    if let Err((done, scored)) = sent {
+        deliver(compute(s), done, scored);
     }
 }
 
 /// The worker failed to load or crashed: run what it still owed here, and stop using it.
 fn fail() {
-    let owed = RUNNER.with_borrow_mut(|r| {
+    let (waiting, scoring) = RUNNER.with_borrow_mut(|r| {
         if let Mode::Starting(w) | Mode::Ready(w) = &r.mode {
             w.terminate();
         }
         r.mode = Mode::Failed;
-        std::mem::take(&mut r.waiting)
+        (
+            std::mem::take(&mut r.waiting),
+            std::mem::take(&mut r.scoring),
+        )
     });
     leptos::logging::warn!("the simulation worker failed; simulating on the page");
-    for (_, (s, done, _)) in owed {
-        done(compute(&s));
+    for (_, (s, scored)) in scoring {
+        scored(compute(&s).map(|(_, scores)| scores));
+    }
+    for (_, w) in waiting {
+        deliver(compute(&w.scenario), w.done, w.scored);
     }
 }
 
@@ -161,17 +201,27 @@ pub const COPY_PER_TASK: usize = 400_000;
 
 fn on_message(ev: MessageEvent) {
     let arrived = epoch_ms();
-    let data = ev.data();
-    if xytune_worker::is_ready(&data) {
-        RUNNER.with_borrow_mut(|r| {
+    match xytune_worker::read(&ev.data()) {
+        Some(Message::Ready) => RUNNER.with_borrow_mut(|r| {
             if let Mode::Starting(w) = std::mem::replace(&mut r.mode, Mode::Local) {
                 r.mode = Mode::Ready(w);
             }
-        });
-        return;
-    }
-    if let Some(unpacking) = Unpacking::of(&data) {
-        unpack_in_steps(unpacking, arrived);
+        }),
+        Some(Message::Run(unpacking)) => unpack_in_steps(unpacking, arrived),
+        Some(Message::Scores(id, scores)) => {
+            // A long run's scores can come while its trace is still being unpacked.
+            let scored = RUNNER.with_borrow_mut(|r| match r.waiting.get_mut(&id) {
+                Some(w) => {
+                    w.scores = Some(scores);
+                    None
+                }
+                None => r.scoring.remove(&id).map(|(_, scored)| (scored, scores)),
+            });
+            if let Some((scored, scores)) = scored {
+                scored(scores);
+            }
+        }
+        None => {}
     }
 }
 
@@ -186,20 +236,32 @@ fn unpack_in_steps(mut unpacking: Unpacking, arrived: f64) {
         return;
     }
     let reply = unpacking.finish();
-    let Some((_, done, posted)) = RUNNER.with_borrow_mut(|r| r.waiting.remove(&reply.id)) else {
+    let Some(w) = RUNNER.with_borrow_mut(|r| r.waiting.remove(&reply.id)) else {
         return;
     };
     let received = reply.received_at.unwrap_or(arrived);
     let replied = reply.replied_at.unwrap_or(arrived);
-    done(reply.outcome.map(|c| Outcome {
+    let outcome = reply.outcome.map(|c| Outcome {
         trip: Trip {
-            to_worker: received - posted,
+            to_worker: received - w.posted,
             in_worker: replied - received,
             from_worker: arrived - replied,
             unpack: epoch_ms() - arrived,
         },
         ..Outcome::of(c, true)
-    }));
+    });
+    let ok = outcome.is_ok();
+    match (ok, w.scores) {
+        (true, Some(scores)) => {
+            (w.done)(outcome);
+            (w.scored)(scores);
+        }
+        (true, None) => {
+            RUNNER.with_borrow_mut(|r| r.scoring.insert(reply.id, (w.scenario, w.scored)));
+            (w.done)(outcome);
+        }
+        (false, _) => (w.done)(outcome),
+    }
 }
 
 /// The worker, from the script that `<meta name="xytune-worker">` names (trunk's loader

@@ -1,9 +1,11 @@
 //! The dashboard's state: one `Scenario` signal is the single source of truth; the run
-//! (trace and metrics) follows it, computed off the main thread by [`crate::runner`] with
+//! (trace, then metrics) follows it, computed off the main thread by [`crate::runner`] with
 //! edits that arrive during a run coalesced into one next run; editors go through [`AppState::edit`],
 //! which validates and never replaces the last good scenario with a bad one. Effects push
 //! the scenario outward only: to `localStorage` at once and, debounced, to the URL.
 
+use std::cell::RefCell;
+use std::rc::Rc;
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -18,7 +20,7 @@ use xytune_core::sim::Trace;
 
 use crate::diagnose;
 use crate::plots::transform::{Span, TimeWindow};
-use crate::runner::{self, Outcome};
+use crate::runner::{self, Outcome, Scores};
 use crate::url;
 
 /// `localStorage` key of the working scenario (JSON).
@@ -31,6 +33,9 @@ pub const TIMINGS_GLOBAL: &str = "__xytuneTimings";
 pub const SIM_TIMINGS_GLOBAL: &str = "__xytuneSimTimings";
 /// Global array of the last metrics durations, ms.
 pub const METRICS_TIMINGS_GLOBAL: &str = "__xytuneMetricsTimings";
+/// Global array of the last edit-to-metrics-shown durations (the metrics follow the
+/// plots: the worker scores a run while the page draws it), ms.
+pub const SCORED_TIMINGS_GLOBAL: &str = "__xytuneScoredTimings";
 /// Global array of how many periods each of the last runs took unchanged from the run
 /// before it (`xytune_core::rerun`).
 pub const REUSED_GLOBAL: &str = "__xytuneReusedPeriods";
@@ -152,24 +157,44 @@ pub struct Run {
     pub scenario: Scenario,
     /// The samples.
     pub trace: Trace,
-    /// Performance indices.
-    pub metrics: Metrics,
+    /// Performance indices: `None` for the few ms between the run's trace and its scores
+    /// (the worker scores a run while the page draws it).
+    pub scores: ArcRwSignal<Option<Metrics>>,
     /// The contour.
     pub curve: Nurbs,
     /// Whether the simulation worker computed it.
     pub in_worker: bool,
 }
 
-/// Run `s` and compute its metrics, here and now.
-pub fn simulate(s: &Scenario) -> Result<Run, String> {
-    run_of(s.clone(), runner::compute(s))
+impl Run {
+    /// The run's indices, once scored (tracked).
+    pub fn metrics(&self) -> Option<Metrics> {
+        self.scores.get()
+    }
+
+    /// [`Run::metrics`], untracked.
+    pub fn metrics_untracked(&self) -> Option<Metrics> {
+        self.scores.get_untracked()
+    }
 }
 
-/// The [`Run`] of `s` from a runner's outcome; records its timings.
-pub fn run_of(s: Scenario, outcome: Result<Outcome, String>) -> Result<Run, String> {
+/// Run `s` and score it, here and now.
+pub fn simulate(s: &Scenario) -> Result<Run, String> {
+    let (outcome, scores) = runner::compute(s)?;
+    let run = run_of(s.clone(), Ok(outcome), ArcRwSignal::new(None))?;
+    record_scores(&run.scores, Ok(scores))?;
+    Ok(run)
+}
+
+/// The [`Run`] of `s` from a runner's outcome, its scores to come in `scores`; records
+/// its timings.
+pub fn run_of(
+    s: Scenario,
+    outcome: Result<Outcome, String>,
+    scores: ArcRwSignal<Option<Metrics>>,
+) -> Result<Run, String> {
     let o = outcome?;
     push_timing(SIM_TIMINGS_GLOBAL, o.sim_ms);
-    push_timing(METRICS_TIMINGS_GLOBAL, o.metrics_ms);
     push_timing(REUSED_GLOBAL, o.reused as f64);
     if o.in_worker {
         let t = o.trip;
@@ -185,10 +210,50 @@ pub fn run_of(s: Scenario, outcome: Result<Outcome, String>) -> Result<Run, Stri
     Ok(Run {
         scenario: s,
         trace: o.trace,
-        metrics: o.metrics,
+        scores,
         curve,
         in_worker: o.in_worker,
     })
+}
+
+/// Put a run's arrived scores into its `cell`; records their timing.
+fn record_scores(
+    cell: &ArcRwSignal<Option<Metrics>>,
+    scores: Result<Scores, String>,
+) -> Result<(), String> {
+    let scores = scores?;
+    push_timing(METRICS_TIMINGS_GLOBAL, scores.metrics_ms);
+    cell.set(Some(scores.metrics));
+    Ok(())
+}
+
+/// Run `s` through [`runner::request`] and hand the run to `done` once it is scored.
+fn run_scored(s: Scenario, done: impl FnOnce(Result<Run, String>) + 'static) {
+    type Done = Box<dyn FnOnce(Result<Run, String>)>;
+    let done: Rc<RefCell<Option<Done>>> = Rc::new(RefCell::new(Some(Box::new(done))));
+    let run: Rc<RefCell<Option<Run>>> = Rc::default();
+    let cell = ArcRwSignal::new(None);
+    let (done2, run2, cell2) = (done.clone(), run.clone(), cell.clone());
+    runner::request(
+        &s.clone(),
+        move |o| match run_of(s, o, cell) {
+            Ok(r) => *run.borrow_mut() = Some(r),
+            Err(e) => {
+                if let Some(d) = done.take() {
+                    d(Err(e));
+                }
+            }
+        },
+        move |scores| {
+            let result = record_scores(&cell2, scores).and_then(|()| {
+                run2.take()
+                    .ok_or_else(|| "a run's scores came without the run".to_string())
+            });
+            if let Some(d) = done2.take() {
+                d(result);
+            }
+        },
+    );
 }
 
 /// A trace imported from a run-log CSV, shown over the plots.
@@ -212,7 +277,7 @@ pub struct PaperComparison {
 }
 
 /// Run the paper comparison on `s` (both runs through [`runner::request`], one after the
-/// other) and hand it to `done`.
+/// other) and hand it to `done` once both are scored.
 pub fn paper_comparison(
     s: &Scenario,
     done: impl FnOnce(Result<PaperComparison, String>) + 'static,
@@ -220,9 +285,9 @@ pub fn paper_comparison(
     let scenario = s.clone();
     let sc = s.clone().with_controller(ControllerKind::CmacSmc);
     let sd = s.clone().with_controller(ControllerKind::Dfcmacsmc);
-    runner::request(&sc.clone(), move |o| match run_of(sc, o) {
-        Ok(cmac) => runner::request(&sd.clone(), move |o| {
-            done(run_of(sd, o).map(|dfc| PaperComparison {
+    run_scored(sc, move |r| match r {
+        Ok(cmac) => run_scored(sd, move |r| {
+            done(r.map(|dfc| PaperComparison {
                 scenario,
                 cmac: Arc::new(cmac),
                 dfc: Arc::new(dfc),
@@ -279,6 +344,7 @@ pub fn init_timing_globals() {
         TIMINGS_GLOBAL,
         SIM_TIMINGS_GLOBAL,
         METRICS_TIMINGS_GLOBAL,
+        SCORED_TIMINGS_GLOBAL,
         REUSED_GLOBAL,
         DRAW_TIMINGS_GLOBAL,
         PAINT_TIMINGS_GLOBAL,
@@ -300,6 +366,8 @@ pub fn init_timing_globals() {
 pub struct RedrawTimer {
     /// Start time and run generation of the oldest edit not yet redrawn.
     pending: StoredValue<Option<(f64, u64)>>,
+    /// The same for the oldest edit whose metrics are not shown yet.
+    pending_scores: StoredValue<Option<(f64, u64)>>,
     last_draw: StoredValue<f64>,
     /// When the last run was handed to the plots.
     shown_at: StoredValue<f64>,
@@ -323,6 +391,7 @@ impl RedrawTimer {
     fn new() -> Self {
         RedrawTimer {
             pending: StoredValue::new(None),
+            pending_scores: StoredValue::new(None),
             last_draw: StoredValue::new(0.0),
             shown_at: StoredValue::new(0.0),
             input_at: StoredValue::new(f64::NEG_INFINITY),
@@ -361,8 +430,25 @@ impl RedrawTimer {
 
     /// An edit at `t0` (ms) asked for run `generation`.
     pub fn mark_edit(&self, t0: f64, generation: u64) {
-        if self.pending.try_get_value() == Some(None) {
-            self.pending.try_set_value(Some((t0, generation)));
+        for pending in [self.pending, self.pending_scores] {
+            if pending.try_get_value() == Some(None) {
+                pending.try_set_value(Some((t0, generation)));
+            }
+        }
+    }
+
+    /// The scores of run `generation` have just been handed to the metrics panel.
+    pub fn mark_scored(&self, generation: u64) {
+        let Some(Some((t0, g))) = self.pending_scores.try_get_value() else {
+            return;
+        };
+        if g <= generation {
+            self.pending_scores.try_set_value(None);
+            // After the effects (microtasks) that write the new values.
+            set_timeout(
+                move || push_timing(SCORED_TIMINGS_GLOBAL, now_ms() - t0),
+                Duration::ZERO,
+            );
         }
     }
 
@@ -411,6 +497,8 @@ struct RunQueue {
     latest: u64,
     in_flight: bool,
     waiting: Option<(u64, Scenario)>,
+    /// The generation of the run shown while its scores are still to come.
+    unscored: Option<u64>,
 }
 
 /// Everything the components share. `Copy`: it holds only signal handles.
@@ -422,7 +510,8 @@ pub struct AppState {
     pub curve: Memo<Nurbs>,
     /// The latest run shown: of the scenario, or of an earlier one while [`AppState::running`].
     pub run: RwSignal<Result<Arc<Run>, String>>,
-    /// Whether the scenario has changed since the run shown was asked for (a run is on).
+    /// Whether the scenario has changed since the run shown was asked for (a run is on),
+    /// or the run shown is not scored yet.
     pub running: RwSignal<bool>,
     /// Whether the run on has taken longer than [`SLOW_RUN`]: only then does the page say
     /// so, so a quick run changes nothing on screen until its plots are drawn.
@@ -616,14 +705,22 @@ impl AppState {
     fn send_run(&self, generation: u64, s: Scenario) {
         self.queue.update_value(|q| q.in_flight = true);
         let st = *self;
-        runner::request(&s.clone(), move |outcome| {
-            st.finish_run(generation, run_of(s, outcome));
-        });
+        let cell = ArcRwSignal::new(None);
+        let scores = cell.clone();
+        runner::request(
+            &s.clone(),
+            move |outcome| st.finish_run(generation, run_of(s, outcome, cell)),
+            move |r| st.finish_scores(generation, record_scores(&scores, r)),
+        );
     }
 
     fn finish_run(&self, generation: u64, run: Result<Run, String>) {
+        let scored = run
+            .as_ref()
+            .map_or(true, |r| r.metrics_untracked().is_some());
         let Some(next) = self.queue.try_update_value(|q| {
             q.in_flight = false;
+            q.unscored = (!scored).then_some(generation);
             q.waiting.take()
         }) else {
             return; // the app is gone
@@ -633,12 +730,34 @@ impl AppState {
         self.timer.mark_shown(generation);
         match next {
             Some((g, s)) => self.send_run(g, s),
-            None => {
-                self.running.set(false);
-                if self.slow.get_untracked() {
-                    self.slow.set(false);
-                }
+            None if scored => self.idle(),
+            None => {} // idle once scored
+        }
+    }
+
+    /// The scores of run `generation` came (and are in its run) or could not be read.
+    fn finish_scores(&self, generation: u64, scored: Result<(), String>) {
+        if let Err(e) = scored {
+            self.report(NoticeKind::Edit, format!("The run has no metrics: {e}."));
+        }
+        self.timer.mark_scored(generation);
+        let idle = self.queue.try_update_value(|q| {
+            let shown = q.unscored == Some(generation);
+            if shown {
+                q.unscored = None;
             }
+            shown && !q.in_flight
+        });
+        if idle == Some(true) {
+            self.idle();
+        }
+    }
+
+    /// No run on and the one shown scored.
+    fn idle(&self) {
+        self.running.set(false);
+        if self.slow.get_untracked() {
+            self.slow.set(false);
         }
     }
 

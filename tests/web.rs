@@ -257,28 +257,42 @@ fn hostile_tokens_name_their_problem() {
     }
 }
 
+/// The messages of the worker's answer to `request`, in order, with their transfer lists.
+fn answered(request: &wasm_bindgen::JsValue) -> Vec<(wasm_bindgen::JsValue, js_sys::Array)> {
+    let mut out = Vec::new();
+    xytune_worker::answer(request, |msg, transfer| out.push((msg.into(), transfer)));
+    out
+}
+
 #[wasm_bindgen_test]
 fn a_worker_request_answered_and_unpacked_is_the_run_itself() {
-    // The page and the worker speak through `request`, `answer` and `unpack`; here all
-    // three run in this thread, so the round trip itself is what is checked.
+    // The page and the worker speak through `request`, `answer`, `read` and `unpack`; here
+    // all of them run in this thread, so the round trip itself is what is checked.
     let mut s = presets::reproduction();
     s.duration = 0.5;
-    let (reply, transfer) = xytune_worker::answer(&xytune_worker::request(7, &s).into());
+    let msgs = answered(&xytune_worker::request(7, &s).into());
+    assert_eq!(msgs.len(), 2, "the run, then its scores");
+    let (run, transfer) = &msgs[0];
     assert!(transfer.length() > 0, "the trace's buffers are transferred");
-    let r = xytune_worker::unpack(&reply.into()).expect("a reply");
+    let r = xytune_worker::unpack(run).expect("a reply");
     assert_eq!(r.id, 7);
     let got = r.outcome.expect("a run");
     let want = xytune_core::sim::run(&s).expect("valid");
     assert_eq!(got.trace, want);
     let curve = s.contour.build().expect("contour");
-    assert_eq!(
-        got.metrics,
-        xytune_core::metrics::Metrics::of(&want, &curve)
+    let metrics = xytune_core::metrics::Metrics::of(&want, &curve);
+    assert!(
+        xytune_worker::unpack(&msgs[1].0).is_none(),
+        "the scores are not a run"
     );
+    match xytune_worker::read(&msgs[1].0) {
+        Some(xytune_worker::Message::Scores(7, Ok(scores))) => assert_eq!(scores.metrics, metrics),
+        other => panic!("the scores of run 7, not {other:?}"),
+    }
 
     // The same reply copied a column at a time (as the page does for a long run).
-    let (reply, _) = xytune_worker::answer(&xytune_worker::request(8, &s).into());
-    let mut u = xytune_worker::Unpacking::of(&reply.into()).expect("a reply");
+    let msgs = answered(&xytune_worker::request(8, &s).into());
+    let mut u = xytune_worker::Unpacking::of(&msgs[0].0).expect("a reply");
     let total = u.samples_left();
     assert_eq!(total, want.len() * want.columns().len());
     u.step(1);
@@ -291,7 +305,19 @@ fn a_worker_request_answered_and_unpacked_is_the_run_itself() {
     assert_eq!(u.samples_left(), total - 4 * want.len());
     let stepped = u.finish().outcome.expect("a run");
     assert_eq!(stepped.trace, want);
-    assert_eq!(stepped.metrics, got.metrics);
+
+    // Scores that cannot be read name the problem.
+    let bad = js_sys::Object::new();
+    for (k, v) in [("kind", "scores"), ("metrics", "{\"ate\": null}")] {
+        js_sys::Reflect::set(&bad, &k.into(), &v.into()).expect("set");
+    }
+    js_sys::Reflect::set(&bad, &"id".into(), &9.into()).expect("set");
+    match xytune_worker::read(&bad.into()) {
+        Some(xytune_worker::Message::Scores(9, Err(e))) => {
+            assert!(e.contains("bad metrics"), "{e}")
+        }
+        other => panic!("an error for run 9, not {other:?}"),
+    }
 }
 
 #[wasm_bindgen_test]
@@ -342,8 +368,9 @@ fn a_bad_worker_request_gets_an_error_reply_naming_the_problem() {
         if let Some(text) = scenario {
             set(&msg, "scenario", &text.into());
         }
-        let (reply, _) = xytune_worker::answer(&msg.into());
-        let r = xytune_worker::unpack(&reply.into()).expect("a reply");
+        let msgs = answered(&msg.into());
+        assert_eq!(msgs.len(), 1, "an error and no scores");
+        let r = xytune_worker::unpack(&msgs[0].0).expect("a reply");
         assert_eq!(r.id, 3);
         let e = r.outcome.expect_err("refused");
         assert!(e.contains(needle), "{needle:?} in {e:?}");

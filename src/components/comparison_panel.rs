@@ -54,21 +54,22 @@ pub fn ComparisonPanel() -> impl IntoView {
         let rows = INDICES
             .iter()
             .map(|ix| {
-                let b = ix.value(&base.metrics);
-                let cur = st.run.with(|r| r.as_ref().ok().map(|r| ix.value(&r.metrics)));
-                let (c_text, d_text, p_text, class) = match cur {
-                    Some(c) => (
+                let b = base.metrics().map(|m| ix.value(&m));
+                let cur = st.run.with(|r| r.as_ref().ok().and_then(|r| r.metrics()).map(|m| ix.value(&m)));
+                let (c_text, d_text, p_text, class) = match (b, cur) {
+                    (Some(b), Some(c)) => (
                         ix.format_value(c),
                         ix.format_delta(c - b),
                         improvement(b, c).map(|p| format_percent(-p)).unwrap_or_else(|| "—".into()),
                         if c < b { "better" } else if c > b { "worse" } else { "" },
                     ),
-                    None => ("—".into(), "—".into(), "—".into(), ""),
+                    (_, c) => (c.map_or_else(|| "—".into(), |c| ix.format_value(c)), "—".into(), "—".into(), ""),
                 };
+                let b_text = b.map_or_else(|| "—".into(), |b| ix.format_value(b));
                 view! {
                     <tr>
                         <th scope="row">{ix.label}</th>
-                        <td>{ix.format_value(b)}</td>
+                        <td>{b_text}</td>
                         <td>{c_text}</td>
                         <td class=class data-testid=format!("baseline-delta-{}", ix.id)>{d_text}</td>
                         <td class=class>{p_text}</td>
@@ -101,8 +102,9 @@ pub fn ComparisonPanel() -> impl IntoView {
         let rows = INDICES
             .iter()
             .map(|ix| {
-                let a = ix.value(&c.cmac.metrics);
-                let b = ix.value(&c.dfc.metrics);
+                // Both are scored before the comparison is handed over.
+                let a = c.cmac.metrics().map_or(f64::NAN, |m| ix.value(&m));
+                let b = c.dfc.metrics().map_or(f64::NAN, |m| ix.value(&m));
                 let imp = improvement(a, b);
                 let class = match imp {
                     Some(p) if p > 0.0 => "better",

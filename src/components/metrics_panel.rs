@@ -1,6 +1,7 @@
 //! The performance indices of the current run, with differences to the pinned baseline.
 
 use leptos::prelude::*;
+use xytune_core::metrics::Metrics;
 
 use crate::fields::format_sig;
 use crate::indices::{format_percent, INDICES};
@@ -10,6 +11,14 @@ use crate::state::{improvement, AppState};
 #[component]
 pub fn MetricsPanel() -> impl IntoView {
     let st = expect_context::<AppState>();
+    // The newest indices: of the run shown, or for the few ms between its trace and its
+    // scores, those shown before (so that they do not blink on every drag step).
+    let shown = Memo::new(move |prev: Option<&Option<Metrics>>| {
+        st.run.with(|r| match r {
+            Ok(run) => run.metrics().or_else(|| prev.copied().flatten()),
+            Err(_) => None,
+        })
+    });
     let summary = move || {
         st.run.with(|r| match r {
             Ok(run) => format!(
@@ -45,33 +54,20 @@ pub fn MetricsPanel() -> impl IntoView {
                 {INDICES
                     .iter()
                     .map(|ix| {
-                        let value = move || {
-                            st.run.with(|r| match r {
-                                Ok(run) => ix.format(&run.metrics),
-                                Err(_) => "—".into(),
-                            })
-                        };
+                        let value = move || shown.get().map_or_else(|| "—".into(), |m| ix.format(&m));
                         let delta = move || {
-                            let base = st.baseline.get()?;
-                            st.run.with(|r| {
-                                let run = r.as_ref().ok()?;
-                                let (b, c) = (ix.value(&base.metrics), ix.value(&run.metrics));
-                                let pct = improvement(b, c).map(|p| format!(" ({})", format_percent(-p))).unwrap_or_default();
-                                let class = if c < b { "delta better" } else if c > b { "delta worse" } else { "delta" };
-                                Some(view! {
-                                    <span class=class data-testid=format!("delta-{}", ix.id)>
-                                        {format!("{}{pct} vs baseline", ix.format_delta(c - b))}
-                                    </span>
-                                })
+                            let b = ix.value(&st.baseline.get()?.metrics()?);
+                            let c = ix.value(&shown.get()?);
+                            let pct = improvement(b, c).map(|p| format!(" ({})", format_percent(-p))).unwrap_or_default();
+                            let class = if c < b { "delta better" } else if c > b { "delta worse" } else { "delta" };
+                            Some(view! {
+                                <span class=class data-testid=format!("delta-{}", ix.id)>
+                                    {format!("{}{pct} vs baseline", ix.format_delta(c - b))}
+                                </span>
                             })
                         };
                         // Full precision for tools and tests (the text is rounded).
-                        let exact = move || {
-                            st.run.with(|r| match r {
-                                Ok(run) => ix.value(&run.metrics).to_string(),
-                                Err(_) => String::new(),
-                            })
-                        };
+                        let exact = move || shown.get().map(|m| ix.value(&m).to_string()).unwrap_or_default();
                         view! {
                             <div class="metric" title=ix.help>
                                 <span class="metric-label" id=format!("ml-{}", ix.id)>{ix.label}</span>

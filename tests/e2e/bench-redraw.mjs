@@ -2,7 +2,8 @@
 // A scripted sequence of edits (control-point drag steps, gain changes, slider moves,
 // keyboard nudges). Each edit is timed from its input event's timeStamp to the end of the
 // last canvas redraw it caused (window.__xytuneTimings) and to the end of the frame that
-// shows it (window.__xytunePaintTimings). Prints median and worst, the simulation and
+// shows it (window.__xytunePaintTimings), and to the metrics shown (the worker scores a run
+// while the page draws it: window.__xytuneScoredTimings). Prints median and worst, the simulation and
 // metrics times (in the simulation worker), the legs of the run's trip through the
 // worker, and the main thread's long tasks (over 50 ms, from a PerformanceObserver).
 // Then one heavy edit (a 200 s run, 20× the default) with the same figures: the page must
@@ -46,13 +47,18 @@ const count = () => page.evaluate(() => window.__xytuneTimings.length);
 // Builds before the frame timing have no __xytunePaintTimings (then it is not printed).
 const hasPaint = await page.evaluate(() => Array.isArray(window.__xytunePaintTimings));
 const painted = () => page.evaluate(() => window.__xytunePaintTimings.length);
+// Builds before the metrics came in a message of their own have no __xytuneScoredTimings.
+const hasScored = await page.evaluate(() => Array.isArray(window.__xytuneScoredTimings));
+const scoredCount = () => page.evaluate(() => window.__xytuneScoredTimings.length);
 /** Run `act`, then wait until it has recorded one more timing and its frame is painted. */
 async function edit(act) {
   const n = await count();
   const p = hasPaint ? await painted() : 0;
+  const sc = hasScored ? await scoredCount() : 0;
   await act();
   await page.waitForFunction((k) => window.__xytuneTimings.length > k, n, { timeout: 10000 });
   if (hasPaint) await page.waitForFunction((k) => window.__xytunePaintTimings.length > k, p, { timeout: 10000 });
+  if (hasScored) await page.waitForFunction((k) => window.__xytuneScoredTimings.length > k, sc, { timeout: 10000 });
 }
 
 // Warm-up edit (first run of freshly compiled wasm tiers up the JIT); not counted.
@@ -99,6 +105,7 @@ const metrics = await page.evaluate(() => [...window.__xytuneMetricsTimings]).th
 const reused = await page.evaluate(() => [...(window.__xytuneReusedPeriods ?? [])]).then((x) => x.slice(-timings.length));
 const paints = await page.evaluate(() => [...(window.__xytunePaintTimings ?? [])]).then((x) => x.slice(-timings.length));
 const draws = await page.evaluate(() => [...(window.__xytuneDrawTimings ?? [])]).then((x) => x.slice(-timings.length));
+const scored = await page.evaluate(() => [...(window.__xytuneScoredTimings ?? [])]).then((x) => x.slice(-timings.length));
 // The legs of each run's trip through the worker (see runner::Trip).
 const legs = {};
 for (const [name, key] of [['post → worker', 'ToWorker'], ['in the worker', 'InWorker'], ['worker → page', 'FromWorker'], ['unpack', 'Unpack']]) {
@@ -138,6 +145,10 @@ console.log('                     median    p90  worst   best   (ms)');
 console.log(`  edit → redraw      ${fmt(t.median)} ${fmt(t.p90)} ${fmt(t.worst)} ${fmt(t.best)}`);
 const pt = hasPaint ? stats(paints) : { median: NaN, p90: NaN, worst: NaN, best: NaN };
 console.log(`  edit → frame shown ${fmt(pt.median)} ${fmt(pt.p90)} ${fmt(pt.worst)} ${fmt(pt.best)}   (the frame with the redraw produced: rAF, then a task)`);
+if (scored.length) {
+  const sc = stats(scored);
+  console.log(`  edit → metrics     ${fmt(sc.median)} ${fmt(sc.p90)} ${fmt(sc.worst)} ${fmt(sc.best)}   (metrics panel updated; the worker scores while the page draws)`);
+}
 console.log(`  of which sim::run  ${fmt(s.median)} ${fmt(s.p90)} ${fmt(s.worst)} ${fmt(s.best)}`);
 console.log(`  of which metrics   ${fmt(m.median)} ${fmt(m.p90)} ${fmt(m.worst)} ${fmt(m.best)}`);
 for (const [name, xs] of Object.entries(legs)) {

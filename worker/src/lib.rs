@@ -3,10 +3,16 @@
 //!
 //! A request is `{id, scenario}`: the scenario as compact JSON (`float_roundtrip`, so it
 //! round-trips exactly; the share token is the same JSON deflated, which costs the page
-//! a millisecond or more per edit that the worker would only undo). The reply is `{id, metrics, columns, sim_ms, metrics_ms, reused, received_at,
-//! replied_at}`, or `{id, error, received_at, replied_at}`: the trace's columns as
-//! transferred `Float64Array`s and the metrics as JSON (`float_roundtrip`), so a run in
-//! the worker is bit-identical to one on the page; times are ms since the epoch.
+//! a millisecond or more per edit that the worker would only undo).
+//!
+//! The worker answers in two messages, so that the page draws the run while the worker
+//! scores it:
+//! 1. the run: `{kind: "run", id, columns, sim_ms, reused, received_at, replied_at}`, or
+//!    `{kind: "run", id, error, received_at, replied_at}`: the trace's columns as
+//!    transferred `Float64Array`s, so a run in the worker is bit-identical to one on the
+//!    page; times are ms since the epoch;
+//! 2. after a run (not after an error), its scores: `{kind: "scores", id, metrics,
+//!    metrics_ms}`, the metrics as JSON (`float_roundtrip`).
 
 use std::cell::RefCell;
 
@@ -17,19 +23,24 @@ use xytune_core::rerun::Rerun;
 use xytune_core::scenario::Scenario;
 use xytune_core::sim::Trace;
 
-/// A simulated and scored scenario, with how long each part took (ms).
+/// A simulated scenario, with how long it took (ms).
 #[derive(Debug)]
 pub struct Computed {
     /// The samples.
     pub trace: Trace,
-    /// Performance indices.
-    pub metrics: Metrics,
     /// Duration of the simulation, ms.
     pub sim_ms: f64,
-    /// Duration of the metrics, ms.
-    pub metrics_ms: f64,
     /// Periods taken unchanged from the previous run (see [`compute_with`]).
     pub reused: usize,
+}
+
+/// The scores of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scores {
+    /// Performance indices.
+    pub metrics: Metrics,
+    /// Duration of the metrics, ms.
+    pub metrics_ms: f64,
 }
 
 /// A reply unpacked on the page.
@@ -45,40 +56,55 @@ pub struct Reply {
     pub replied_at: Option<f64>,
 }
 
+/// One of the worker's messages, read on the page.
+#[derive(Debug)]
+pub enum Message {
+    /// The worker has loaded and takes requests.
+    Ready,
+    /// A run (or why there is none), its trace still to be copied.
+    Run(Unpacking),
+    /// The scores of run `id`, or why they could not be read.
+    Scores(u32, Result<Scores, String>),
+}
+
 thread_local! {
     /// The last run of this thread, which the next one continues where it can (an edit of
     /// the contour late in the path re-simulates only from there; see `xytune_core::rerun`).
     static RERUN: RefCell<Rerun> = RefCell::new(Rerun::new());
 }
 
-/// Simulate `s` and compute its metrics, here and now; `f` gets the trace, the metrics and
-/// the run's figures. The trace is bit-identical to `sim::run(s)`.
+/// Simulate `s`, hand the trace and the run's figures to `f`, then score the run: `f`'s
+/// result and the scores. The trace is bit-identical to `sim::run(s)`.
 pub fn compute_with<R>(
     s: &Scenario,
-    f: impl FnOnce(&Trace, Metrics, Figures) -> R,
-) -> Result<R, String> {
+    f: impl FnOnce(&Trace, Figures) -> R,
+) -> Result<(R, Scores), String> {
     let curve = s.contour.build().map_err(|e| format!("contour: {e}"))?;
     RERUN.with_borrow_mut(|rerun| {
         let t0 = now_ms();
         let (trace, resumed) = rerun.run(s).map_err(|e| e.to_string())?;
-        let t1 = now_ms();
-        let metrics = Metrics::of(trace, &curve);
         let figures = Figures {
-            sim_ms: t1 - t0,
-            metrics_ms: now_ms() - t1,
+            sim_ms: now_ms() - t0,
             reused: resumed.reused,
         };
-        Ok(f(trace, metrics, figures))
+        let r = f(trace, figures);
+        let t1 = now_ms();
+        let metrics = Metrics::of(trace, &curve);
+        Ok((
+            r,
+            Scores {
+                metrics,
+                metrics_ms: now_ms() - t1,
+            },
+        ))
     })
 }
 
-/// Simulate `s` and compute its metrics, here and now.
-pub fn compute(s: &Scenario) -> Result<Computed, String> {
-    compute_with(s, |trace, metrics, figures| Computed {
+/// Simulate `s` and score it, here and now.
+pub fn compute(s: &Scenario) -> Result<(Computed, Scores), String> {
+    compute_with(s, |trace, figures| Computed {
         trace: trace.clone(),
-        metrics,
         sim_ms: figures.sim_ms,
-        metrics_ms: figures.metrics_ms,
         reused: figures.reused,
     })
 }
@@ -88,8 +114,6 @@ pub fn compute(s: &Scenario) -> Result<Computed, String> {
 pub struct Figures {
     /// Duration of the simulation, ms.
     pub sim_ms: f64,
-    /// Duration of the metrics, ms.
-    pub metrics_ms: f64,
     /// Periods taken unchanged from the previous run.
     pub reused: usize,
 }
@@ -132,18 +156,21 @@ pub fn request(id: u32, s: &Scenario) -> Object {
     msg
 }
 
-/// The worker's answer to a request, and the buffers to transfer with it.
-pub fn answer(request: &JsValue) -> (Object, Array) {
+/// Answer a request: `post` gets each message of the answer with the buffers to transfer
+/// with it, first the run (at once when the simulation ends), then its scores.
+pub fn answer(request: &JsValue, mut post: impl FnMut(Object, Array)) {
     let received = epoch_ms();
+    let id = get(request, "id");
     let reply = Object::new();
-    set(&reply, "id", &get(request, "id"));
-    let transfer = Array::new();
-    let outcome = get(request, "scenario")
+    set(&reply, "kind", &"run".into());
+    set(&reply, "id", &id);
+    let scored = get(request, "scenario")
         .as_string()
         .ok_or_else(|| "the request has no scenario".to_string())
         .and_then(|t| Scenario::from_json(&t).map_err(|e| e.to_string()))
         .and_then(|s| {
-            compute_with(&s, |trace, metrics, figures| {
+            compute_with(&s, |trace, figures| {
+                let transfer = Array::new();
                 let columns: Array = trace
                     .columns()
                     .iter()
@@ -153,25 +180,53 @@ pub fn answer(request: &JsValue) -> (Object, Array) {
                         JsValue::from(a)
                     })
                     .collect();
-                let metrics = serde_json::to_string(&metrics).unwrap_or_default();
-                set(&reply, "metrics", &metrics.into());
                 set(&reply, "columns", &columns);
                 set(&reply, "sim_ms", &figures.sim_ms.into());
-                set(&reply, "metrics_ms", &figures.metrics_ms.into());
                 set(&reply, "reused", &(figures.reused as f64).into());
+                set(&reply, "received_at", &received.into());
+                set(&reply, "replied_at", &epoch_ms().into());
+                post(reply.clone(), transfer);
             })
         });
-    if let Err(e) = outcome {
-        set(&reply, "error", &e.into());
+    match scored {
+        Ok(((), scores)) => {
+            let msg = Object::new();
+            set(&msg, "kind", &"scores".into());
+            set(&msg, "id", &id);
+            let metrics = serde_json::to_string(&scores.metrics).unwrap_or_default();
+            set(&msg, "metrics", &metrics.into());
+            set(&msg, "metrics_ms", &scores.metrics_ms.into());
+            post(msg, Array::new());
+        }
+        Err(e) => {
+            set(&reply, "error", &e.into());
+            set(&reply, "received_at", &received.into());
+            set(&reply, "replied_at", &epoch_ms().into());
+            post(reply, Array::new());
+        }
     }
-    set(&reply, "received_at", &received.into());
-    set(&reply, "replied_at", &epoch_ms().into());
-    (reply, transfer)
 }
 
-/// Whether `data` is the worker's first message, saying it is ready for requests.
-pub fn is_ready(data: &JsValue) -> bool {
-    get(data, "ready").is_truthy()
+/// Read one of the worker's messages (`None` if `data` is none of them).
+pub fn read(data: &JsValue) -> Option<Message> {
+    if get(data, "ready").is_truthy() {
+        return Some(Message::Ready);
+    }
+    match get(data, "kind").as_string()?.as_str() {
+        "run" => Unpacking::of(data).map(Message::Run),
+        "scores" => {
+            let id = get(data, "id").as_f64()? as u32;
+            let metrics = get(data, "metrics").as_string().unwrap_or_default();
+            let scores = serde_json::from_str(&metrics)
+                .map(|metrics| Scores {
+                    metrics,
+                    metrics_ms: get(data, "metrics_ms").as_f64().unwrap_or(0.0),
+                })
+                .map_err(|e| format!("the simulation worker sent bad metrics: {e}"));
+            Some(Message::Scores(id, scores))
+        }
+        _ => None,
+    }
 }
 
 /// The worker's first message.
@@ -181,9 +236,12 @@ pub fn ready() -> Object {
     msg
 }
 
-/// Unpack a reply (`None` if `data` is not one), all at once.
+/// Unpack a run reply (`None` if `data` is not one), all at once.
 pub fn unpack(data: &JsValue) -> Option<Reply> {
-    Unpacking::of(data).map(Unpacking::finish)
+    match read(data)? {
+        Message::Run(u) => Some(u.finish()),
+        _ => None,
+    }
 }
 
 /// A reply whose trace is still in the message's JavaScript arrays. Copying a long run's
@@ -194,7 +252,7 @@ pub struct Unpacking {
     id: u32,
     received_at: Option<f64>,
     replied_at: Option<f64>,
-    /// The metrics and figures, or why there is no run.
+    /// The run's figures, or why there is no run.
     head: Result<Head, String>,
     /// Columns not copied yet, in order.
     arrays: std::vec::IntoIter<Float64Array>,
@@ -204,9 +262,7 @@ pub struct Unpacking {
 
 #[derive(Debug)]
 struct Head {
-    metrics: Metrics,
     sim_ms: f64,
-    metrics_ms: f64,
     reused: usize,
 }
 
@@ -257,9 +313,7 @@ impl Unpacking {
                 .map_err(|e| format!("the simulation worker sent a bad trace: {e}"))?;
             Ok(Computed {
                 trace,
-                metrics: h.metrics,
                 sim_ms: h.sim_ms,
-                metrics_ms: h.metrics_ms,
                 reused: h.reused,
             })
         });
@@ -276,9 +330,6 @@ fn head_and_arrays(data: &JsValue) -> Result<(Head, Vec<Float64Array>), String> 
     if let Some(e) = get(data, "error").as_string() {
         return Err(e);
     }
-    let metrics: Metrics =
-        serde_json::from_str(&get(data, "metrics").as_string().unwrap_or_default())
-            .map_err(|e| format!("the simulation worker sent bad metrics: {e}"))?;
     let arrays = get(data, "columns")
         .dyn_into::<Array>()
         .map_err(|_| "the simulation worker sent no trace".to_string())?
@@ -287,9 +338,7 @@ fn head_and_arrays(data: &JsValue) -> Result<(Head, Vec<Float64Array>), String> 
         .collect::<Result<Vec<_>, _>>()
         .map_err(|_| "the simulation worker sent a bad trace column".to_string())?;
     let head = Head {
-        metrics,
         sim_ms: get(data, "sim_ms").as_f64().unwrap_or(0.0),
-        metrics_ms: get(data, "metrics_ms").as_f64().unwrap_or(0.0),
         reused: get(data, "reused").as_f64().unwrap_or(0.0) as usize,
     };
     Ok((head, arrays))

@@ -1,5 +1,5 @@
-//! The simulation worker's entry point: answer each request the dashboard posts (see the
-//! library for the protocol), after saying it is ready.
+//! The simulation worker's entry point: answer each request the dashboard posts, with the
+//! run and then its scores (see the library for the protocol), after saying it is ready.
 
 #[cfg(target_arch = "wasm32")]
 fn main() {
@@ -10,8 +10,9 @@ fn main() {
     let scope: DedicatedWorkerGlobalScope = js_sys::global().unchecked_into();
     let reply_to = scope.clone();
     let handler = Closure::<dyn FnMut(MessageEvent)>::new(move |ev: MessageEvent| {
-        let (reply, transfer) = xytune_worker::answer(&ev.data());
-        let _ = reply_to.post_message_with_transfer(&reply, &transfer);
+        xytune_worker::answer(&ev.data(), |msg, transfer| {
+            let _ = reply_to.post_message_with_transfer(&msg, &transfer);
+        });
     });
     scope.set_onmessage(Some(handler.as_ref().unchecked_ref()));
     handler.forget();
