@@ -334,13 +334,13 @@ impl Cmac {
                     // w·1 = w exactly: the same result without the multiplication.
                     for ((w, m1), y) in cells {
                         let s = m0 * m1;
-                        *w = (*w + gain * s).clamp(-bound, bound);
+                        *w = project(*w + gain * s, bound);
                         *y += s * *w;
                     }
                 } else {
                     for ((w, m1), y) in cells {
                         let s = m0 * m1;
-                        *w = (*w * keep + gain * s).clamp(-bound, bound);
+                        *w = project(*w * keep + gain * s, bound);
                         *y += s * *w;
                     }
                 }
@@ -358,6 +358,19 @@ impl Cmac {
     }
 }
 
+/// `x.clamp(-bound, bound)`, the same comparisons in the same order, without the clamp's
+/// check that −bound ≤ bound (the bound is validated positive), which the compiler keeps
+/// in every cell's update.
+#[inline(always)]
+fn project(x: f64, bound: f64) -> f64 {
+    let x = if x < -bound { -bound } else { x };
+    if x > bound {
+        bound
+    } else {
+        x
+    }
+}
+
 /// One row of a full neighbourhood: `w ← clamp(w + gain·m0·m1, ±bound)` and
 /// `acc += m0·m1·w`, cell by cell, in this order of operations.
 #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
@@ -372,7 +385,7 @@ fn full_row(
 ) {
     for ((w, m1), y) in w.iter_mut().zip(m1).zip(acc.iter_mut()) {
         let s = m0 * m1;
-        *w = (*w + gain * s).clamp(-bound, bound);
+        *w = project(*w + gain * s, bound);
         *y += s * *w;
     }
 }
@@ -405,7 +418,7 @@ fn full_row(
         acc[p + 1] = f64x2_extract_lane::<1>(y);
     }
     let s = m0 * m1[4];
-    w[4] = (w[4] + gain * s).clamp(-bound, bound);
+    w[4] = project(w[4] + gain * s, bound);
     acc[4] += s * w[4];
 }
 

@@ -171,7 +171,12 @@ pub fn step_axis(p: &AxisParams, s: &mut AxisState, force: f64, h: f64) {
         let fr = p.stribeck(v) * v.signum();
         let a = (force - p.viscous * v - fr) / p.mass;
         let candidate = v + a * h;
-        if candidate.signum() != v.signum() || candidate == 0.0 {
+        // `candidate.signum() != v.signum()`, without forming the signs: a NaN, or
+        // different sign bits.
+        let reversed = candidate.is_nan()
+            || v.is_nan()
+            || candidate.is_sign_negative() != v.is_sign_negative();
+        if reversed || candidate == 0.0 {
             // Friction would carry the axis through zero speed within this sub-step: it
             // stops exactly at zero after τ = −v/a, having covered v·τ/2; the next
             // sub-step decides between sticking and breakaway.
@@ -325,5 +330,26 @@ mod tests {
         assert!((backlash(0.15, 0.1, 0.1) - 0.15).abs() < 1e-15);
         assert!((backlash(0.15, -0.1, 0.1) - -0.05).abs() < 1e-15);
         assert_eq!(backlash(0.3, 0.7, 0.0), 0.7);
+    }
+}
+
+#[cfg(all(test, not(target_arch = "wasm32")))]
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// A held input leaves the play operator where its first step put it, to the bit:
+        /// the simulated stage applies it once per control period, not once per sub-step.
+        #[test]
+        fn backlash_is_idempotent_for_a_held_input(
+            prev in -1e3f64..1e3,
+            input in prop_oneof![-1e3f64..1e3, any::<f64>()],
+            width in prop_oneof![0.0f64..10.0, any::<f64>()],
+        ) {
+            let once = backlash(prev, input, width);
+            let twice = backlash(once, input, width);
+            prop_assert_eq!(once.to_bits(), twice.to_bits());
+        }
     }
 }

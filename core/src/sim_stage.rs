@@ -153,17 +153,21 @@ impl SimStage {
         let h = self.period / self.substeps as f64;
         let dist = self.disturbance.sample(self.time);
         self.last_force = dist;
+        // The command is held over the period, and the play operator is idempotent for a
+        // held input (its output is then within half the width of it), so the effective
+        // current, and with it every force but friction, is the same in every sub-step.
+        let mut motor = [0.0; AXES];
+        for i in 0..AXES {
+            let st = &mut self.state[i];
+            st.current = backlash(st.current, current[i], self.axes[i].backlash);
+            motor[i] = self.axes[i].kt * st.current;
+        }
+        let force: [f64; AXES] = std::array::from_fn(|i| {
+            motor[i] - self.axes[i].load + dist[i] + self.coupling * motor[1 - i]
+        });
         for _ in 0..self.substeps {
-            let mut motor = [0.0; AXES];
             for i in 0..AXES {
-                let st = &mut self.state[i];
-                st.current = backlash(st.current, current[i], self.axes[i].backlash);
-                motor[i] = self.axes[i].kt * st.current;
-            }
-            for i in 0..AXES {
-                let other = motor[1 - i];
-                let force = motor[i] - self.axes[i].load + dist[i] + self.coupling * other;
-                step_axis(&self.axes[i], &mut self.state[i], force, h);
+                step_axis(&self.axes[i], &mut self.state[i], force[i], h);
             }
         }
         self.time += self.period;
