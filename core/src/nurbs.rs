@@ -533,13 +533,60 @@ impl Nurbs {
         // each contour-error sample needs (the arithmetic is the same for every copy).
         match self.degree {
             1 => self.basis_ders_of::<2>(span, u, nd),
-            2 => self.basis_ders_of::<3>(span, u, nd),
+            2 => self.basis_ders_quadratic(span, u, nd),
             3 => self.basis_ders_of::<4>(span, u, nd),
             4 => self.basis_ders_of::<5>(span, u, nd),
             5 => self.basis_ders_of::<6>(span, u, nd),
             6 => self.basis_ders_of::<7>(span, u, nd),
             _ => self.basis_ders_of::<ORD>(span, u, nd),
         }
+    }
+
+    /// [`Nurbs::basis_ders_of`] for degree 2 (every preset's), written out: algorithm
+    /// A2.3's operations on the same values in the same order, so the same bits (a
+    /// property test compares the two), without its index arithmetic and data-dependent
+    /// loops, which cost several times its arithmetic.
+    fn basis_ders_quadratic(&self, span: usize, u: f64, nd: usize) -> [[f64; ORD]; 3] {
+        let k = &self.knots[span - 1..=span + 2];
+        let (left1, right1) = (u - k[1], k[2] - u);
+        let (left2, right2) = (u - k[0], k[3] - u);
+        // ndu[j][r] for r < j: knot differences; ndu[r][j] for r ≤ j: the basis values of
+        // degree j (A2.3's first part, j = 1 and 2).
+        let ndu10 = right1 + left1;
+        let temp = 1.0 / ndu10;
+        let ndu01 = 0.0 + right1 * temp;
+        let ndu11 = left1 * temp;
+        let ndu20 = right1 + left2;
+        let temp = ndu01 / ndu20;
+        let ndu02 = 0.0 + right1 * temp;
+        let saved = left2 * temp;
+        let ndu21 = right2 + left1;
+        let temp = ndu11 / ndu21;
+        let ndu12 = saved + right2 * temp;
+        let ndu22 = left1 * temp;
+        let mut ders = [[0.0; ORD]; 3];
+        ders[0][..3].copy_from_slice(&[ndu02, ndu12, ndu22]);
+        let nd = nd.min(2);
+        if nd == 0 {
+            return ders;
+        }
+        // A2.3's second part, r = 0, 1, 2 and k = 1 (then 2), with ndu[0][0] = 1.
+        let a01 = -1.0 / ndu20;
+        let d10 = 0.0 + a01 * ndu01;
+        let a10 = 1.0 / ndu20;
+        let a11 = -1.0 / ndu21;
+        let d11 = a10 * ndu01 + a11 * ndu11;
+        let a10r2 = 1.0 / ndu21;
+        let d12 = a10r2 * ndu11;
+        ders[1][..3].copy_from_slice(&[d10 * 2.0, d11 * 2.0, d12 * 2.0]);
+        if nd == 1 {
+            return ders;
+        }
+        let d20 = 0.0 + (-a01 / ndu10) * 1.0;
+        let d21 = 0.0 + ((a11 - a10) / ndu10) * 1.0;
+        let d22 = (a10r2 / ndu10) * 1.0;
+        ders[2][..3].copy_from_slice(&[d20 * 2.0, d21 * 2.0, d22 * 2.0]);
+        ders
     }
 
     /// [`Nurbs::basis_ders`] for degree `N − 1`.
@@ -2072,6 +2119,24 @@ mod tests {
             failure_persistence: None,
             ..ProptestConfig::default()
         })]
+
+        #[test]
+        fn prop_quadratic_basis_is_the_general_algorithm_to_the_bit(
+            c in curve_strategy().prop_filter("quadratic", |c| c.degree() == 2),
+            t in 0.0f64..=1.0,
+            nd in 0usize..=2,
+        ) {
+            let (a, b) = c.domain();
+            // Inside the domain, at its ends, and at every knot (a span's left end).
+            let mut us = vec![a + (b - a) * t, a, b];
+            us.extend(c.knots().iter().copied());
+            for u in us {
+                let span = c.span(u);
+                let fast = c.basis_ders_quadratic(span, u, nd);
+                let general = c.basis_ders_of::<3>(span, u, nd);
+                prop_assert_eq!(fast.map(|r| r.map(f64::to_bits)), general.map(|r| r.map(f64::to_bits)));
+            }
+        }
 
         #[test]
         fn prop_partition_of_unity(c in curve_strategy(), t in 0.0f64..=1.0) {
