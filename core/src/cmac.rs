@@ -321,7 +321,11 @@ impl Cmac {
                 for (k0, &m0) in assoc.member[0][..c0].iter().enumerate() {
                     let row = assoc.first + k0 * side;
                     let w = &mut self.weights[row..row + NEIGHBOURS];
-                    full_row(w, m0, &assoc.member[1], gain, bound, &mut acc);
+                    // Always a whole row (the slice above is NEIGHBOURS long): as an
+                    // array, its loop is unrolled without bounds checks.
+                    if let Ok(w) = <&mut [f64; NEIGHBOURS]>::try_from(w) {
+                        full_row(w, m0, &assoc.member[1], gain, bound, &mut acc);
+                    }
                 }
                 continue;
             }
@@ -376,17 +380,17 @@ fn project(x: f64, bound: f64) -> f64 {
 #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
 #[inline(always)]
 fn full_row(
-    w: &mut [f64],
+    w: &mut [f64; NEIGHBOURS],
     m0: f64,
     m1: &[f64; NEIGHBOURS],
     gain: f64,
     bound: f64,
     acc: &mut [f64; NEIGHBOURS],
 ) {
-    for ((w, m1), y) in w.iter_mut().zip(m1).zip(acc.iter_mut()) {
-        let s = m0 * m1;
-        *w = project(*w + gain * s, bound);
-        *y += s * *w;
+    for k in 0..NEIGHBOURS {
+        let s = m0 * m1[k];
+        w[k] = project(w[k] + gain * s, bound);
+        acc[k] += s * w[k];
     }
 }
 
@@ -396,7 +400,7 @@ fn full_row(
 #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
 #[inline(always)]
 fn full_row(
-    w: &mut [f64],
+    w: &mut [f64; NEIGHBOURS],
     m0: f64,
     m1: &[f64; NEIGHBOURS],
     gain: f64,

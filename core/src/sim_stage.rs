@@ -166,8 +166,8 @@ impl SimStage {
             motor[i] - self.axes[i].load + dist[i] + self.coupling * motor[1 - i]
         });
         for _ in 0..self.substeps {
-            for i in 0..AXES {
-                step_axis(&self.axes[i], &mut self.state[i], force[i], h);
+            for ((p, st), f) in self.axes.iter().zip(&mut self.state).zip(force) {
+                step_axis(p, st, f, h);
             }
         }
         self.time += self.period;
