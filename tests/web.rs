@@ -407,6 +407,62 @@ async fn app_mounts_lists_presets_and_shows_metrics() {
 }
 
 #[wasm_bindgen_test]
+async fn the_metrics_panel_keeps_the_last_indices_until_a_run_is_scored() {
+    // A run from the worker reaches the page before its scores: until they come, the panel
+    // shows the indices it showed (no blink on every drag step), then the new run's.
+    clean_environment(None);
+    let host = host();
+    let shared: std::rc::Rc<std::cell::Cell<Option<state::AppState>>> = Default::default();
+    let out = shared.clone();
+    let handle = leptos::mount::mount_to(host.clone(), move || {
+        let st = state::AppState::new(state::resolve_startup(None, None));
+        provide_context(st);
+        out.set(Some(st));
+        view! { <xytune_web::components::metrics_panel::MetricsPanel /> }
+    });
+    sleep(60).await;
+    let panel = Mounted {
+        host,
+        handle: Some(Box::new(handle)),
+    };
+    let st = shared.get().expect("the state");
+    let before = panel.text("metric-ate");
+    assert!(is_micrometres(&before), "{before}");
+
+    let mut s = presets::reproduction();
+    s.duration = 2.0;
+    let scored = state::simulate(&s).expect("a run");
+    let metrics = scored.metrics_untracked().expect("scored here");
+    let pending = state::Run {
+        scenario: scored.scenario.clone(),
+        trace: scored.trace.clone(),
+        scores: ArcRwSignal::new(None),
+        curve: scored.curve.clone(),
+        in_worker: true,
+    };
+    let scores = pending.scores.clone();
+    st.run.set(Ok(std::sync::Arc::new(pending)));
+    sleep(20).await;
+    assert!(
+        panel.text("run-summary").contains("2000 samples"),
+        "the new run is shown"
+    );
+    assert_eq!(panel.text("metric-ate"), before, "the last indices stay");
+
+    scores.set(Some(metrics));
+    sleep(20).await;
+    let after = panel.text("metric-ate");
+    assert_ne!(after, before, "the new run's indices");
+    let exact: f64 = panel
+        .get("metric-ate")
+        .get_attribute("data-value")
+        .expect("data-value")
+        .parse()
+        .expect("a number");
+    assert_eq!(exact, metrics.ate * 1e6, "its ATE in µm, to the bit");
+}
+
+#[wasm_bindgen_test]
 async fn changing_preset_updates_point_count_and_metrics() {
     clean_environment(None);
     let app = mount_app().await;
