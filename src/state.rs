@@ -510,6 +510,10 @@ pub struct AppState {
     pub curve: Memo<Nurbs>,
     /// The latest run shown: of the scenario, or of an earlier one while [`AppState::running`].
     pub run: RwSignal<Result<Arc<Run>, String>>,
+    /// The indices to show: the run shown's, or for the few ms between its trace and its
+    /// scores, those shown before (so that they do not blink on every drag step); `None`
+    /// when the run failed.
+    pub metrics: Memo<Option<Metrics>>,
     /// Whether the scenario has changed since the run shown was asked for (a run is on),
     /// or the run shown is not scored yet.
     pub running: RwSignal<bool>,
@@ -568,6 +572,12 @@ impl AppState {
         });
         // The first run happens here, so the page never shows a scenario without its run.
         let run = RwSignal::new(scenario.with_untracked(|s| simulate(s).map(Arc::new)));
+        let metrics = Memo::new(move |prev: Option<&Option<Metrics>>| {
+            run.with(|r| match r {
+                Ok(run) => run.metrics().or_else(|| prev.copied().flatten()),
+                Err(_) => None,
+            })
+        });
         let theme_choice = RwSignal::new(None);
         let system_dark = RwSignal::new(false);
         let theme = Memo::new(move |_| {
@@ -581,6 +591,7 @@ impl AppState {
             scenario,
             curve,
             run,
+            metrics,
             running: RwSignal::new(false),
             slow: RwSignal::new(false),
             episode: StoredValue::new(0),

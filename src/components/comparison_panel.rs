@@ -51,12 +51,12 @@ pub fn ComparisonPanel() -> impl IntoView {
     });
     let baseline_view = move || {
         let base = st.baseline.get()?;
+        // Built once per baseline; each row's cells follow the current run's indices.
         let rows = INDICES
             .iter()
             .map(|ix| {
                 let b = base.metrics().map(|m| ix.value(&m));
-                let cur = st.run.with(|r| r.as_ref().ok().and_then(|r| r.metrics()).map(|m| ix.value(&m)));
-                let (c_text, d_text, p_text, class) = match (b, cur) {
+                let cells = Memo::new(move |_| match (b, st.metrics.get().map(|m| ix.value(&m))) {
                     (Some(b), Some(c)) => (
                         ix.format_value(c),
                         ix.format_delta(c - b),
@@ -64,15 +64,17 @@ pub fn ComparisonPanel() -> impl IntoView {
                         if c < b { "better" } else if c > b { "worse" } else { "" },
                     ),
                     (_, c) => (c.map_or_else(|| "—".into(), |c| ix.format_value(c)), "—".into(), "—".into(), ""),
-                };
+                });
                 let b_text = b.map_or_else(|| "—".into(), |b| ix.format_value(b));
                 view! {
                     <tr>
                         <th scope="row">{ix.label}</th>
                         <td>{b_text}</td>
-                        <td>{c_text}</td>
-                        <td class=class data-testid=format!("baseline-delta-{}", ix.id)>{d_text}</td>
-                        <td class=class>{p_text}</td>
+                        <td>{move || cells.get().0}</td>
+                        <td class=move || cells.get().3 data-testid=format!("baseline-delta-{}", ix.id)>
+                            {move || cells.get().1}
+                        </td>
+                        <td class=move || cells.get().3>{move || cells.get().2}</td>
                     </tr>
                 }
             })

@@ -1,7 +1,6 @@
 //! The performance indices of the current run, with differences to the pinned baseline.
 
 use leptos::prelude::*;
-use xytune_core::metrics::Metrics;
 
 use crate::fields::format_sig;
 use crate::indices::{format_percent, INDICES};
@@ -11,14 +10,7 @@ use crate::state::{improvement, AppState};
 #[component]
 pub fn MetricsPanel() -> impl IntoView {
     let st = expect_context::<AppState>();
-    // The newest indices: of the run shown, or for the few ms between its trace and its
-    // scores, those shown before (so that they do not blink on every drag step).
-    let shown = Memo::new(move |prev: Option<&Option<Metrics>>| {
-        st.run.with(|r| match r {
-            Ok(run) => run.metrics().or_else(|| prev.copied().flatten()),
-            Err(_) => None,
-        })
-    });
+    let shown = st.metrics;
     let summary = move || {
         st.run.with(|r| match r {
             Ok(run) => format!(

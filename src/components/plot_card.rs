@@ -7,7 +7,7 @@ use leptos::prelude::*;
 
 use crate::fields::format_sig;
 use crate::io;
-use crate::plots::defs::{self, is_hidden, PlotKind, Sources};
+use crate::plots::defs::{self, is_hidden, PlotKind, Source, Sources};
 use crate::plots::palette::{css, Palette};
 use crate::plots::surface::pointer_in;
 use crate::plots::surface::{self, Surface};
@@ -184,33 +184,51 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
         }
     };
 
+    // Which traces there are: the legend's items change with these, not with every run
+    // (rebuilding its buttons on every drag step cost the page a style and layout pass).
+    let present = Memo::new(move |_| {
+        (
+            st.run.with(|r| r.is_ok()),
+            st.baseline.with(Option::is_some),
+            st.imported.with(Option::is_some),
+        )
+    });
     let legend = move || {
         let pal = Palette::of(st.theme.get());
-        let run = st.run.get();
-        let base = st.baseline.get();
-        let log = st.imported.get();
-        let cursor = st.cursor.get();
+        let (run_ok, base_ok, log_ok) = present.get();
         let hid = hidden.get();
-        let sources = Sources {
-            run: run.as_ref().ok().map(|r| &r.trace),
-            baseline: base.as_deref().map(|b| &b.trace),
-            log: log.as_deref().map(|l| &l.trace),
-        };
         kind.lines()
             .iter()
             .enumerate()
-            .filter_map(|(i, l)| {
-                let trace = sources.get(l.source)?;
+            .filter(|(_, l)| match l.source {
+                Source::Run => run_ok,
+                Source::Baseline => base_ok,
+                Source::Log => log_ok,
+            })
+            .map(|(i, l)| {
                 let on = !is_hidden(hid, i);
-                let value = cursor.and_then(|t| defs::value_at(l, trace, t)).map(|v| {
-                    if v.abs() < 1e-6 {
+                // The value at the time cursor: it reads the traces only while there is a
+                // cursor, so a new run without one changes nothing here.
+                let value = move || {
+                    let t = st.cursor.get()?;
+                    let run = st.run.get();
+                    let base = st.baseline.get();
+                    let log = st.imported.get();
+                    let sources = Sources {
+                        run: run.as_ref().ok().map(|r| &r.trace),
+                        baseline: base.as_deref().map(|b| &b.trace),
+                        log: log.as_deref().map(|l| &l.trace),
+                    };
+                    let v = defs::value_at(l, sources.get(l.source)?, t)?;
+                    let text = if v.abs() < 1e-6 {
                         "0".to_string()
                     } else {
                         format_sig(v, 4)
-                    }
-                });
+                    };
+                    Some(view! { <span class="legend-value">{text}</span> })
+                };
                 let swatch = format!("background:{}", css(l.ink.color(&pal)));
-                Some(view! {
+                view! {
                     <button
                         type="button"
                         class="legend-item"
@@ -221,9 +239,9 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
                     >
                         <span class="swatch" class:dashed=l.dashed style=swatch></span>
                         <span>{l.label}</span>
-                        {value.map(|v| view! { <span class="legend-value">{v}</span> })}
+                        {value}
                     </button>
-                })
+                }
             })
             .collect_view()
     };
