@@ -748,18 +748,24 @@ impl AppState {
 
     /// The scores of run `generation` came (and are in its run) or could not be read.
     fn finish_scores(&self, generation: u64, scored: Result<(), String>) {
-        if let Err(e) = scored {
-            self.report(NoticeKind::Edit, format!("The run has no metrics: {e}."));
-        }
         self.timer.mark_scored(generation);
-        let idle = self.queue.try_update_value(|q| {
+        let Some((shown, idle)) = self.queue.try_update_value(|q| {
             let shown = q.unscored == Some(generation);
             if shown {
                 q.unscored = None;
             }
-            shown && !q.in_flight
-        });
-        if idle == Some(true) {
+            (shown, shown && !q.in_flight)
+        }) else {
+            return; // the app is gone
+        };
+        if let Err(e) = scored {
+            // A run without its indices is not shown as if it had the last ones.
+            if shown {
+                self.run.set(Err(format!("the run has no metrics: {e}")));
+            }
+            self.report(NoticeKind::Edit, format!("The run has no metrics: {e}."));
+        }
+        if idle {
             self.idle();
         }
     }
