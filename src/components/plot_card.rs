@@ -185,7 +185,7 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
     };
 
     // Which traces there are: the legend's items change with these, not with every run
-    // (rebuilding its buttons on every drag step cost the page a style and layout pass).
+    // (rebuilt on every drag step, its buttons cost script time and lost keyboard focus).
     let present = Memo::new(move |_| {
         (
             st.run.with(|r| r.is_ok()),

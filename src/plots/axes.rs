@@ -50,6 +50,13 @@ fn span(r: std::ops::Range<i32>) -> (f64, f64) {
     (f64::from(r.start.min(r.end)), f64::from(r.start.max(r.end)))
 }
 
+/// The backing-store pixel of data point `p` under the chart's own mapping `coords`, so
+/// that strokes drawn straight on the canvas sit on its axes.
+pub fn pixel(coords: &Coords, p: &(f64, f64)) -> (f64, f64) {
+    let (x, y) = coords.translate(p);
+    (f64::from(x), f64::from(y))
+}
+
 /// Draw the grid, the left and bottom axes with tick marks, and the tick labels of the
 /// chart mapped by `coords` on `ctx` (backing-store pixels; sizes scaled by `surface`).
 pub fn draw(

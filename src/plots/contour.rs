@@ -2,7 +2,6 @@
 //! coloured by tracking error. Data in the paper's centimetres ([`UNIT`]); equal scale on
 //! both axes.
 
-use plotters::coord::CoordTranslate as _;
 use plotters::prelude::*;
 use plotters_canvas::CanvasBackend;
 use web_sys::HtmlCanvasElement;
@@ -210,10 +209,7 @@ pub fn draw(
     );
     // The chart's own data → pixel mapping, so that these strokes sit on its axes.
     let coords = chart.as_coord_spec().clone();
-    let px = |p: &(f64, f64)| {
-        let (x, y) = coords.translate(p);
-        (f64::from(x), f64::from(y))
-    };
+    let px = |p: &(f64, f64)| super::axes::pixel(&coords, p);
     let poly = points_shown(scene.curve);
     strokes::polylines(
         &ctx,

@@ -1,7 +1,6 @@
 //! A time plot: several series against time over a window, with axes, drawn with
 //! plotters on a canvas sized to devicePixelRatio.
 
-use plotters::coord::CoordTranslate as _;
 use plotters::prelude::*;
 use plotters_canvas::CanvasBackend;
 use web_sys::HtmlCanvasElement;
@@ -102,10 +101,7 @@ pub fn draw(
         if s.dashed {
             strokes::polylines(
                 &ctx,
-                [s.points.iter().map(|p| {
-                    let (x, y) = coords.translate(p);
-                    (f64::from(x), f64::from(y))
-                })],
+                [s.points.iter().map(|p| super::axes::pixel(&coords, p))],
                 &Pen {
                     color: css(s.color),
                     width: f64::from(surface.upx(s.width)),
