@@ -384,7 +384,16 @@ async fn app_mounts_lists_presets_and_shows_metrics() {
     clean_environment(None);
     let app = mount_app().await;
     let select = app.get("preset-select");
-    assert_eq!(select.child_element_count(), 4, "four presets");
+    let shown: Vec<String> =
+        std::iter::successors(select.first_element_child(), |e| e.next_element_sibling())
+            .filter(|o| !o.has_attribute("hidden"))
+            .filter_map(|o| o.get_attribute("value"))
+            .collect();
+    assert_eq!(
+        shown,
+        ["circle", "bowknot", "heart", "star"],
+        "four presets; the custom entry is hidden while a preset is shown"
+    );
     assert_eq!(app.text("point-count"), "7 control points");
     for id in [
         "metric-ate",

@@ -207,18 +207,16 @@ pub fn Header() -> impl IntoView {
             <div class="tool-group">
                 <label for="preset-select">"Contour"</label>
                 <select id="preset-select" data-testid="preset-select" on:change=on_preset>
-                    {move || {
-                        preset
-                            .get()
-                            .is_none()
-                            .then(|| {
-                                view! {
-                                    <option value="custom" disabled=true selected=true>
-                                        "custom (edited)"
-                                    </option>
-                                }
-                            })
-                    }}
+                    // Always there (hidden while a preset is shown), so that the select keeps
+                    // its width and the page does not shift on the first edit of a contour.
+                    <option
+                        value="custom"
+                        disabled=true
+                        prop:hidden=move || preset.get().is_some()
+                        prop:selected=move || preset.get().is_none()
+                    >
+                        "custom"
+                    </option>
                     {ContourPreset::ALL
                         .iter()
                         .map(|&p| {
