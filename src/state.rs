@@ -542,6 +542,9 @@ pub struct AppState {
     pub selected_point: RwSignal<Option<usize>>,
     /// Contour view ranges frozen while a point is dragged (cm).
     pub frozen_view: RwSignal<Option<(Span, Span)>>,
+    /// The contour plot's zoom: the view ranges the user chose (cm; `None` = fit the
+    /// contour). A view setting, not part of the scenario: a new scenario fits again.
+    pub contour_view: RwSignal<Option<(Span, Span)>>,
     /// Tracking-error exaggeration of the actual path on the contour plot.
     pub exaggeration: RwSignal<f64>,
     /// Explicit theme choice (`None` = follow the system).
@@ -605,6 +608,7 @@ impl AppState {
             cursor: RwSignal::new(None),
             selected_point: RwSignal::new(None),
             frozen_view: RwSignal::new(None),
+            contour_view: RwSignal::new(None),
             exaggeration: RwSignal::new(1.0),
             theme_choice,
             system_dark,
@@ -659,6 +663,7 @@ impl AppState {
         next.validate().map_err(|e| e.to_string())?;
         self.selected_point.set(None);
         self.frozen_view.set(None);
+        self.contour_view.set(None);
         self.commit(next);
         Ok(())
     }

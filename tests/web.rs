@@ -582,6 +582,60 @@ async fn keyboard_moves_inserts_and_removes_points() {
 }
 
 #[wasm_bindgen_test]
+async fn contour_zoom_keys_change_the_view_and_keep_the_scenario() {
+    clean_environment(None);
+    let app = mount_app().await;
+    let view = |app: &Mounted| {
+        app.get("contour-canvas")
+            .get_attribute("data-view")
+            .expect("data-view")
+            .split(',')
+            .map(|v| v.parse::<f64>().expect("number"))
+            .collect::<Vec<f64>>()
+    };
+    let fitted = view(&app);
+    let width = |v: &[f64]| v[1] - v[0];
+    let link = app.input("share-url").value();
+    let runs = timings_len();
+    assert_eq!(app.text("contour-view"), "whole contour");
+    app.key("contour-canvas", "i");
+    sleep(60).await;
+    let zoomed = view(&app);
+    assert!(
+        (width(&zoomed) / width(&fitted) - 0.5).abs() < 1e-9,
+        "i halves the view: {zoomed:?} from {fitted:?}"
+    );
+    assert!(
+        ((zoomed[0] + zoomed[1]) - (fitted[0] + fitted[1])).abs() < 1e-9,
+        "about the centre"
+    );
+    assert!(app.text("contour-view").ends_with("cm wide"));
+    for _ in 0..8 {
+        app.key("contour-canvas", "i");
+    }
+    sleep(60).await;
+    assert!(
+        app.text("contour-view").ends_with("µm wide"),
+        "{}",
+        app.text("contour-view")
+    );
+    app.key("contour-canvas", "o");
+    app.key("contour-canvas", "0");
+    sleep(60).await;
+    assert_eq!(view(&app), fitted, "0 fits the contour again");
+    assert_eq!(
+        app.input("share-url").value(),
+        link,
+        "the view is not in the scenario"
+    );
+    assert_eq!(timings_len(), runs, "and zooming runs nothing");
+    app.key("contour-canvas", "i");
+    app.change("preset-select", "heart");
+    sleep(60).await;
+    assert_eq!(app.text("contour-view"), "whole contour", "a preset fits");
+}
+
+#[wasm_bindgen_test]
 async fn controller_kind_shows_its_gains() {
     clean_environment(None);
     let app = mount_app().await;

@@ -1,6 +1,8 @@
 //! The contour editor: the reference path, its control polygon and points on a canvas;
 //! drag points with mouse, pen or touch (pointer events), double-click to add a point, the
 //! keyboard to select, move, add and remove; the actual path coloured by tracking error.
+//! Wheel, buttons or keys zoom (down to a few µm across, to see the path's error at the
+//! scale it has) and dragging the background pans.
 
 use leptos::html;
 use leptos::prelude::*;
@@ -13,7 +15,9 @@ use crate::plots::contour::{self, ContourScene};
 use crate::plots::palette::{error_gradient_css, error_scale, Palette};
 use crate::plots::surface::pointer_in;
 use crate::plots::surface::{self, Surface};
-use crate::plots::transform::PlotTransform;
+use crate::plots::transform::{
+    fit_equal_aspect, pan_view, zoom_view, PlotTransform, View, ViewLimits,
+};
 use crate::state::AppState;
 
 /// One nudge of a point (arrow key, nudge button): 0.5 mm, in [`contour::UNIT`].
@@ -21,6 +25,35 @@ pub const NUDGE: f64 = 5e-4 * contour::PER_METRE;
 
 /// Largest coordinate a point can be dragged to, in [`contour::UNIT`] (1 m).
 pub const LIMIT: f64 = contour::PER_METRE;
+
+/// Limits of the contour plot's zoom, in [`contour::UNIT`]: a side of 2 µm to 4 m, the
+/// centre within 2 m of the origin.
+pub const VIEW_LIMITS: ViewLimits = ViewLimits {
+    min_side: 2e-6 * contour::PER_METRE,
+    max_side: 4.0 * contour::PER_METRE,
+    reach: 2.0 * LIMIT,
+};
+
+/// The width of a view as shown: µm below 1 mm, else cm.
+pub fn view_width(view: &View) -> String {
+    let cm = view.0.len();
+    if cm < 0.1 {
+        format!("{} µm wide", format_sig(cm * 1e4, 3))
+    } else {
+        format!("{} {} wide", format_sig(cm, 3), contour::UNIT)
+    }
+}
+
+/// A pan of the view by dragging the background: where it started.
+#[derive(Debug, Clone, Copy)]
+struct Pan {
+    px: f64,
+    py: f64,
+    view: View,
+    /// Data units per CSS pixel.
+    scale: f64,
+    moved: bool,
+}
 
 /// Distance from `p` to the segment `a`–`b` (any units).
 pub fn segment_distance(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
@@ -70,6 +103,7 @@ pub fn ContourEditor() -> impl IntoView {
     let transform = StoredValue::new(None::<PlotTransform>);
     let surf = StoredValue::new(None::<Surface>);
     let dragging = StoredValue::new(None::<usize>);
+    let panning = StoredValue::new(None::<Pan>);
     let hover = RwSignal::new(false);
 
     let scale = Memo::new(move |_| {
@@ -124,7 +158,7 @@ pub fn ContourEditor() -> impl IntoView {
         let baseline = st.baseline.get();
         let log = st.imported.get();
         let selected = st.selected_point.get();
-        let view = st.frozen_view.get();
+        let view = st.frozen_view.get().or(st.contour_view.get());
         let k = st.exaggeration.get();
         st.curve.with(|curve| {
             let trace = run.as_ref().ok().map(|r| &r.trace);
@@ -150,6 +184,11 @@ pub fn ContourEditor() -> impl IntoView {
                         })
                         .collect();
                     let _ = el.set_attribute("data-handles", &handles.join(";"));
+                    // The view drawn (cm), for tests and scripts.
+                    let _ = el.set_attribute(
+                        "data-view",
+                        &format!("{},{},{},{}", t.x.lo, t.x.hi, t.y.lo, t.y.hi),
+                    );
                     transform.set_value(Some(t));
                     surf.set_value(Some(s));
                 }
@@ -168,6 +207,40 @@ pub fn ContourEditor() -> impl IntoView {
         let t = transform.get_value()?;
         st.curve
             .with_untracked(|c| t.hit(&contour::points_shown(c), px, py, radius))
+    };
+    // Zoom by `factor` about `about` (data; default the view's centre). Not while a point
+    // is dragged: its view is frozen so that the point stays under the pointer.
+    // The view as it is now: the last drawn transform, with the chosen view if that changed
+    // since (wheel events can come faster than redraws).
+    let current = move || -> Option<PlotTransform> {
+        let t = transform.get_value()?;
+        Some(match st.contour_view.get_untracked() {
+            Some((x, y)) => {
+                let (x, y) = fit_equal_aspect(x, y, t.area);
+                PlotTransform { x, y, area: t.area }
+            }
+            None => t,
+        })
+    };
+    let zoom = move |factor: f64, about: Option<(f64, f64)>| {
+        let Some(t) = current() else {
+            return;
+        };
+        if dragging.get_value().is_some() {
+            return;
+        }
+        let about = about.unwrap_or((t.x.mid(), t.y.mid()));
+        st.contour_view
+            .set(Some(zoom_view((t.x, t.y), factor, about, VIEW_LIMITS)));
+    };
+    let on_wheel = move |ev: leptos::ev::WheelEvent| {
+        let (Some(el), Some(t)) = (canvas.get_untracked(), current()) else {
+            return;
+        };
+        ev.prevent_default();
+        let (px, py) = pointer_in(&ev, &el);
+        let factor = if ev.delta_y() > 0.0 { 1.25 } else { 0.8 };
+        zoom(factor, Some(t.to_data(px, py)));
     };
     let on_down = move |ev: leptos::ev::PointerEvent| {
         let Some(el) = canvas.get_untracked() else {
@@ -191,6 +264,16 @@ pub fn ContourEditor() -> impl IntoView {
                 st.frozen_view.set(Some((t.x, t.y)));
             }
             let _ = el.set_pointer_capture(ev.pointer_id());
+        } else if let Some(t) = current() {
+            // The background: a drag pans the view.
+            panning.set_value(Some(Pan {
+                px,
+                py,
+                view: (t.x, t.y),
+                scale: t.x_per_pixel(),
+                moved: false,
+            }));
+            let _ = el.set_pointer_capture(ev.pointer_id());
         }
     };
     let on_move = move |ev: leptos::ev::PointerEvent| {
@@ -198,6 +281,15 @@ pub fn ContourEditor() -> impl IntoView {
             return;
         };
         let (px, py) = pointer_in(&ev, &el);
+        if let Some(p) = panning.get_value() {
+            let (dx, dy) = (px - p.px, py - p.py);
+            if p.moved || dx.hypot(dy) > 3.0 {
+                panning.set_value(Some(Pan { moved: true, ..p }));
+                let v = pan_view(p.view, -dx * p.scale, dy * p.scale, VIEW_LIMITS);
+                st.contour_view.set(Some(v));
+            }
+            return;
+        }
         match dragging.get_value() {
             Some(i) => {
                 if let Some(t) = transform.get_value() {
@@ -216,6 +308,12 @@ pub fn ContourEditor() -> impl IntoView {
         }
     };
     let on_up = move |ev: leptos::ev::PointerEvent| {
+        if panning.get_value().is_some() {
+            panning.set_value(None);
+            if let Some(el) = canvas.get_untracked() {
+                let _ = el.release_pointer_capture(ev.pointer_id());
+            }
+        }
         if dragging.get_value().is_some() {
             dragging.set_value(None);
             st.frozen_view.set(None);
@@ -276,6 +374,18 @@ pub fn ContourEditor() -> impl IntoView {
             }
             "Escape" => {
                 st.selected_point.set(None);
+                true
+            }
+            "i" => {
+                zoom(0.5, None);
+                true
+            }
+            "o" => {
+                zoom(2.0, None);
+                true
+            }
+            "0" => {
+                st.contour_view.set(None);
                 true
             }
             k @ ("ArrowLeft" | "ArrowRight" | "ArrowUp" | "ArrowDown") => match sel {
@@ -344,11 +454,31 @@ pub fn ContourEditor() -> impl IntoView {
                     on:pointercancel=on_up
                     on:dblclick=on_dblclick
                     on:keydown=on_key
+                    on:wheel=on_wheel
                 ></canvas>
                 <canvas class="overlay" node_ref=overlay aria-hidden="true"></canvas>
             </div>
+            <div class="button-row" role="group" aria-label="Contour zoom">
+                <button type="button" data-testid="contour-zoom-in" on:click=move |_| zoom(0.5, None) aria-label="Zoom in on the contour">
+                    "Zoom in"
+                </button>
+                <button type="button" data-testid="contour-zoom-out" on:click=move |_| zoom(2.0, None) aria-label="Zoom out of the contour">
+                    "Zoom out"
+                </button>
+                <button
+                    type="button"
+                    data-testid="contour-fit"
+                    on:click=move |_| st.contour_view.set(None)
+                    prop:disabled=move || st.contour_view.with(Option::is_none)
+                >
+                    "Fit"
+                </button>
+                <span class="muted" data-testid="contour-view">
+                    {move || st.contour_view.get().map(|v| view_width(&v)).unwrap_or_else(|| "whole contour".into())}
+                </span>
+            </div>
             <p id="contour-help" class="hint">
-                "Drag a point to move it; double-click the polygon to add one. Keyboard: [ and ] select, arrows move 0.5 mm (Shift ×10, Alt ÷10), + inserts, Delete removes."
+                "Drag a point to move it; double-click the polygon to add one; the wheel zooms and dragging the background pans. Keyboard: [ and ] select, arrows move 0.5 mm (Shift ×10, Alt ÷10), + inserts, Delete removes, i and o zoom, 0 fits."
             </p>
             <div class="contour-legend">
                 <div

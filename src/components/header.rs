@@ -78,6 +78,7 @@ pub fn Header() -> impl IntoView {
         if let Some(p) = ContourPreset::from_name(&event_target_value(&ev)) {
             st.selected_point.set(None);
             st.frozen_view.set(None);
+            st.contour_view.set(None);
             st.edit(|s| {
                 *s = s.clone().with_contour(p);
                 Ok(())

@@ -12,7 +12,7 @@ use super::axes::Axis;
 use super::palette::{css, error_color, Palette};
 use super::strokes::{self, Pen};
 use super::surface::Surface;
-use super::transform::{fit_equal_aspect, Margins, PixelRect, PlotTransform, Span};
+use super::transform::{fit_equal_aspect, Margins, PixelRect, PlotTransform, Span, View};
 
 /// Margins of the contour plot, CSS px.
 pub const MARGINS: Margins = Margins {
@@ -42,7 +42,8 @@ pub struct ContourScene<'a> {
     pub exaggeration: f64,
     /// Highlighted control point.
     pub selected: Option<usize>,
-    /// Fixed view ranges ([`UNIT`]), e.g. while dragging.
+    /// Fixed view ranges ([`UNIT`]): the user's zoom, or the view frozen while a point is
+    /// dragged (`None`: fit the contour).
     pub view: Option<(Span, Span)>,
     /// Colours.
     pub palette: &'a Palette,
@@ -122,35 +123,77 @@ pub fn shown_point(trace: &Trace, i: usize, k: f64) -> (f64, f64) {
     )
 }
 
-fn path_of(trace: &Trace, k: f64) -> Vec<(f64, f64)> {
+/// Whether `p` lies in `view` (edges included).
+fn in_view(view: &View, p: (f64, f64)) -> bool {
+    p.0 >= view.0.lo && p.0 <= view.0.hi && p.1 >= view.1.lo && p.1 <= view.1.hi
+}
+
+/// Whether the segment `a`–`b` may cross `view` (its bounding box meets the view).
+fn may_cross(view: &View, a: (f64, f64), b: (f64, f64)) -> bool {
+    a.0.max(b.0) >= view.0.lo
+        && a.0.min(b.0) <= view.0.hi
+        && a.1.max(b.1) >= view.1.lo
+        && a.1.min(b.1) <= view.1.hi
+}
+
+/// Samples of `trace` between the drawn points: at most [`MAX_SEGMENTS`] over the samples
+/// that lie in `view`, so that a zoomed-in view draws its part of the path in full detail.
+fn step_in(trace: &Trace, k: f64, view: &View) -> usize {
+    let visible = (0..trace.len())
+        .filter(|&i| in_view(view, shown_point(trace, i, k)))
+        .count();
+    visible.div_ceil(MAX_SEGMENTS).max(1)
+}
+
+/// The path of `trace` in `view`, as polylines: every [`step_in`]-th sample and the last,
+/// without the segments that lie wholly outside the view.
+fn path_of(trace: &Trace, k: f64, view: &View) -> Vec<Vec<(f64, f64)>> {
     let n = trace.len();
-    let step = n.div_ceil(MAX_SEGMENTS).max(1);
-    let mut v: Vec<(f64, f64)> = (0..n)
-        .step_by(step)
-        .map(|i| shown_point(trace, i, k))
-        .collect();
-    if n > 0 && !(n - 1).is_multiple_of(step) {
-        v.push(shown_point(trace, n - 1, k));
+    let step = step_in(trace, k, view);
+    let mut lines: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut open = false;
+    let mut i = 0;
+    while i + 1 < n {
+        let j = (i + step).min(n - 1);
+        let (a, b) = (shown_point(trace, i, k), shown_point(trace, j, k));
+        if may_cross(view, a, b) {
+            match lines.last_mut() {
+                Some(line) if open => line.push(b),
+                _ => lines.push(vec![a, b]),
+            }
+            open = true;
+        } else {
+            open = false;
+        }
+        i = j;
     }
-    v
+    lines
 }
 
 /// Colour levels of the error-coloured actual path.
 pub const ERROR_LEVELS: usize = 32;
 
-/// The actual path in at most [`MAX_SEGMENTS`] segments, each given the colour level of
-/// the largest tracking error it covers (relative to `error_max`, in [`ERROR_LEVELS`]
-/// levels, 0 the smallest), with consecutive segments of one level joined into one
-/// polyline. [`draw`] strokes all polylines of a level as one path.
-pub fn error_runs(t: &Trace, k: f64, error_max: f64) -> Vec<(Vec<(f64, f64)>, usize)> {
+/// The actual path in `view` in at most [`MAX_SEGMENTS`] segments (see [`step_in`]), each
+/// given the colour level of the largest tracking error it covers (relative to
+/// `error_max`, in [`ERROR_LEVELS`] levels, 0 the smallest), with consecutive segments of
+/// one level joined into one polyline; segments wholly outside the view are left out.
+/// [`draw`] strokes all polylines of a level as one path.
+pub fn error_runs(t: &Trace, k: f64, error_max: f64, view: &View) -> Vec<(Vec<(f64, f64)>, usize)> {
     let n = t.len();
-    let step = n.div_ceil(MAX_SEGMENTS).max(1);
+    let step = step_in(t, k, view);
     let emax = error_max.max(f64::MIN_POSITIVE);
     let top = (ERROR_LEVELS - 1) as f64;
     let mut runs: Vec<(Vec<(f64, f64)>, usize)> = Vec::new();
+    let mut open = false;
     let mut i = 0;
     while i + 1 < n {
         let j = (i + step).min(n - 1);
+        let (a, b) = (shown_point(t, i, k), shown_point(t, j, k));
+        if !may_cross(view, a, b) {
+            open = false;
+            i = j;
+            continue;
+        }
         let e = (i..=j).map(|m| t.ex[m].hypot(t.ey[m])).fold(0.0, f64::max);
         let x = e / emax;
         let level = if x.is_finite() {
@@ -159,9 +202,10 @@ pub fn error_runs(t: &Trace, k: f64, error_max: f64) -> Vec<(Vec<(f64, f64)>, us
             0
         };
         match runs.last_mut() {
-            Some((points, l)) if *l == level => points.push(shown_point(t, j, k)),
-            _ => runs.push((vec![shown_point(t, i, k), shown_point(t, j, k)], level)),
+            Some((points, l)) if open && *l == level => points.push(b),
+            _ => runs.push((vec![a, b], level)),
         }
+        open = true;
         i = j;
     }
     runs
@@ -180,9 +224,11 @@ pub fn draw(
 ) -> Result<PlotTransform, String> {
     let pal = scene.palette;
     let plot_area = area(surface);
-    let (xr, yr) = scene
-        .view
-        .unwrap_or_else(|| fit_view(scene.curve, plot_area));
+    // A given view keeps one scale on both axes on this canvas too (it may have resized).
+    let (xr, yr) = match scene.view {
+        Some((x, y)) => fit_equal_aspect(x, y, plot_area),
+        None => fit_view(scene.curve, plot_area),
+    };
     let backend = CanvasBackend::with_canvas_object(canvas.clone())
         .ok_or_else(|| "canvas has no 2d context".to_string())?;
     let root = backend.into_drawing_area();
@@ -207,12 +253,45 @@ pub fn draw(
         surface,
         pal,
     );
+    // Everything from here on stays inside the plot area (a zoomed view cuts the path).
+    let (cx, cy) = chart.plotting_area().get_pixel_range();
+    ctx.save();
+    ctx.begin_path();
+    ctx.rect(
+        f64::from(cx.start),
+        f64::from(cy.start),
+        f64::from(cx.end - cx.start),
+        f64::from(cy.end - cy.start),
+    );
+    ctx.clip();
+    // A new path: plotters' strokes add to the current one, which still holds the rect.
+    ctx.begin_path();
+    let drawn = draw_data(&mut chart, &ctx, surface, scene, (xr, yr));
+    ctx.restore();
+    drawn?;
+    root.present().map_err(|e| e.to_string())?;
+    Ok(PlotTransform {
+        x: xr,
+        y: yr,
+        area: plot_area,
+    })
+}
+
+/// The scene's paths and points on `chart` (already clipped to its plot area) in `view`.
+fn draw_data(
+    chart: &mut ChartContext<'_, CanvasBackend, super::axes::Coords>,
+    ctx: &web_sys::CanvasRenderingContext2d,
+    surface: &Surface,
+    scene: &ContourScene<'_>,
+    view: View,
+) -> Result<(), String> {
+    let pal = scene.palette;
     // The chart's own data → pixel mapping, so that these strokes sit on its axes.
     let coords = chart.as_coord_spec().clone();
     let px = |p: &(f64, f64)| super::axes::pixel(&coords, p);
     let poly = points_shown(scene.curve);
     strokes::polylines(
-        &ctx,
+        ctx,
         [poly.iter().map(px)],
         &Pen {
             color: css(pal.polygon),
@@ -226,19 +305,24 @@ pub fn draw(
         .iter()
         .map(|p| (p.x * PER_METRE, p.y * PER_METRE))
         .collect();
-    chart
-        .draw_series(LineSeries::new(
-            reference,
-            pal.reference.stroke_width(surface.upx(5.0)),
-        ))
-        .map_err(|e| e.to_string())?;
+    // Straight on the canvas: plotters' elements clamp every point into the plot area,
+    // which in a zoomed view would run the parts out of view along its edges.
+    strokes::polylines(
+        ctx,
+        [reference.iter().map(px)],
+        &Pen {
+            color: css(pal.reference),
+            width: f64::from(surface.upx(5.0)),
+            dash: None,
+        },
+    );
 
     let k = scene.exaggeration;
     for (trace, color) in [(scene.baseline, pal.baseline), (scene.log, pal.log)] {
         if let Some(t) = trace {
             strokes::polylines(
-                &ctx,
-                [path_of(t, k).iter().map(px)],
+                ctx,
+                path_of(t, k, &view).iter().map(|line| line.iter().map(px)),
                 &Pen {
                     color: css(color),
                     width: f64::from(surface.upx(1.5)),
@@ -250,7 +334,7 @@ pub fn draw(
 
     if let Some(t) = scene.trace {
         let width = f64::from(surface.upx(2.5));
-        let runs = error_runs(t, k, scene.error_max);
+        let runs = error_runs(t, k, scene.error_max, &view);
         // One stroke per colour level, the larger errors drawn over the smaller.
         let mut levels: [Vec<usize>; ERROR_LEVELS] = std::array::from_fn(|_| Vec::new());
         for (i, (_, level)) in runs.iter().enumerate() {
@@ -258,7 +342,7 @@ pub fn draw(
         }
         for (level, members) in levels.iter().enumerate() {
             strokes::polylines(
-                &ctx,
+                ctx,
                 members.iter().map(|&i| runs[i].0.iter().map(px)),
                 &Pen {
                     color: css(level_color(level)),
@@ -276,6 +360,10 @@ pub fn draw(
         .color(&pal.text);
     let labels = point_labels(&poly);
     for (i, &p) in poly.iter().enumerate() {
+        // Only the points in view (plotters would draw the others on the view's edge).
+        if !in_view(&view, p) {
+            continue;
+        }
         let sel = scene.selected == Some(i);
         let (radius, fill) = if sel {
             (rs, pal.selected)
@@ -305,12 +393,7 @@ pub fn draw(
                 .map_err(|e| e.to_string())?;
         }
     }
-    root.present().map_err(|e| e.to_string())?;
-    Ok(PlotTransform {
-        x: xr,
-        y: yr,
-        area: plot_area,
-    })
+    Ok(())
 }
 
 /// Draw the cursor markers (reference and actual position at the cursor time).
@@ -347,8 +430,9 @@ mod tests {
         assert_eq!(l, vec![Some("0,2".into()), Some("1".into()), None]);
     }
 
-    #[test]
-    fn error_runs_cover_the_path_once_and_join_equal_levels() {
+    /// 5000 samples of an arc of radius 2.5 cm (1 mrad apart) with a smooth radial error
+    /// of about 1 µm and one spike of 40 µm at sample 2500.
+    fn arc_with_a_spike() -> Trace {
         let mut t = Trace::default();
         for i in 0..5000 {
             let th = i as f64 * 1e-3;
@@ -366,7 +450,14 @@ mod tests {
             t.ex.push(e);
             t.ey.push(0.0);
         }
-        let runs = error_runs(&t, 1.0, 4e-5);
+        t
+    }
+
+    #[test]
+    fn error_runs_cover_the_path_once_and_join_equal_levels() {
+        let t = arc_with_a_spike();
+        let everything = (Span::new(-10.0, 10.0), Span::new(-10.0, 10.0));
+        let runs = error_runs(&t, 1.0, 4e-5, &everything);
         assert!(runs.len() < 40, "{} runs", runs.len());
         // Consecutive runs share their end point, and together they span the whole path.
         for w in runs.windows(2) {
@@ -386,5 +477,45 @@ mod tests {
             segments,
             4999usize.div_ceil(5000usize.div_ceil(MAX_SEGMENTS))
         );
+    }
+
+    #[test]
+    fn a_zoomed_view_draws_its_part_of_the_path_in_full_detail() {
+        let t = arc_with_a_spike();
+        // About 0.4 cm of the arc around the spike (samples ~2420..2580).
+        let (cx, cy) = shown_point(&t, 2500, 1.0);
+        let view = (Span::new(cx - 0.2, cx + 0.2), Span::new(cy - 0.2, cy + 0.2));
+        let runs = error_runs(&t, 1.0, 4e-5, &view);
+        let drawn: Vec<(f64, f64)> = runs.iter().flat_map(|(p, _)| p.iter().copied()).collect();
+        // Every sample in the view is a drawn point (step 1), and the spike is among them.
+        for i in 0..t.len() {
+            let p = shown_point(&t, i, 1.0);
+            if in_view(&view, p) {
+                assert!(drawn.contains(&p), "sample {i} in the view is drawn");
+            }
+        }
+        let segments: usize = runs.iter().map(|(p, _)| p.len() - 1).sum();
+        // 0.4 cm of arc is 160 samples, its diagonal 230: not the 4999 of the whole arc.
+        assert!(
+            segments < 300,
+            "the rest of the arc is left out: {segments} segments"
+        );
+        assert!(
+            runs.iter().any(|(_, l)| *l == ERROR_LEVELS - 1),
+            "spike shown"
+        );
+        // Each drawn segment meets the view.
+        for (p, _) in &runs {
+            for w in p.windows(2) {
+                assert!(may_cross(&view, w[0], w[1]));
+            }
+        }
+        // The same for an overlay, as polylines; a view away from the path draws nothing.
+        let lines = path_of(&t, 1.0, &view);
+        assert_eq!(lines.len(), 1);
+        assert_eq!(lines[0].len(), segments + 1);
+        let away = (Span::new(50.0, 51.0), Span::new(50.0, 51.0));
+        assert!(path_of(&t, 1.0, &away).is_empty());
+        assert!(error_runs(&t, 1.0, 4e-5, &away).is_empty());
     }
 }

@@ -165,6 +165,57 @@ pub fn fit_equal_aspect(x: Span, y: Span, area: PixelRect) -> (Span, Span) {
     )
 }
 
+/// A view of the contour plot: the data ranges shown, with one scale on both axes.
+pub type View = (Span, Span);
+
+/// Limits of a zoomed contour view, in the plot's data units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ViewLimits {
+    /// Shortest side of the view.
+    pub min_side: f64,
+    /// Longest side of the view.
+    pub max_side: f64,
+    /// Largest distance of the view's centre from the origin on either axis.
+    pub reach: f64,
+}
+
+/// `view` zoomed by `factor` (< 1 zooms in) about the data point `about`, which stays at
+/// the same place on screen. Both axes scale by one factor, so the aspect is kept; the
+/// factor is limited so that the sides stay within `limits`, and the centre is kept within
+/// its reach. A factor that is not finite and positive leaves the view as it is.
+pub fn zoom_view(view: View, factor: f64, about: (f64, f64), limits: ViewLimits) -> View {
+    let (x, y) = view;
+    if !(factor.is_finite() && factor > 0.0) {
+        return view;
+    }
+    let short = x.len().min(y.len());
+    let long = x.len().max(y.len());
+    let f = if factor < 1.0 {
+        factor.max(limits.min_side / short).min(1.0)
+    } else {
+        factor.min(limits.max_side / long).max(1.0)
+    };
+    if !(f.is_finite() && f > 0.0) {
+        return view;
+    }
+    let scale = |s: Span, a: f64| {
+        let a = a.clamp(s.lo, s.hi);
+        Span::new(a - (a - s.lo) * f, a + (s.hi - a) * f)
+    };
+    pan_view((scale(x, about.0), scale(y, about.1)), 0.0, 0.0, limits)
+}
+
+/// `view` moved by `(dx, dy)` data units, its centre kept within `limits.reach`.
+pub fn pan_view(view: View, dx: f64, dy: f64, limits: ViewLimits) -> View {
+    let shift = |s: Span, d: f64| {
+        let d = if d.is_finite() { d } else { 0.0 };
+        let mid = (s.mid() + d).clamp(-limits.reach, limits.reach);
+        let d = mid - s.mid();
+        Span::new(s.lo + d, s.hi + d)
+    };
+    (shift(view.0, dx), shift(view.1, dy))
+}
+
 /// The visible time window of the time plots.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TimeWindow {
@@ -270,6 +321,50 @@ mod tests {
         let (x, y) = fit_equal_aspect(Span::new(-1.0, 1.0), Span::new(-1.0, 1.0), area);
         assert!((x.len() / area.width - y.len() / area.height).abs() < 1e-12);
         assert!(x.lo <= -1.0 && x.hi >= 1.0 && y.lo <= -1.0 && y.hi >= 1.0);
+    }
+
+    const LIMITS: ViewLimits = ViewLimits {
+        min_side: 1e-4,
+        max_side: 400.0,
+        reach: 200.0,
+    };
+
+    #[test]
+    fn view_zoom_keeps_its_anchor_and_aspect() {
+        let v = (Span::new(-4.0, 4.0), Span::new(-3.0, 3.0));
+        let about = (1.0, -2.0);
+        let z = zoom_view(v, 0.25, about, LIMITS);
+        assert!((z.0.len() - 2.0).abs() < 1e-12 && (z.1.len() - 1.5).abs() < 1e-12);
+        // The anchor keeps its fraction of the width and height.
+        let frac = |s: Span, a: f64| (a - s.lo) / s.len();
+        assert!((frac(z.0, about.0) - frac(v.0, about.0)).abs() < 1e-12);
+        assert!((frac(z.1, about.1) - frac(v.1, about.1)).abs() < 1e-12);
+        // Zooming back out returns the view.
+        let back = zoom_view(z, 4.0, about, LIMITS);
+        assert!((back.0.lo - v.0.lo).abs() < 1e-12 && (back.1.hi - v.1.hi).abs() < 1e-12);
+    }
+
+    #[test]
+    fn view_zoom_and_pan_stay_within_their_limits() {
+        let v = (Span::new(-4.0, 4.0), Span::new(-3.0, 3.0));
+        let tiny = zoom_view(v, 1e-9, (0.0, 0.0), LIMITS);
+        assert!((tiny.1.len() - LIMITS.min_side).abs() < 1e-15, "{tiny:?}");
+        assert!(
+            (tiny.0.len() / tiny.1.len() - 8.0 / 6.0).abs() < 1e-9,
+            "aspect kept"
+        );
+        // Already at the limit: zooming in further changes nothing, zooming out works.
+        assert_eq!(zoom_view(tiny, 0.5, (0.0, 0.0), LIMITS), tiny);
+        assert!(zoom_view(tiny, 2.0, (0.0, 0.0), LIMITS).1.len() > tiny.1.len());
+        let huge = zoom_view(v, 1e9, (0.0, 0.0), LIMITS);
+        assert!((huge.0.len() - LIMITS.max_side).abs() < 1e-9, "{huge:?}");
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert_eq!(zoom_view(v, bad, (0.0, 0.0), LIMITS), v);
+        }
+        let far = pan_view(v, 1e6, -1e6, LIMITS);
+        assert_eq!((far.0.mid(), far.1.mid()), (LIMITS.reach, -LIMITS.reach));
+        assert!((far.0.len() - 8.0).abs() < 1e-9, "panning keeps the size");
+        assert_eq!(pan_view(v, f64::NAN, 0.0, LIMITS), v);
     }
 
     #[test]

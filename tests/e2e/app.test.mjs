@@ -428,6 +428,148 @@ test('time zoom, pan and cursor', async () => {
   await page.close();
 });
 
+test('contour zoom and pan change the view, not the scenario; a drag in a zoomed view is finer', async () => {
+  const { page, errors } = await open('', { clearStorage: true });
+  const hash0 = await page.evaluate(() => location.hash);
+  const ate0 = await text(page, 'metric-ate');
+  const view = () => text(page, 'contour-view');
+  const handles = async () => (await page.getAttribute('[data-testid=contour-canvas]', 'data-handles'))
+    .split(';').map((h) => h.split(',').map(Number));
+  /** CSS px per cm: points 0 (2.5, 0) and 1 (2.5, 2.5) of the circle are 2.5 cm apart. */
+  const pxPerCm = async () => { const h = await handles(); return Math.abs(h[0][1] - h[1][1]) / 2.5; };
+  /** Wait until the contour has been redrawn with handles other than `before`. */
+  const redrawn = (before) => page.waitForFunction(
+    (b) => document.querySelector('[data-testid=contour-canvas]').getAttribute('data-handles') !== b,
+    before.map((h) => h.join(',')).join(';'));
+  assert.equal(await view(), 'whole contour');
+  assert.ok(await page.isDisabled('[data-testid=contour-fit]'), 'Fit is off while the view fits');
+  const scale0 = await pxPerCm();
+
+  // The wheel zooms about the pointer: point 1 stays under it, the scale grows 1/0.8 per notch.
+  const p1 = await handle(page, 1);
+  await page.mouse.move(p1.x, p1.y);
+  let before = await handles();
+  for (let k = 0; k < 3; k++) await page.mouse.wheel(0, -100);
+  await page.waitForFunction(() => /wide$/.test(document.querySelector('[data-testid=contour-view]').textContent));
+  await page.waitForFunction((s) => {
+    const h = document.querySelector('[data-testid=contour-canvas]').getAttribute('data-handles').split(';').map((x) => x.split(',').map(Number));
+    return Math.abs(h[0][1] - h[1][1]) / 2.5 > s * 1.9;
+  }, scale0);
+  const scale1 = await pxPerCm();
+  assert.ok(Math.abs(scale1 / scale0 - 1 / 0.8 ** 3) < 0.02, `three notches zoom ×${(scale1 / scale0).toFixed(3)}`);
+  const q1 = await handle(page, 1);
+  assert.ok(Math.hypot(q1.x - p1.x, q1.y - p1.y) < 1.5, `point 1 stayed under the pointer: ${q1.x - p1.x}, ${q1.y - p1.y}`);
+  assert.match(await view(), /^[\d.]+ cm wide$/);
+  assert.equal(await page.evaluate(() => location.hash), hash0, 'zooming does not change the scenario');
+
+  // Dragging the background pans: every point moves with the pointer.
+  const box = await page.locator('[data-testid=contour-canvas]').boundingBox();
+  const start = { x: box.x + box.width * 0.5, y: box.y + box.height * 0.75 };
+  const far = (await handles()).every(([x, y]) => Math.hypot(box.x + x - start.x, box.y + y - start.y) > 25);
+  assert.ok(far, 'the pan starts on the background');
+  before = await handles();
+  await page.mouse.move(start.x, start.y);
+  await page.mouse.down();
+  await page.mouse.move(start.x - 60, start.y + 40, { steps: 5 });
+  await page.mouse.up();
+  await redrawn(before);
+  const after = await handles();
+  for (let i = 0; i < after.length; i++) {
+    assert.ok(Math.abs(after[i][0] - before[i][0] + 60) < 1.5 && Math.abs(after[i][1] - before[i][1] - 40) < 1.5,
+      `point ${i} moved with the pan: ${after[i]} from ${before[i]}`);
+  }
+  assert.equal(await page.evaluate(() => location.hash), hash0, 'panning does not change the scenario');
+  assert.equal(await text(page, 'metric-ate'), ate0);
+
+  // A drag of point 1 in the zoomed view moves it by the pixels over the zoomed scale.
+  const p = await handle(page, 1);
+  await page.mouse.move(p.x, p.y);
+  await page.mouse.down();
+  for (let k = 1; k <= 4; k++) await page.mouse.move(p.x + 10 * k, p.y);
+  await page.mouse.up();
+  const hash1 = await settledFragment(page, hash0);
+  const moved = decodeToken(tokenOf(hash1)).contour.points[1];
+  const box1 = await page.locator('[data-testid=contour-canvas]').boundingBox();
+  assert.deepEqual([box1.x, box1.y], [box.x, box.y], 'the page did not shift when the contour became custom');
+  const expected = 0.025 + 40 / scale1 / 100;
+  assert.ok(Math.abs(moved[0] - expected) < 1.5 / scale1 / 100, `x ${moved[0]} m, expected ${expected} m`);
+  assert.ok(Math.abs(moved[1] - 0.025) < 1.5 / scale1 / 100, `y stays: ${moved[1]}`);
+  assert.match(await view(), /^[\d.]+ cm wide$/, 'the zoom outlives the drag');
+
+  // The wheel at point 0, where the run starts (its largest error), down to µm: the
+  // actual path is drawn there, inside the plot area only. Then buttons, keys and Fit.
+  const p0 = await handle(page, 0);
+  await page.mouse.move(p0.x, p0.y);
+  for (let k = 0; k < 16; k++) await page.mouse.wheel(0, -100);
+  await page.waitForFunction(() => /µm wide$/.test(document.querySelector('[data-testid=contour-view]').textContent));
+  await page.waitForFunction(() => Number(document.querySelector('[data-testid=contour-canvas]').getAttribute('data-view').split(',')[1])
+    - Number(document.querySelector('[data-testid=contour-canvas]').getAttribute('data-view').split(',')[0]) < 0.1);
+  assert.ok((await inkedPixels(page, 'contour-canvas')) > 500, 'the zoomed view shows the path');
+  // Nothing coloured in the top and right margins (12 and 14 CSS px): the path is clipped.
+  const spill = await page.evaluate(() => {
+    const c = document.querySelector('[data-testid=contour-canvas]');
+    const k = c.width / c.getBoundingClientRect().width;
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let y = 0; y < c.height; y++) {
+      for (let x = 0; x < c.width; x++) {
+        if (y >= Math.floor(11 * k) && x < c.width - Math.ceil(13 * k)) continue;
+        const i = 4 * (y * c.width + x);
+        if (Math.abs(d[i] - d[i + 1]) + Math.abs(d[i + 1] - d[i + 2]) > 60) n++;
+      }
+    }
+    return n;
+  });
+  assert.equal(spill, 0, 'coloured pixels outside the plot area');
+  // The parts of the reference out of view are not drawn along the view's edges: on the
+  // row just inside the top edge only where the path crosses it has the reference colour.
+  const edge = await page.evaluate(() => {
+    const c = document.querySelector('[data-testid=contour-canvas]');
+    const k = c.width / c.getBoundingClientRect().width;
+    const y = Math.floor(12 * k) + 1;
+    const [x0, x1] = [Math.ceil(54 * k), c.width - Math.ceil(16 * k)];
+    const d = c.getContext('2d').getImageData(x0, y, x1 - x0, 1).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      if (Math.abs(d[i] - 100) + Math.abs(d[i + 1] - 116) + Math.abs(d[i + 2] - 139) < 30) n++;
+    }
+    return n / (x1 - x0);
+  });
+  assert.ok(edge < 0.1, `${(100 * edge).toFixed(0)} % of the top edge has the reference colour`);
+  await shot(page, 'contour-zoom.png');
+  const deep = await view();
+  await page.click('[data-testid=contour-zoom-in]');
+  assert.notEqual(await view(), deep, 'Zoom in');
+  await page.click('[data-testid=contour-zoom-out]');
+  const out = await view();
+  await page.locator('[data-testid=contour-canvas]').focus();
+  await page.keyboard.press('i');
+  assert.notEqual(await view(), out, 'i zooms in');
+  await page.keyboard.press('0');
+  assert.equal(await view(), 'whole contour', '0 fits');
+  await page.keyboard.press('o');
+  assert.match(await view(), /wide$/, 'o zooms out');
+  await page.click('[data-testid=contour-fit]');
+  assert.equal(await view(), 'whole contour');
+  // Fit shows every point again (the contour has grown by the drag, so not at scale0).
+  await page.waitForFunction(() => {
+    const c = document.querySelector('[data-testid=contour-canvas]');
+    const r = c.getBoundingClientRect();
+    return c.getAttribute('data-handles').split(';').every((h) => {
+      const [x, y] = h.split(',').map(Number);
+      return x > 0 && x < r.width && y > 0 && y < r.height;
+    });
+  });
+  assert.ok((await pxPerCm()) < scale1 / 1.5, 'Fit zooms back out');
+
+  // A preset fits the view again.
+  await page.keyboard.press('i');
+  await page.selectOption('[data-testid=preset-select]', 'star');
+  assert.equal(await view(), 'whole contour', 'a new scenario fits again');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test('paper comparison and a pinned baseline', async () => {
   const { page, errors } = await open('', { clearStorage: true });
   await page.click('[data-testid=paper-compare]');
