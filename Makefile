@@ -11,5 +11,5 @@ bench:   ## criterion benchmarks (native)
 reproduce: ## the paper's Table 2 reproduction
 	cargo run --release -p xytune-rig -- reproduce
 presets: ## regenerate assets/scenarios/*.json from the code's presets
-	for n in reproduction robustness paper-switching circle bowknot heart star; do \
+	for n in reproduction robustness robustness-ccc paper-switching circle bowknot heart star; do \
 	  cargo run -q --release -p xytune-rig -- preset $$n > assets/scenarios/$$n.json; done

@@ -41,7 +41,8 @@ pub struct ControlOutput {
     pub switching: f64,
     /// Learned CMAC term ξᵀθ, A.
     pub adaptive: f64,
-    /// Linear feedback (PID's P, I and D), A.
+    /// Linear feedback: PID's P, I and D, and the cross-coupled contour correction
+    /// ([`crate::cross_coupling`]) when it is on, A.
     pub feedback: f64,
     /// Sliding variable s = −(c₁e + ė), m/s.
     pub s: f64,

@@ -5,6 +5,7 @@ use crate::cmac::Basis;
 use crate::control::{
     AxisMeasurement, AxisReference, CmacSmc, ControlOutput, Controller, PidFf, Smc,
 };
+use crate::cross_coupling::{ContourState, CrossCoupling};
 use crate::hw::{Command, Feedback, Stage, AXES};
 use crate::scenario::{ControllerKind, Scenario, ScenarioError};
 use crate::sensor::VelocityEstimator;
@@ -98,6 +99,8 @@ pub struct ControlLoop {
     cycle: u64,
     stale: u32,
     velocity: [f64; AXES],
+    /// Cross-coupled contour control and each axis' nominal b = K_t/M, when it is on.
+    coupling: Option<(CrossCoupling, [f64; AXES])>,
 }
 
 impl ControlLoop {
@@ -128,6 +131,10 @@ impl ControlLoop {
             cycle: 0,
             stale: 0,
             velocity: [0.0; AXES],
+            coupling: (!scenario.gains.ccc.is_off()).then(|| {
+                let b = |i: usize| scenario.plant.axis(i).kt / scenario.plant.axis(i).mass;
+                (scenario.gains.ccc, [b(0), b(1)])
+            }),
         })
     }
 
@@ -190,6 +197,22 @@ impl ControlLoop {
                 vel: velocity[i],
             };
             output[i] = self.controllers[i].update(&r, &m, self.period);
+        }
+        // Off, the commands are left exactly as the per-axis controllers made them.
+        if let Some((ccc, b)) = &self.coupling {
+            let du = ccc.correction(
+                &ContourState {
+                    pos_ref: [reference.pos[0], reference.pos[1]],
+                    vel_ref: [reference.vel[0], reference.vel[1]],
+                    pos: feedback.pos,
+                    vel: velocity,
+                },
+                *b,
+            );
+            for (o, d) in output.iter_mut().zip(du) {
+                o.feedback += d;
+                o.u += d;
+            }
         }
         self.velocity = velocity;
         self.stale = if feedback.fresh {

@@ -9,6 +9,7 @@
 pub mod cmac;
 pub mod control;
 pub mod control_loop;
+pub mod cross_coupling;
 pub mod disturbance;
 pub mod hw;
 pub mod metrics;

@@ -2,6 +2,7 @@
 
 use crate::cmac::CmacLayout;
 use crate::control::{CmacSmcGains, PidFf, PidGains, SmcGains, Switching};
+use crate::cross_coupling::CrossCoupling;
 use crate::disturbance::DisturbanceSpec;
 use crate::nurbs::ContourPreset;
 use crate::plant::AxisParams;
@@ -74,6 +75,7 @@ pub fn reproduction() -> Scenario {
                 eta: 100.0,
                 phi: 0.15,
             },
+            ccc: CrossCoupling::default(),
         },
         control_period: 1e-3,
         substep: 1e-4,
@@ -108,6 +110,15 @@ pub fn robustness() -> Scenario {
         noise_bandwidth: 50.0,
         ..DisturbanceSpec::default()
     };
+    s
+}
+
+/// The robustness preset with cross-coupled contour control on (k_p = 3·10⁴ /s²,
+/// k_d = 200 /s): the same conditions, the contour error fed back to both axes.
+pub fn robustness_ccc() -> Scenario {
+    let mut s = robustness();
+    s.name = "robustness, cross-coupled — circle — dfcmacsmc".into();
+    s.gains.ccc = CrossCoupling { kp: 3e4, kd: 200.0 };
     s
 }
 

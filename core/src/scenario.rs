@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::cmac::{CmacLayout, MAX_BLOCKS, MAX_LAYERS};
 use crate::control::{CmacSmcGains, PidGains, SmcGains, Switching};
+use crate::cross_coupling::CrossCoupling;
 use crate::disturbance::DisturbanceSpec;
 use crate::nurbs::{ContourPreset, NurbsSpec};
 use crate::plant::AxisParams;
@@ -88,6 +89,10 @@ pub struct ControllerGains {
     pub pid_y: PidGains,
     /// Classic SMC.
     pub smc: SmcGains,
+    /// Cross-coupled contour control, added to whichever controller runs (zero = off;
+    /// scenarios written before it existed read as off).
+    #[serde(default)]
+    pub ccc: CrossCoupling,
 }
 
 /// A complete, versioned run description. SI units.
@@ -278,6 +283,8 @@ impl Scenario {
         c.range("gains.smc.c1", s.c1, 0.0, 1e5, "1/s");
         c.range("gains.smc.eta", s.eta, 0.0, 1e6, "m/s²");
         c.positive("gains.smc.phi", s.phi, 1e3, "m/s");
+        c.range("gains.ccc.kp", self.gains.ccc.kp, 0.0, 1e7, "1/s²");
+        c.range("gains.ccc.kd", self.gains.ccc.kd, 0.0, 1e4, "1/s");
         c.range("control_period", self.control_period, 1e-5, 0.1, "s");
         if c.finite("substep", self.substep) {
             if self.substep <= 0.0 || self.substep > self.control_period {

@@ -20,6 +20,7 @@ fn load(name: &str) -> Scenario {
 fn shipped_presets_match_the_code() {
     assert_eq!(load("reproduction"), presets::reproduction());
     assert_eq!(load("robustness"), presets::robustness());
+    assert_eq!(load("robustness-ccc"), presets::robustness_ccc());
     assert_eq!(load("paper-switching"), presets::paper_switching());
     for p in ContourPreset::ALL {
         assert_eq!(load(p.name()), presets::for_contour(p), "{}", p.name());

@@ -94,3 +94,49 @@ fn a_trace_survives_the_trip_through_its_columns_and_bad_columns_are_named() {
         "{err}"
     );
 }
+
+/// Cross-coupled contour control on the robustness preset (model mismatch, load steps,
+/// noise: the conditions where the axes' errors stop cancelling on the path): it lowers the
+/// mean contour error of the paper's controller and of PID + FF, and on the reproduction
+/// preset it does no harm. Bad gains are refused by name.
+#[test]
+fn cross_coupled_contour_control_lowers_the_contour_error() {
+    use xytune_core::cross_coupling::CrossCoupling;
+    let curve = ContourPreset::Circle.curve();
+    for kind in [ControllerKind::Dfcmacsmc, ControllerKind::PidFf] {
+        let off = presets::robustness().with_controller(kind);
+        let on = presets::robustness_ccc().with_controller(kind);
+        assert_eq!(on.gains.ccc, CrossCoupling { kp: 3e4, kd: 200.0 });
+        on.validate().expect("valid gains");
+        let (a, b) = (sim::run(&off).expect("run"), sim::run(&on).expect("run"));
+        let (ma, mb) = (Metrics::of(&a, &curve), Metrics::of(&b, &curve));
+        assert!(
+            mb.contour_mean < 0.92 * ma.contour_mean,
+            "{kind:?}: contour error {:.3} µm with CCC against {:.3} µm without",
+            mb.contour_mean * 1e6,
+            ma.contour_mean * 1e6
+        );
+        assert!(b.ux.iter().chain(&b.uy).all(|u| u.is_finite()));
+    }
+    // Where the errors are already at the encoder's resolution the same gains change
+    // nothing much, and they stay stable: on the reproduction heart within 0.1 µm (k_d =
+    // 600 /s gives 1.97 µm there against 0.99 µm, and with k_p = 10⁵ /s² 57 µm).
+    let heart = presets::for_contour(ContourPreset::Heart);
+    let mut coupled = heart.clone();
+    coupled.gains.ccc = presets::robustness_ccc().gains.ccc;
+    let curve = ContourPreset::Heart.curve();
+    let plain = Metrics::of(&sim::run(&heart).expect("run"), &curve).contour_mean;
+    let with = Metrics::of(&sim::run(&coupled).expect("run"), &curve).contour_mean;
+    assert!(
+        with < plain + 0.1e-6,
+        "heart: {:.3} µm with CCC against {:.3} µm",
+        with * 1e6,
+        plain * 1e6
+    );
+    let mut bad = presets::reproduction();
+    for (kp, kd, field) in [(-1.0, 0.0, "gains.ccc.kp"), (0.0, f64::NAN, "gains.ccc.kd")] {
+        bad.gains.ccc = CrossCoupling { kp, kd };
+        let e = bad.validate().expect_err("refused");
+        assert_eq!(e.field, field, "{e}");
+    }
+}

@@ -115,6 +115,7 @@ pub fn preset(name: &str) -> Result<Scenario> {
     match name {
         "reproduction" => return Ok(presets::reproduction()),
         "robustness" => return Ok(presets::robustness()),
+        "robustness-ccc" => return Ok(presets::robustness_ccc()),
         "paper-switching" => return Ok(presets::paper_switching()),
         _ => {}
     }
@@ -122,7 +123,7 @@ pub fn preset(name: &str) -> Result<Scenario> {
         .map(presets::for_contour)
         .ok_or_else(|| {
             InvalidInput(format!(
-                "unknown preset {name:?} (expected reproduction, robustness, paper-switching, circle, bowknot, heart or star)"
+                "unknown preset {name:?} (expected reproduction, robustness, robustness-ccc, paper-switching, circle, bowknot, heart or star)"
             ))
             .into()
         })
