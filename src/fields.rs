@@ -898,12 +898,35 @@ pub const RUN: [Field; 4] = [
     .integer(),
 ];
 
+/// Cross-coupled contour control, added to whichever controller runs (0 and 0 = off).
+pub const CCC: [Field; 2] = [
+    Field::new(
+        "gains.ccc.kp",
+        "Contour gain k_p",
+        "1/s²",
+        1.0,
+        |s| s.gains.ccc.kp,
+        |s, v| s.gains.ccc.kp = v,
+    )
+    .range(0.0, 1e7),
+    Field::new(
+        "gains.ccc.kd",
+        "Contour gain k_d",
+        "1/s",
+        1.0,
+        |s| s.gains.ccc.kd,
+        |s, v| s.gains.ccc.kd = v,
+    )
+    .range(0.0, 1e4),
+];
+
 /// Every field (for tests and lookups).
 pub fn all() -> Vec<Field> {
     let mut v = vec![PERIOD, CMAC_PHI];
     v.extend(FEEDRATE);
     v.extend(CMAC);
     v.extend(SMC);
+    v.extend(CCC);
     v.extend(PID_X);
     v.extend(PID_Y);
     v.extend(AXIS_X);

@@ -6,7 +6,7 @@ use xytune_core::control::{PidFf, Switching};
 use xytune_core::scenario::ControllerKind;
 
 use crate::components::number_field::NumberField;
-use crate::fields::{Field, CMAC, CMAC_PHI, PID_X, PID_Y, SMC};
+use crate::fields::{Field, CCC, CMAC, CMAC_PHI, PID_X, PID_Y, SMC};
 use crate::state::AppState;
 
 /// A table of X/Y pairs: one row per parameter.
@@ -129,6 +129,15 @@ pub fn ControllerPanel() -> impl IntoView {
                 <legend>"Sliding mode with boundary layer"</legend>
                 <div class="field-grid">
                     {SMC.into_iter().map(|f| view! { <NumberField field=f /> }).collect_view()}
+                </div>
+            </fieldset>
+            <fieldset>
+                <legend>"Cross-coupled contour control"</legend>
+                <p class="hint">
+                    "Feeds the contour error (the error across the path) back to both axes, for any controller: a = k_p·ε + k_d·ε̇ along the path's normal. 0 and 0 turn it off."
+                </p>
+                <div class="field-grid">
+                    {CCC.into_iter().map(|f| view! { <NumberField field=f /> }).collect_view()}
                 </div>
             </fieldset>
         </div>

@@ -637,7 +637,8 @@ function nativeXytune() {
 test('the browser and the native command give bit-identical metrics for the same link', async () => {
   const { execFileSync } = await import('node:child_process');
   const bin = nativeXytune();
-  for (const preset of ['circle', 'star', 'robustness']) {
+  const robust = {};
+  for (const preset of ['circle', 'star', 'robustness', 'robustness-ccc']) {
     const file = path.join(ARTIFACTS, `native-${preset}.json`);
     fs.writeFileSync(file, execFileSync(bin, ['preset', preset], { encoding: 'utf8' }));
     const token = execFileSync(bin, ['token', file], { encoding: 'utf8' }).trim();
@@ -659,6 +660,21 @@ test('the browser and the native command give bit-identical metrics for the same
     await settled(page);
     assert.equal(await page.getAttribute('[data-testid=run-status]', 'data-runner'), 'worker', 'edits run in the worker');
     assert.equal(Number(await page.getAttribute('[data-testid=metric-ate]', 'data-value')), native.ate_um, `${preset}: the worker's ATE`);
+    if (preset === 'robustness') robust.ate = native.ate_um;
+    if (preset === 'robustness-ccc') {
+      // The cross-coupled gains are in the controller panel; both set to 0, the run is the
+      // robustness preset's to the bit.
+      assert.notEqual(native.ate_um, robust.ate, 'cross-coupling changes the run');
+      await page.click('[data-testid=tab-controller]');
+      assert.equal(await page.inputValue('[data-testid="field-gains.ccc.kd"]'), '200');
+      for (const g of ['kp', 'kd']) {
+        await page.fill(`[data-testid="field-gains.ccc.${g}"]`, '0');
+        await page.press(`[data-testid="field-gains.ccc.${g}"]`, 'Enter');
+      }
+      await page.waitForFunction((a) => Number(document.querySelector('[data-testid=metric-ate]').dataset.value) === a, robust.ate);
+      await settled(page);
+      assert.equal(Number(await page.getAttribute('[data-testid=metric-ate]', 'data-value')), robust.ate, 'off is the robustness run');
+    }
     if (preset === 'circle') {
       // Drag point 4 (its span starts half-way): the worker continues each drag step's run
       // from a checkpoint of the one before (core::rerun), and still equals a native run
