@@ -132,7 +132,7 @@ impl ControlLoop {
             stale: 0,
             velocity: [0.0; AXES],
             coupling: (!scenario.gains.ccc.is_off()).then(|| {
-                let b = |i: usize| scenario.plant.axis(i).kt / scenario.plant.axis(i).mass;
+                let b = |i: usize| scenario.plant.axis(i).gain();
                 (scenario.gains.ccc, [b(0), b(1)])
             }),
         })

@@ -70,7 +70,8 @@ impl CrossCoupling {
 
 /// The unit normal (−t_y, t_x) of the direction `v`, if it has one.
 fn normal(v: [f64; 2]) -> Option<[f64; 2]> {
-    let speed = v[0].hypot(v[1]);
+    // libm's, as everywhere in the core: std's is the platform's, not the same bits in wasm.
+    let speed = libm::hypot(v[0], v[1]);
     (speed.is_finite() && speed > MIN_SPEED).then(|| [-v[1] / speed, v[0] / speed])
 }
 
