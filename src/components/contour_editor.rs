@@ -208,8 +208,6 @@ pub fn ContourEditor() -> impl IntoView {
         st.curve
             .with_untracked(|c| t.hit(&contour::points_shown(c), px, py, radius))
     };
-    // Zoom by `factor` about `about` (data; default the view's centre). Not while a point
-    // is dragged: its view is frozen so that the point stays under the pointer.
     // The view as it is now: the last drawn transform, with the chosen view if that changed
     // since (wheel events can come faster than redraws).
     let current = move || -> Option<PlotTransform> {
@@ -222,6 +220,8 @@ pub fn ContourEditor() -> impl IntoView {
             None => t,
         })
     };
+    // Zoom by `factor` about `about` (data; default the view's centre). Not while a point
+    // is dragged: its view is frozen so that the point stays under the pointer.
     let zoom = move |factor: f64, about: Option<(f64, f64)>| {
         let Some(t) = current() else {
             return;
@@ -237,6 +237,10 @@ pub fn ContourEditor() -> impl IntoView {
         let (Some(el), Some(t)) = (canvas.get_untracked(), current()) else {
             return;
         };
+        // Only vertical wheel movement zooms (a sideways scroll is left to the page).
+        if ev.delta_y() == 0.0 || ev.delta_y().is_nan() {
+            return;
+        }
         ev.prevent_default();
         let (px, py) = pointer_in(&ev, &el);
         let factor = if ev.delta_y() > 0.0 { 1.25 } else { 0.8 };
@@ -376,6 +380,8 @@ pub fn ContourEditor() -> impl IntoView {
                 st.selected_point.set(None);
                 true
             }
+            // Not with Ctrl or Meta: Ctrl+0 and the like are the browser's.
+            "i" | "o" | "0" if ev.ctrl_key() || ev.meta_key() => false,
             "i" => {
                 zoom(0.5, None);
                 true
