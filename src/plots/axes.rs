@@ -51,10 +51,44 @@ fn span(r: std::ops::Range<i32>) -> (f64, f64) {
 }
 
 /// The backing-store pixel of data point `p` under the chart's own mapping `coords`, so
-/// that strokes drawn straight on the canvas sit on its axes.
+/// that strokes drawn straight on the canvas sit on its axes: plotters' own arithmetic
+/// (`RangedCoordf64::map`), in f64. Inside the chart the result is plotters' pixel to the
+/// bit; far outside it (a zoomed contour's path runs far off the canvas) plotters' i32
+/// would overflow, and this keeps going in a straight line.
 pub fn pixel(coords: &Coords, p: &(f64, f64)) -> (f64, f64) {
-    let (x, y) = coords.translate(p);
-    (f64::from(x), f64::from(y))
+    let (xr, yr) = (coords.get_x_range(), coords.get_y_range());
+    // The pixel ends of each axis, in plotters' orientation (the data range's start first).
+    let (x0, y0) = coords.translate(&(xr.start, yr.start));
+    let (x1, y1) = coords.translate(&(xr.end, yr.end));
+    (
+        map(p.0, (xr.start, xr.end), (x0, x1)),
+        map(p.1, (yr.start, yr.end), (y0, y1)),
+    )
+}
+
+/// `RangedCoordf64::map` of plotters 0.3 without the final conversion to i32.
+#[allow(clippy::float_cmp)]
+fn map(v: f64, range: (f64, f64), limit: (i32, i32)) -> f64 {
+    if range.1 == range.0 {
+        return f64::from((limit.1 - limit.0) / 2);
+    }
+    let logic = (v - range.0) / (range.1 - range.0);
+    let actual = limit.1 - limit.0;
+    if actual == 0 {
+        return f64::from(limit.1);
+    }
+    if logic.is_infinite() {
+        return f64::from(if logic.is_sign_positive() {
+            limit.1
+        } else {
+            limit.0
+        });
+    }
+    if actual > 0 {
+        f64::from(limit.0) + (f64::from(actual) * logic + 1e-3).floor()
+    } else {
+        f64::from(limit.0) + (f64::from(actual) * logic - 1e-3).ceil()
+    }
 }
 
 /// Draw the grid, the left and bottom axes with tick marks, and the tick labels of the
@@ -150,4 +184,39 @@ pub fn chart<'a, DB: DrawingBackend>(
         .y_label_area_size(surface.ipx(margins.left))
         .build_cartesian_2d(x, y)
         .map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A chart's mapping as plotters builds it: y pixels run bottom to top.
+    fn coords() -> Coords {
+        // A reversed pixel range on purpose: plotters' y runs from the bottom up.
+        let y_pixels = std::ops::Range {
+            start: 434,
+            end: 12,
+        };
+        Cartesian2d::new(-3.0..3.0, -2.5..4.5, (52..486, y_pixels))
+    }
+
+    #[test]
+    fn pixel_is_plotters_mapping_inside_and_keeps_going_far_outside() {
+        let c = coords();
+        for i in 0..=200 {
+            for j in 0..=50 {
+                let p = (
+                    -3.5 + 7.0 * f64::from(i) / 200.0,
+                    -3.0 + 8.0 * f64::from(j) / 50.0,
+                );
+                let (x, y) = c.translate(&p);
+                assert_eq!(pixel(&c, &p), (f64::from(x), f64::from(y)), "{p:?}");
+            }
+        }
+        // Where plotters' i32 arithmetic would overflow, the mapping stays a straight line.
+        let far = pixel(&c, &(3e9, -3e9));
+        let farther = pixel(&c, &(6e9, -6e9));
+        assert!(far.0 > 1e11 && far.1 > 1e11, "{far:?}");
+        assert!((farther.0 / far.0 - 2.0).abs() < 1e-6 && (farther.1 / far.1 - 2.0).abs() < 1e-6);
+    }
 }

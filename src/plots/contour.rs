@@ -136,6 +136,70 @@ fn may_cross(view: &View, a: (f64, f64), b: (f64, f64)) -> bool {
         && a.1.min(b.1) <= view.1.hi
 }
 
+/// Samples per knot span of the reference before it is refined where it is in view.
+const REFERENCE_COARSE: usize = 64;
+/// Length of a drawn piece of the reference in view, backing-store px (about: a coarse
+/// piece is divided in equal steps of the curve parameter).
+const REFERENCE_PIECE: f64 = 2.0;
+
+/// The reference contour in `view` as polylines in [`UNIT`], `per_unit` backing-store
+/// pixels per unit: every knot span is sampled from its start to its end (so a corner at
+/// a knot, as the heart and the star have, is a vertex and not cut off by a chord), then
+/// each coarse piece that may be in view is refined into pieces of about
+/// [`REFERENCE_PIECE`] px. A piece's arc stays within about its chord's length of the
+/// chord, so the view is grown by that length for the test. The rest is left out.
+pub fn reference_in(curve: &Nurbs, view: &View, per_unit: f64) -> Vec<Vec<(f64, f64)>> {
+    let at = |u: f64| {
+        let p = curve.point(u);
+        (p.x * PER_METRE, p.y * PER_METRE)
+    };
+    let mut lines: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut open = false;
+    for (a, b) in curve.spans() {
+        let mut u0 = a;
+        let mut p0 = at(a);
+        for k in 1..=REFERENCE_COARSE {
+            let u1 = if k == REFERENCE_COARSE {
+                b
+            } else {
+                a + (b - a) * (k as f64 / REFERENCE_COARSE as f64)
+            };
+            let p1 = at(u1);
+            let len = (p1.0 - p0.0).hypot(p1.1 - p0.1);
+            let grown = (
+                Span::new(view.0.lo - len, view.0.hi + len),
+                Span::new(view.1.lo - len, view.1.hi + len),
+            );
+            if may_cross(&grown, p0, p1) {
+                let n = (len * per_unit / REFERENCE_PIECE).ceil();
+                let n = if n.is_finite() {
+                    n.clamp(1.0, 4096.0) as usize
+                } else {
+                    1
+                };
+                if !open {
+                    lines.push(vec![p0]);
+                }
+                if let Some(line) = lines.last_mut() {
+                    for j in 1..=n {
+                        line.push(if j == n {
+                            p1
+                        } else {
+                            at(u0 + (u1 - u0) * (j as f64 / n as f64))
+                        });
+                    }
+                }
+                open = true;
+            } else {
+                open = false;
+            }
+            u0 = u1;
+            p0 = p1;
+        }
+    }
+    lines
+}
+
 /// Samples of `trace` between the drawn points: at most [`MAX_SEGMENTS`] over the samples
 /// that lie in `view`, so that a zoomed-in view draws its part of the path in full detail.
 fn step_in(trace: &Trace, k: f64, view: &View) -> usize {
@@ -299,17 +363,14 @@ fn draw_data(
             dash: Some((surface.px(5.0), surface.px(4.0))),
         },
     );
-    let reference: Vec<(f64, f64)> = scene
-        .curve
-        .sample(600)
-        .iter()
-        .map(|p| (p.x * PER_METRE, p.y * PER_METRE))
-        .collect();
+    // Backing-store pixels per data unit (equal on both axes).
+    let per_unit = surface.px(area(surface).width) / view.0.len();
+    let reference = reference_in(scene.curve, &view, per_unit);
     // Straight on the canvas: plotters' elements clamp every point into the plot area,
     // which in a zoomed view would run the parts out of view along its edges.
     strokes::polylines(
         ctx,
-        [reference.iter().map(px)],
+        reference.iter().map(|line| line.iter().map(px)),
         &Pen {
             color: css(pal.reference),
             width: f64::from(surface.upx(5.0)),
@@ -517,5 +578,46 @@ mod tests {
         let away = (Span::new(50.0, 51.0), Span::new(50.0, 51.0));
         assert!(path_of(&t, 1.0, &away).is_empty());
         assert!(error_runs(&t, 1.0, 4e-5, &away).is_empty());
+    }
+
+    #[test]
+    fn the_reference_keeps_its_corners_and_is_fine_where_zoomed_in() {
+        use xytune_core::nurbs::ContourPreset;
+        let heart = ContourPreset::Heart.curve();
+        // The heart's double knot at u = 0.5 is a corner: a vertex of every drawing of it.
+        let corner = heart.point(0.5);
+        let corner = (corner.x * PER_METRE, corner.y * PER_METRE);
+        let whole = (Span::new(-4.0, 4.0), Span::new(-4.0, 4.0));
+        let lines = reference_in(&heart, &whole, 60.0);
+        let points: Vec<(f64, f64)> = lines.iter().flatten().copied().collect();
+        assert!(points.contains(&corner), "the corner is drawn");
+        assert!(
+            points.len() < 3000,
+            "{} points for the whole heart",
+            points.len()
+        );
+        // 100 µm around the corner at 400 px across: pieces of at most 2 px there.
+        let view = (
+            Span::new(corner.0 - 0.005, corner.0 + 0.005),
+            Span::new(corner.1 - 0.005, corner.1 + 0.005),
+        );
+        let per_unit = 400.0 / 0.01;
+        let lines = reference_in(&heart, &view, per_unit);
+        assert!(lines.iter().flatten().any(|&p| p == corner));
+        for line in &lines {
+            for w in line.windows(2) {
+                if in_view(&view, w[0]) || in_view(&view, w[1]) {
+                    let d = (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1) * per_unit;
+                    // Equal steps of the parameter, so about the piece length, not exactly.
+                    assert!(d <= REFERENCE_PIECE * 1.1, "a {d:.2} px piece in view");
+                }
+            }
+        }
+        let n: usize = lines.iter().map(Vec::len).sum();
+        // The coarse pieces that meet the view (here four, about 2000 px long) are refined.
+        assert!(
+            n < 20_000,
+            "only the part near the view is refined: {n} points"
+        );
     }
 }
