@@ -662,6 +662,18 @@ test('the browser and the native command give bit-identical metrics for the same
     assert.equal(Number(await page.getAttribute('[data-testid=metric-ate]', 'data-value')), native.ate_um, `${preset}: the worker's ATE`);
     if (preset === 'robustness') robust.ate = native.ate_um;
     if (preset === 'robustness-ccc') {
+      // The whole trace of the worker's run, not only its ATE, equals the native one to the
+      // bit (each CSV writes shortest round-trip numbers, so equal numbers are equal bits).
+      const nativeCsv = path.join(ARTIFACTS, 'native-robustness-ccc.csv');
+      execFileSync(bin, ['sim', '--scenario', token, '--csv', nativeCsv], { encoding: 'utf8' });
+      const rows = (f) => fs.readFileSync(f, 'utf8').trim().split('\n');
+      const [nat, web] = [rows(nativeCsv), rows(await download(page, 'export-csv'))];
+      assert.equal(web[0], nat[0], 'same columns');
+      assert.equal(web.length, nat.length, 'same samples');
+      for (let i = 1; i < nat.length; i++) {
+        const [a, b] = [nat[i].split(',').map(Number), web[i].split(',').map(Number)];
+        assert.deepEqual(b, a, `row ${i}`);
+      }
       // The cross-coupled gains are in the controller panel; both set to 0, the run is the
       // robustness preset's to the bit.
       assert.notEqual(native.ate_um, robust.ate, 'cross-coupling changes the run');
