@@ -19,7 +19,7 @@ use xytune_core::scenario::{ControllerKind, Scenario};
 use xytune_core::sim::Trace;
 
 use crate::diagnose;
-use crate::plots::transform::{Span, TimeWindow};
+use crate::plots::transform::{TimeWindow, View};
 use crate::runner::{self, Outcome, Scores};
 use crate::url;
 
@@ -541,10 +541,10 @@ pub struct AppState {
     /// Selected control point.
     pub selected_point: RwSignal<Option<usize>>,
     /// Contour view ranges frozen while a point is dragged (cm).
-    pub frozen_view: RwSignal<Option<(Span, Span)>>,
+    pub frozen_view: RwSignal<Option<View>>,
     /// The contour plot's zoom: the view ranges the user chose (cm; `None` = fit the
     /// contour). A view setting, not part of the scenario: a new scenario fits again.
-    pub contour_view: RwSignal<Option<(Span, Span)>>,
+    pub contour_view: RwSignal<Option<View>>,
     /// Tracking-error exaggeration of the actual path on the contour plot.
     pub exaggeration: RwSignal<f64>,
     /// Explicit theme choice (`None` = follow the system).

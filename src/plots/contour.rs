@@ -44,7 +44,7 @@ pub struct ContourScene<'a> {
     pub selected: Option<usize>,
     /// Fixed view ranges ([`UNIT`]): the user's zoom, or the view frozen while a point is
     /// dragged (`None`: fit the contour).
-    pub view: Option<(Span, Span)>,
+    pub view: Option<View>,
     /// Colours.
     pub palette: &'a Palette,
 }
@@ -69,7 +69,7 @@ pub fn points_shown(curve: &Nurbs) -> Vec<(f64, f64)> {
 }
 
 /// View ranges ([`UNIT`]) showing the whole curve and its control polygon with equal scale.
-pub fn fit_view(curve: &Nurbs, area: PixelRect) -> (Span, Span) {
+pub fn fit_view(curve: &Nurbs, area: PixelRect) -> View {
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
         f64::NEG_INFINITY,
@@ -123,17 +123,17 @@ pub fn shown_point(trace: &Trace, i: usize, k: f64) -> (f64, f64) {
     )
 }
 
-/// Whether `p` lies in `view` (edges included).
-fn in_view(view: &View, p: (f64, f64)) -> bool {
-    p.0 >= view.0.lo && p.0 <= view.0.hi && p.1 >= view.1.lo && p.1 <= view.1.hi
-}
-
 /// Whether the segment `a`–`b` may cross `view` (its bounding box meets the view).
 fn may_cross(view: &View, a: (f64, f64), b: (f64, f64)) -> bool {
     a.0.max(b.0) >= view.0.lo
         && a.0.min(b.0) <= view.0.hi
         && a.1.max(b.1) >= view.1.lo
         && a.1.min(b.1) <= view.1.hi
+}
+
+/// Whether `p` lies in `view` (edges included).
+fn in_view(view: &View, p: (f64, f64)) -> bool {
+    may_cross(view, p, p)
 }
 
 /// Samples per knot span of the reference before it is refined where it is in view.
@@ -209,27 +209,47 @@ fn step_in(trace: &Trace, k: f64, view: &View) -> usize {
     visible.div_ceil(MAX_SEGMENTS).max(1)
 }
 
-/// The path of `trace` in `view`, as polylines: every [`step_in`]-th sample and the last,
-/// without the segments that lie wholly outside the view.
-fn path_of(trace: &Trace, k: f64, view: &View) -> Vec<Vec<(f64, f64)>> {
+/// One drawn segment of a trace's path: samples `i..=j`, from `a` to `b` ([`UNIT`]);
+/// `joined` when it continues the segment before it (none was left out between them).
+#[derive(Debug, Clone, Copy)]
+struct Segment {
+    i: usize,
+    j: usize,
+    a: (f64, f64),
+    b: (f64, f64),
+    joined: bool,
+}
+
+/// The segments of the path of `trace` in `view`: every [`step_in`]-th sample and the
+/// last, without the segments that lie wholly outside the view.
+fn segments_in(trace: &Trace, k: f64, view: &View) -> Vec<Segment> {
     let n = trace.len();
     let step = step_in(trace, k, view);
-    let mut lines: Vec<Vec<(f64, f64)>> = Vec::new();
-    let mut open = false;
+    let mut out = Vec::new();
+    let mut joined = false;
     let mut i = 0;
     while i + 1 < n {
         let j = (i + step).min(n - 1);
         let (a, b) = (shown_point(trace, i, k), shown_point(trace, j, k));
         if may_cross(view, a, b) {
-            match lines.last_mut() {
-                Some(line) if open => line.push(b),
-                _ => lines.push(vec![a, b]),
-            }
-            open = true;
+            out.push(Segment { i, j, a, b, joined });
+            joined = true;
         } else {
-            open = false;
+            joined = false;
         }
         i = j;
+    }
+    out
+}
+
+/// The path of `trace` in `view`, as polylines (see [`segments_in`]).
+fn path_of(trace: &Trace, k: f64, view: &View) -> Vec<Vec<(f64, f64)>> {
+    let mut lines: Vec<Vec<(f64, f64)>> = Vec::new();
+    for s in segments_in(trace, k, view) {
+        match lines.last_mut() {
+            Some(line) if s.joined => line.push(s.b),
+            _ => lines.push(vec![s.a, s.b]),
+        }
     }
     lines
 }
@@ -237,28 +257,19 @@ fn path_of(trace: &Trace, k: f64, view: &View) -> Vec<Vec<(f64, f64)>> {
 /// Colour levels of the error-coloured actual path.
 pub const ERROR_LEVELS: usize = 32;
 
-/// The actual path in `view` in at most [`MAX_SEGMENTS`] segments (see [`step_in`]), each
+/// The actual path in `view` in at most [`MAX_SEGMENTS`] segments (see [`segments_in`]), each
 /// given the colour level of the largest tracking error it covers (relative to
 /// `error_max`, in [`ERROR_LEVELS`] levels, 0 the smallest), with consecutive segments of
 /// one level joined into one polyline; segments wholly outside the view are left out.
 /// [`draw`] strokes all polylines of a level as one path.
 pub fn error_runs(t: &Trace, k: f64, error_max: f64, view: &View) -> Vec<(Vec<(f64, f64)>, usize)> {
-    let n = t.len();
-    let step = step_in(t, k, view);
     let emax = error_max.max(f64::MIN_POSITIVE);
     let top = (ERROR_LEVELS - 1) as f64;
     let mut runs: Vec<(Vec<(f64, f64)>, usize)> = Vec::new();
-    let mut open = false;
-    let mut i = 0;
-    while i + 1 < n {
-        let j = (i + step).min(n - 1);
-        let (a, b) = (shown_point(t, i, k), shown_point(t, j, k));
-        if !may_cross(view, a, b) {
-            open = false;
-            i = j;
-            continue;
-        }
-        let e = (i..=j).map(|m| t.ex[m].hypot(t.ey[m])).fold(0.0, f64::max);
+    for s in segments_in(t, k, view) {
+        let e = (s.i..=s.j)
+            .map(|m| t.ex[m].hypot(t.ey[m]))
+            .fold(0.0, f64::max);
         let x = e / emax;
         let level = if x.is_finite() {
             (x.clamp(0.0, 1.0) * top).round() as usize
@@ -266,11 +277,9 @@ pub fn error_runs(t: &Trace, k: f64, error_max: f64, view: &View) -> Vec<(Vec<(f
             0
         };
         match runs.last_mut() {
-            Some((points, l)) if open && *l == level => points.push(b),
-            _ => runs.push((vec![a, b], level)),
+            Some((points, l)) if s.joined && *l == level => points.push(s.b),
+            _ => runs.push((vec![s.a, s.b], level)),
         }
-        open = true;
-        i = j;
     }
     runs
 }
