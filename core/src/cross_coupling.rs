@@ -50,7 +50,7 @@ impl CrossCoupling {
     /// the direction of travel), or `None` without a path direction.
     pub fn contour_error(x: &ContourState) -> Option<f64> {
         let n = normal(x.vel_ref)?;
-        Some(n[0] * (x.pos_ref[0] - x.pos[0]) + n[1] * (x.pos_ref[1] - x.pos[1]))
+        Some(across(n, x.pos_ref, x.pos))
     }
 
     /// The correction currents of the two axes, A, for nominal `b = K_t/M` per axis
@@ -59,13 +59,16 @@ impl CrossCoupling {
         let Some(n) = normal(x.vel_ref) else {
             return [0.0; 2];
         };
-        let e = [x.pos_ref[0] - x.pos[0], x.pos_ref[1] - x.pos[1]];
-        let ed = [x.vel_ref[0] - x.vel[0], x.vel_ref[1] - x.vel[1]];
-        let eps = n[0] * e[0] + n[1] * e[1];
-        let eps_dot = n[0] * ed[0] + n[1] * ed[1];
+        let eps = across(n, x.pos_ref, x.pos);
+        let eps_dot = across(n, x.vel_ref, x.vel);
         let a = self.kp * eps + self.kd * eps_dot;
         [n[0] * a / b[0], n[1] * a / b[1]]
     }
+}
+
+/// The component of `reference − actual` along `n`.
+fn across(n: [f64; 2], reference: [f64; 2], actual: [f64; 2]) -> f64 {
+    n[0] * (reference[0] - actual[0]) + n[1] * (reference[1] - actual[1])
 }
 
 /// The unit normal (−t_y, t_x) of the direction `v`, if it has one.
