@@ -168,7 +168,7 @@ pub fn Header() -> impl IntoView {
                     <circle cx="16" cy="11.6" r="2.6" class="logo-dot"></circle>
                 </svg>
                 <div class="brand-text">
-                    <span class="brand-name">"xytune"</span>
+                    <h1 class="brand-name">"xytune"</h1>
                     <span class="brand-sub">"XY-stage controller tuning"</span>
                 </div>
             </div>

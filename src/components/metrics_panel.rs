@@ -42,7 +42,9 @@ pub fn MetricsPanel() -> impl IntoView {
                     {move || st.slow.get().then_some("updating…")}
                 </span>
             </div>
-            <div class="metrics-grid" class:updating=move || st.slow.get()>
+            // A description list: each index's name (dt) and its value with the difference
+            // to the baseline (dd), which is how a screen reader pairs them.
+            <dl class="metrics-grid" class:updating=move || st.slow.get()>
                 {INDICES
                     .iter()
                     .map(|ix| {
@@ -62,21 +64,18 @@ pub fn MetricsPanel() -> impl IntoView {
                         let exact = move || shown.get().map(|m| ix.value(&m).to_string()).unwrap_or_default();
                         view! {
                             <div class="metric" title=ix.help>
-                                <span class="metric-label" id=format!("ml-{}", ix.id)>{ix.label}</span>
-                                <span
-                                    class="metric-value"
-                                    data-testid=format!("metric-{}", ix.id)
-                                    data-value=exact
-                                    aria-labelledby=format!("ml-{}", ix.id)
-                                >
-                                    {value}
-                                </span>
-                                {delta}
+                                <dt class="metric-label">{ix.label}</dt>
+                                <dd>
+                                    <span class="metric-value" data-testid=format!("metric-{}", ix.id) data-value=exact>
+                                        {value}
+                                    </span>
+                                    {delta}
+                                </dd>
                             </div>
                         }
                     })
                     .collect_view()}
-            </div>
+            </dl>
         </section>
     }
 }

@@ -4,7 +4,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { serveDist } from './serve.mjs';
-import { launch, inkedPixels, prepareHeavyEdit, ARTIFACTS } from './browser.mjs';
+import { launch, inkedPixels, prepareHeavyEdit, axeViolations, ARTIFACTS } from './browser.mjs';
 import { decodeToken, encodeToken, tokenOf } from './token.mjs';
 
 const UM = /^\d+\.\d{2} µm$/;
@@ -593,7 +593,7 @@ test('paper comparison and a pinned baseline', async () => {
   await page.close();
 });
 
-test('dark theme, laptop width and accessible names', async () => {
+test('dark theme and laptop width', async () => {
   const { page, errors } = await open('', { clearStorage: true });
   await page.keyboard.press('Tab');
   assert.equal(await page.evaluate(() => document.activeElement.className), 'skip-link', 'the skip link comes first');
@@ -613,17 +613,49 @@ test('dark theme, laptop width and accessible names', async () => {
   assert.ok((await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth)) <= 0);
   await page.screenshot({ path: path.join(ARTIFACTS, 'narrow-1024.png'), fullPage: true });
 
-  const unnamed = await page.evaluate(() => [...document.querySelectorAll('input, select, button')]
-    .filter((el) => !el.closest('[hidden]') && el.type !== 'hidden')
-    .filter((el) => {
-      const byLabel = el.labels && [...el.labels].some((l) => l.textContent.trim());
-      return !(byLabel || el.getAttribute('aria-label') || el.getAttribute('aria-labelledby')
-        || (el.tagName === 'BUTTON' && el.textContent.trim()) || el.getAttribute('aria-hidden') === 'true');
-    })
-    .map((el) => el.outerHTML.slice(0, 80)));
-  assert.deepEqual(unnamed, [], 'every control has an accessible name');
   assert.deepEqual(errors, []);
   await page.close();
+});
+
+test('axe-core finds no accessibility violations in either theme, any tab, a comparison or an error', async () => {
+  const { page, errors } = await open('', { clearStorage: true });
+  const found = {};
+  const audit = async (state, on = page) => {
+    await settled(on);
+    const v = await axeViolations(on);
+    if (v.length) found[state] = v;
+  };
+  for (const tab of ['controller', 'plant', 'disturbance', 'run']) {
+    await page.click(`[data-testid=tab-${tab}]`);
+    await audit(`light, ${tab} tab`);
+  }
+  // The point editor with a point selected (its nudge buttons enabled).
+  await page.click('[data-testid=tab-controller]');
+  const p = await handle(page, 2);
+  await page.mouse.click(p.x, p.y);
+  await page.click('[data-testid=paper-compare]');
+  await page.waitForSelector('[data-testid=paper-table]');
+  await page.click('[data-testid=pin-baseline]');
+  await page.waitForSelector('[data-testid=baseline-table]');
+  await page.fill('[data-testid="field-gains.cmac.c1"]', '100');
+  await page.press('[data-testid="field-gains.cmac.c1"]', 'Enter');
+  await page.waitForSelector('[data-testid=delta-ate]');
+  await audit('light, paper comparison and baseline with deltas');
+  await page.click('[data-testid=theme-toggle]');
+  assert.equal(await page.getAttribute('html', 'data-theme'), 'dark');
+  await page.waitForTimeout(150);
+  await audit('dark, paper comparison and baseline with deltas');
+  await page.close();
+  // A rejected link: the banner over the default scenario.
+  const { page: bad, errors: badErrors } = await open('#s=xy1.%%%not-base64', { clearStorage: true });
+  await bad.waitForSelector('[data-testid=error-banner]');
+  await audit('light, error banner', bad);
+  // The audit can fail: an input without a label is a violation it reports.
+  await bad.evaluate(() => document.querySelector('main, body').append(document.createElement('input')));
+  assert.match((await axeViolations(bad)).join('\n'), /^label: /m, 'axe reports an unlabelled input');
+  await bad.close();
+  assert.deepEqual(found, {}, 'axe violations by state');
+  assert.deepEqual([...errors, ...badErrors], []);
 });
 
 /** The native `xytune` binary built by `make test`'s native stage (or a release build). */

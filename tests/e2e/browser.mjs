@@ -50,3 +50,24 @@ export async function prepareHeavyEdit(page) {
     requestAnimationFrame(tick);
   });
 }
+
+/** The WCAG 2.x A/AA rules and axe's best practices: what the dashboard is held to. */
+const AXE_TAGS = ['wcag2a', 'wcag2aa', 'wcag21a', 'wcag21aa', 'wcag22aa', 'best-practice'];
+const AXE_SOURCE = path.resolve('node_modules/axe-core/axe.min.js');
+
+/**
+ * Run axe-core (Deque's accessibility engine, from node_modules) on the page as it is now:
+ * its violations as `id: help (selectors of the first nodes)` strings, empty when it finds
+ * none. The canvases' pixels are not judged (axe reads the DOM): their names and roles are.
+ */
+export async function axeViolations(page) {
+  if (!(await page.evaluate(() => typeof window.axe === 'object'))) {
+    await page.addScriptTag({ content: fs.readFileSync(AXE_SOURCE, 'utf8') });
+  }
+  const violations = await page.evaluate(
+    (tags) => window.axe.run(document, { runOnly: { type: 'tag', values: tags } }).then((r) => r.violations
+      .map((v) => ({ id: v.id, help: v.help, nodes: v.nodes.map((n) => n.target.join(' ')) }))),
+    AXE_TAGS,
+  );
+  return violations.map((v) => `${v.id}: ${v.help} (${v.nodes.slice(0, 3).join(', ')}${v.nodes.length > 3 ? ', …' : ''})`);
+}
