@@ -2,7 +2,7 @@
 //! drag points with mouse, pen or touch (pointer events), double-click to add a point, the
 //! keyboard to select, move, add and remove; the actual path coloured by tracking error.
 //! Wheel, buttons or keys zoom (down to a few µm across, to see the path's error at the
-//! scale it has) and dragging the background pans.
+//! scale it has), dragging the background pans, and two fingers pinch and pan together.
 
 use leptos::html;
 use leptos::prelude::*;
@@ -16,7 +16,7 @@ use crate::plots::palette::{error_gradient_css, error_scale, Palette};
 use crate::plots::surface::pointer_in;
 use crate::plots::surface::{self, Surface};
 use crate::plots::transform::{
-    fit_equal_aspect, pan_view, zoom_view, PlotTransform, View, ViewLimits,
+    fit_equal_aspect, pan_view, pinch_view, zoom_view, PlotTransform, View, ViewLimits,
 };
 use crate::state::AppState;
 
@@ -53,6 +53,26 @@ struct Pan {
     /// Data units per CSS pixel.
     scale: f64,
     moved: bool,
+}
+
+/// A two-finger pinch of the view: the fingers and the view when the second came down.
+#[derive(Debug, Clone, Copy)]
+struct Pinch {
+    ids: [i32; 2],
+    from: [(f64, f64); 2],
+    view: View,
+    /// Data units per CSS pixel.
+    scale: f64,
+    /// The data point under the fingers' midpoint.
+    anchor: (f64, f64),
+}
+
+/// Where each finger on the canvas is now (pointer id, CSS pixels).
+type Touches = Vec<(i32, (f64, f64))>;
+
+/// The position of finger `id`, if it is down.
+fn touch_at(touches: &Touches, id: i32) -> Option<(f64, f64)> {
+    touches.iter().find(|t| t.0 == id).map(|t| t.1)
 }
 
 /// Distance from `p` to the segment `a`–`b` (any units).
@@ -104,6 +124,8 @@ pub fn ContourEditor() -> impl IntoView {
     let surf = StoredValue::new(None::<Surface>);
     let dragging = StoredValue::new(None::<usize>);
     let panning = StoredValue::new(None::<Pan>);
+    let touches = StoredValue::new(Touches::new());
+    let pinching = StoredValue::new(None::<Pinch>);
     let hover = RwSignal::new(false);
 
     let scale = Memo::new(move |_| {
@@ -254,6 +276,36 @@ pub fn ContourEditor() -> impl IntoView {
             return;
         }
         let (px, py) = pointer_in(&ev, &el);
+        if ev.pointer_type() == "touch" {
+            touches.update_value(|t| {
+                // The first finger of a gesture starts afresh (a finger whose lifting was
+                // never reported is forgotten).
+                if ev.is_primary() {
+                    t.clear();
+                }
+                t.push((ev.pointer_id(), (px, py)));
+            });
+            let fingers = touches.get_value();
+            // A second finger pinches the view (unless the first is dragging a point).
+            if let ([a, b], None, Some(t)) = (&fingers[..], dragging.get_value(), current()) {
+                ev.prevent_default();
+                panning.set_value(None);
+                let from = [a.1, b.1];
+                let mid = (0.5 * (from[0].0 + from[1].0), 0.5 * (from[0].1 + from[1].1));
+                pinching.set_value(Some(Pinch {
+                    ids: [a.0, b.0],
+                    from,
+                    view: (t.x, t.y),
+                    scale: t.x_per_pixel(),
+                    anchor: t.to_data(mid.0, mid.1),
+                }));
+                let _ = el.set_pointer_capture(ev.pointer_id());
+                return;
+            }
+            if fingers.len() > 1 {
+                return;
+            }
+        }
         let radius = if ev.pointer_type() == "mouse" {
             10.0
         } else {
@@ -285,6 +337,23 @@ pub fn ContourEditor() -> impl IntoView {
             return;
         };
         let (px, py) = pointer_in(&ev, &el);
+        if ev.pointer_type() == "touch" {
+            let id = ev.pointer_id();
+            touches.update_value(|t| {
+                t.iter_mut()
+                    .filter(|t| t.0 == id)
+                    .for_each(|t| t.1 = (px, py))
+            });
+        }
+        if let Some(p) = pinching.get_value() {
+            let fingers = touches.get_value();
+            if let (Some(a), Some(b)) = (touch_at(&fingers, p.ids[0]), touch_at(&fingers, p.ids[1]))
+            {
+                let v = pinch_view(p.view, p.scale, p.anchor, p.from, [a, b], VIEW_LIMITS);
+                st.contour_view.set(Some(v));
+            }
+            return;
+        }
         if let Some(p) = panning.get_value() {
             let (dx, dy) = (px - p.px, py - p.py);
             if p.moved || dx.hypot(dy) > 3.0 {
@@ -312,6 +381,15 @@ pub fn ContourEditor() -> impl IntoView {
         }
     };
     let on_up = move |ev: leptos::ev::PointerEvent| {
+        let id = ev.pointer_id();
+        touches.update_value(|t| t.retain(|t| t.0 != id));
+        // Lifting either finger ends a pinch; the other does nothing until it is lifted.
+        if pinching.get_value().is_some_and(|p| p.ids.contains(&id)) {
+            pinching.set_value(None);
+            if let Some(el) = canvas.get_untracked() {
+                let _ = el.release_pointer_capture(id);
+            }
+        }
         if panning.get_value().is_some() {
             panning.set_value(None);
             if let Some(el) = canvas.get_untracked() {
@@ -484,7 +562,7 @@ pub fn ContourEditor() -> impl IntoView {
                 </span>
             </div>
             <p id="contour-help" class="hint">
-                "Drag a point to move it; double-click the polygon to add one; the wheel zooms and dragging the background pans. Keyboard: [ and ] select, arrows move 0.5 mm (Shift ×10, Alt ÷10), + inserts, Delete removes, i and o zoom, 0 fits."
+                "Drag a point to move it; double-click the polygon to add one; the wheel zooms and dragging the background pans (on a touch screen, two fingers pinch). Keyboard: [ and ] select, arrows move 0.5 mm (Shift ×10, Alt ÷10), + inserts, Delete removes, i and o zoom, 0 fits."
             </p>
             <div class="contour-legend">
                 <div

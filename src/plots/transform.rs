@@ -216,6 +216,48 @@ pub fn pan_view(view: View, dx: f64, dy: f64, limits: ViewLimits) -> View {
     (shift(view.0, dx), shift(view.1, dy))
 }
 
+/// A two-finger pinch: `start` is the view when the second finger came down, `per_pixel`
+/// its data units per CSS pixel and `anchor` the data point under the fingers' midpoint
+/// then; `from` and `to` are the two fingers' pixel positions then and now. The scale
+/// changes by the ratio of the fingers' distances (apart zooms in) about the anchor, and
+/// the anchor follows the midpoint as it moves: what is under the fingers stays under
+/// them, within `limits`. Fingers that started at one spot only pan; a position that is
+/// not a number leaves the view as it started.
+pub fn pinch_view(
+    start: View,
+    per_pixel: f64,
+    anchor: (f64, f64),
+    from: [(f64, f64); 2],
+    to: [(f64, f64); 2],
+    limits: ViewLimits,
+) -> View {
+    if !from
+        .iter()
+        .chain(&to)
+        .all(|p| p.0.is_finite() && p.1.is_finite())
+    {
+        return start;
+    }
+    let dist = |p: [(f64, f64); 2]| (p[1].0 - p[0].0).hypot(p[1].1 - p[0].1);
+    let mid = |p: [(f64, f64); 2]| (0.5 * (p[0].0 + p[1].0), 0.5 * (p[0].1 + p[1].1));
+    let (d0, d1) = (dist(from), dist(to));
+    let zoomed = if d0 > 0.0 && d1 > 0.0 {
+        zoom_view(start, d0 / d1, anchor, limits)
+    } else {
+        start
+    };
+    // The factor the limits allowed, so the pan below is in the zoomed view's pixels.
+    let f = zoomed.0.len() / start.0.len();
+    let scale = if f.is_finite() {
+        per_pixel * f
+    } else {
+        per_pixel
+    };
+    let ((x0, y0), (x1, y1)) = (mid(from), mid(to));
+    // Screen y grows downwards, data y upwards.
+    pan_view(zoomed, -(x1 - x0) * scale, (y1 - y0) * scale, limits)
+}
+
 /// The visible time window of the time plots.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TimeWindow {
@@ -365,6 +407,66 @@ mod tests {
         assert_eq!((far.0.mid(), far.1.mid()), (LIMITS.reach, -LIMITS.reach));
         assert!((far.0.len() - 8.0).abs() < 1e-9, "panning keeps the size");
         assert_eq!(pan_view(v, f64::NAN, 0.0, LIMITS), v);
+    }
+
+    #[test]
+    fn a_pinch_keeps_what_is_under_the_fingers_under_them() {
+        // 10 cm by 5 cm on 1000 × 500 px: 1e-4 m per pixel, data y = 0.05 − 1e-4·py.
+        let v = (Span::new(0.0, 0.1), Span::new(0.0, 0.05));
+        let per_px = 1e-4;
+        let to_data = |view: View, (px, py): (f64, f64)| {
+            let s = view.0.len() / 1000.0;
+            (view.0.lo + px * s, view.1.hi - py * s)
+        };
+        let from = [(400.0, 200.0), (600.0, 200.0)];
+        let anchor = to_data(v, (500.0, 200.0));
+        // Apart to twice the distance about a fixed midpoint: twice the zoom, same anchor.
+        let z = pinch_view(
+            v,
+            per_px,
+            anchor,
+            from,
+            [(300.0, 200.0), (700.0, 200.0)],
+            LIMITS,
+        );
+        assert!(
+            (z.0.len() - 0.05).abs() < 1e-15 && (z.1.len() - 0.025).abs() < 1e-15,
+            "{z:?}"
+        );
+        let (ax, ay) = to_data(z, (500.0, 200.0));
+        assert!((ax - anchor.0).abs() < 1e-15 && (ay - anchor.1).abs() < 1e-15);
+        // Together and moved: the anchor follows the midpoint to (250, 300) px.
+        let to = [(200.0, 300.0), (300.0, 300.0)];
+        let m = pinch_view(v, per_px, anchor, from, to, LIMITS);
+        assert!((m.0.len() - 0.2).abs() < 1e-15, "{m:?}");
+        let (ax, ay) = to_data(m, (250.0, 300.0));
+        assert!(
+            (ax - anchor.0).abs() < 1e-12 && (ay - anchor.1).abs() < 1e-12,
+            "{ax} {ay}"
+        );
+        // Fingers that started at one spot pan only; no spread keeps the scale exactly.
+        let p = pinch_view(v, per_px, anchor, [(5.0, 5.0); 2], [(15.0, 5.0); 2], LIMITS);
+        assert_eq!(p.0.len(), v.0.len());
+        assert!((p.0.lo + 1e-3).abs() < 1e-15, "{p:?}");
+        // A spread beyond the limits is held at them, and the pan uses the scale allowed.
+        let deep = pinch_view(
+            v,
+            per_px,
+            anchor,
+            from,
+            [(-1e9, 200.0), (1e9, 200.0)],
+            LIMITS,
+        );
+        assert!((deep.1.len() - LIMITS.min_side).abs() < 1e-15, "{deep:?}");
+        let nan = pinch_view(
+            v,
+            per_px,
+            anchor,
+            from,
+            [(f64::NAN, 0.0), (1.0, 1.0)],
+            LIMITS,
+        );
+        assert_eq!(nan, v);
     }
 
     #[test]

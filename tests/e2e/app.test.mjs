@@ -570,6 +570,56 @@ test('contour zoom and pan change the view, not the scenario; a drag in a zoomed
   await page.close();
 });
 
+test('two fingers pinch the contour view about them and pan it with them (touch through the browser)', async () => {
+  const { page, errors } = await open('', { clearStorage: true });
+  const hash0 = await page.evaluate(() => location.hash);
+  const box = await page.locator('[data-testid=contour-canvas]').boundingBox();
+  const handles = async () => (await page.getAttribute('[data-testid=contour-canvas]', 'data-handles'))
+    .split(';').map((h) => h.split(',').map(Number));
+  /** CSS px per cm: points 0 (2.5, 0) and 1 (2.5, 2.5) of the circle are 2.5 cm apart. */
+  const pxPerCm = async () => { const h = await handles(); return Math.abs(h[0][1] - h[1][1]) / 2.5; };
+  const cdp = await page.context().newCDPSession(page);
+  await cdp.send('Emulation.setTouchEmulationEnabled', { enabled: true, maxTouchPoints: 2 });
+  /** Two fingers from `a` to `b` (each [[x, y], [x, y]] in page px), in `steps` moves. */
+  const pinch = async (a, b, steps = 6) => {
+    const at = (k) => a.map(([x, y], i) => ({ x: x + (b[i][0] - x) * k / steps, y: y + (b[i][1] - y) * k / steps, id: i + 1 }));
+    await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: at(0) });
+    for (let k = 1; k <= steps; k++) await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: at(k) });
+    await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
+    await page.waitForTimeout(200);
+  };
+  // About a spot up and left of the circle's centre, away from every point (the
+  // background): fingers 80 px → 160 px apart.
+  const c = { x: box.x + box.width * 0.45, y: box.y + box.height * 0.35 };
+  assert.ok((await handles()).every(([x, y]) => Math.hypot(box.x + x - c.x, box.y + y - c.y) > 70), 'the fingers start on the background');
+  const scale0 = await pxPerCm();
+  const h0 = await handles();
+  await pinch([[c.x - 40, c.y], [c.x + 40, c.y]], [[c.x - 80, c.y], [c.x + 80, c.y]]);
+  const scale1 = await pxPerCm();
+  assert.ok(Math.abs(scale1 / scale0 - 2) < 0.03, `the pinch zoomed ×${(scale1 / scale0).toFixed(3)}`);
+  // What was under the fingers' midpoint is still there: each point moved away from it twice as far.
+  const h1 = await handles();
+  for (const i of [0, 1, 3]) {
+    const [x0, y0] = [h0[i][0] + box.x - c.x, h0[i][1] + box.y - c.y];
+    const [x1, y1] = [h1[i][0] + box.x - c.x, h1[i][1] + box.y - c.y];
+    assert.ok(Math.hypot(x1 - 2 * x0, y1 - 2 * y0) < 2, `point ${i}: ${[x0, y0]} → ${[x1, y1]}`);
+  }
+  assert.match(await text(page, 'contour-view'), /^[\d.]+ cm wide$/);
+  // Both fingers moved 30 px right and 20 px up together: a pan by as much, no zoom.
+  await pinch([[c.x - 50, c.y], [c.x + 50, c.y]], [[c.x - 20, c.y - 20], [c.x + 80, c.y - 20]]);
+  const h2 = await handles();
+  assert.ok(Math.abs((await pxPerCm()) / scale1 - 1) < 0.01, 'a pan keeps the scale');
+  for (const i of [0, 1, 3]) {
+    assert.ok(Math.hypot(h2[i][0] - h1[i][0] - 30, h2[i][1] - h1[i][1] + 20) < 1.5, `point ${i} panned with the fingers`);
+  }
+  assert.equal(await page.evaluate(() => location.hash), hash0, 'pinching does not change the scenario');
+  assert.equal(await page.evaluate(() => window.scrollY), 0, 'the page did not scroll or zoom');
+  await page.locator('.contour-card').screenshot({ path: path.join(ARTIFACTS, 'contour-pinch.png') });
+  await cdp.detach();
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test('paper comparison and a pinned baseline', async () => {
   const { page, errors } = await open('', { clearStorage: true });
   await page.click('[data-testid=paper-compare]');
