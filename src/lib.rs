@@ -10,6 +10,7 @@ pub mod components;
 pub mod csv;
 pub mod diagnose;
 pub mod fields;
+pub mod history;
 pub mod indices;
 pub mod io;
 pub mod plots;

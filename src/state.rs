@@ -19,6 +19,7 @@ use xytune_core::scenario::{ControllerKind, Scenario};
 use xytune_core::sim::Trace;
 
 use crate::diagnose;
+use crate::history::History;
 use crate::plots::transform::{TimeWindow, View};
 use crate::runner::{self, Outcome, Scores};
 use crate::url;
@@ -559,6 +560,8 @@ pub struct AppState {
     pub share_token: RwSignal<String>,
     /// Edit-to-redraw timing.
     pub timer: RedrawTimer,
+    /// Undo and redo of scenario changes.
+    pub history: RwSignal<History>,
 }
 
 impl AppState {
@@ -616,6 +619,7 @@ impl AppState {
             layout_tick: RwSignal::new(0),
             share_token: RwSignal::new(token),
             timer: RedrawTimer::new(),
+            history: RwSignal::new(History::default()),
         }
     }
 
@@ -632,7 +636,7 @@ impl AppState {
         }
         match next.validate() {
             Ok(()) => {
-                self.commit(next);
+                self.commit(next, Some(false));
                 true
             }
             Err(e) => {
@@ -664,11 +668,47 @@ impl AppState {
         self.selected_point.set(None);
         self.frozen_view.set(None);
         self.contour_view.set(None);
-        self.commit(next);
+        self.commit(next, Some(true));
         Ok(())
     }
 
-    fn commit(&self, next: Scenario) {
+    /// Go back one step of [`AppState::history`]; false when there is none.
+    pub fn undo(&self) -> bool {
+        let current = self.scenario.get_untracked();
+        let prev = self.history.try_update(|h| h.undo(&current)).flatten();
+        self.restore(prev, "Undone")
+    }
+
+    /// Redo the step undone last; false when there is none.
+    pub fn redo(&self) -> bool {
+        let current = self.scenario.get_untracked();
+        let next = self.history.try_update(|h| h.redo(&current)).flatten();
+        self.restore(next, "Redone")
+    }
+
+    /// Make `s` (from the history: it was valid) the scenario, without recording it.
+    fn restore(&self, s: Option<Scenario>, done: &str) -> bool {
+        let Some(s) = s else {
+            return false;
+        };
+        let points = s.contour.points.len();
+        if self
+            .selected_point
+            .get_untracked()
+            .is_some_and(|i| i >= points)
+        {
+            self.selected_point.set(None);
+        }
+        self.frozen_view.set(None);
+        self.say(format!("{done}: {}.", s.name));
+        self.commit(s, None);
+        true
+    }
+
+    /// Make `next` the scenario and run it. `record`: whether to record the change in the
+    /// history, as an edit (`Some(false)`) or a replacement of the whole scenario
+    /// (`Some(true)`); `None` for undo and redo themselves.
+    fn commit(&self, next: Scenario, record: Option<bool>) {
         if self
             .notice
             .with_untracked(|n| n.as_ref().is_some_and(|n| n.kind == NoticeKind::Edit))
@@ -677,6 +717,13 @@ impl AppState {
         }
         if self.scenario.with_untracked(|s| *s == next) {
             return;
+        }
+        if let Some(replaced) = record {
+            let now = now_ms();
+            self.scenario.with_untracked(|before| {
+                self.history
+                    .update(|h| h.record(before, &next, now, replaced));
+            });
         }
         let t0 = self.timer.edit_start();
         let generation = self.queue.with_value(|q| q.latest) + 1;
@@ -914,9 +961,25 @@ impl AppState {
         let resize = window_event_listener(leptos::ev::resize, move |_| {
             st.layout_tick.update(|n| *n = n.wrapping_add(1));
         });
+        // Ctrl+Z (⌘Z) undoes, Ctrl+Shift+Z or Ctrl+Y redoes, except in a text field, where
+        // they undo the typing as usual.
+        let keys = window_event_listener(leptos::ev::keydown, move |ev| {
+            if !(ev.ctrl_key() || ev.meta_key()) || ev.alt_key() || in_text_field(&ev) {
+                return;
+            }
+            let done = match ev.key().as_str() {
+                "z" | "Z" if !ev.shift_key() => st.undo(),
+                "z" | "Z" | "y" | "Y" => st.redo(),
+                _ => return,
+            };
+            if done {
+                ev.prevent_default();
+            }
+        });
         on_cleanup(move || {
             hash.remove();
             resize.remove();
+            keys.remove();
         });
     }
 
@@ -924,6 +987,29 @@ impl AppState {
     pub fn set_theme(&self, theme: Theme) {
         self.theme_choice.set(Some(theme));
         save_key(THEME_KEY, theme.id());
+    }
+}
+
+/// Whether `ev` is aimed at a field that edits text (its own undo applies there).
+fn in_text_field(ev: &web_sys::KeyboardEvent) -> bool {
+    use wasm_bindgen::JsCast as _;
+    let Some(el) = ev
+        .target()
+        .and_then(|t| t.dyn_into::<web_sys::Element>().ok())
+    else {
+        return false;
+    };
+    match el.tag_name().as_str() {
+        "TEXTAREA" => true,
+        "INPUT" => el.dyn_ref::<web_sys::HtmlInputElement>().is_some_and(|i| {
+            !matches!(
+                i.type_().as_str(),
+                "range" | "checkbox" | "radio" | "button"
+            )
+        }),
+        _ => el
+            .dyn_ref::<web_sys::HtmlElement>()
+            .is_some_and(|h| h.is_content_editable()),
     }
 }
 

@@ -185,6 +185,32 @@ pub fn Header() -> impl IntoView {
             <div class="topbar-actions">
                 <button
                     type="button"
+                    class="ghost"
+                    data-testid="undo"
+                    title="Undo the last change of the scenario (Ctrl+Z)"
+                    aria-keyshortcuts="Control+Z Meta+Z"
+                    disabled=move || st.history.with(|h| !h.can_undo())
+                    on:click=move |_| {
+                        st.undo();
+                    }
+                >
+                    "Undo"
+                </button>
+                <button
+                    type="button"
+                    class="ghost"
+                    data-testid="redo"
+                    title="Redo the change undone last (Ctrl+Shift+Z or Ctrl+Y)"
+                    aria-keyshortcuts="Control+Shift+Z Control+Y Meta+Shift+Z"
+                    disabled=move || st.history.with(|h| !h.can_redo())
+                    on:click=move |_| {
+                        st.redo();
+                    }
+                >
+                    "Redo"
+                </button>
+                <button
+                    type="button"
                     class="danger"
                     data-testid="reset"
                     title="Return to the preset of the current contour (reproduction conditions)"

@@ -153,6 +153,59 @@ test('dragging a control point updates the URL and the ATE; the link restores it
   await page.close();
 });
 
+test('undo and redo: a drag is one step, a gain another, a preset a third; the runs come back exactly', async () => {
+  const { page, errors } = await open('', { clearStorage: true });
+  const exact = async () => { await settled(page); return page.getAttribute('[data-testid=metric-ate]', 'data-value'); };
+  assert.ok(await page.isDisabled('[data-testid=undo]') && await page.isDisabled('[data-testid=redo]'));
+  const hash0 = await page.evaluate(() => location.hash);
+  const ate0 = await exact();
+  // A drag of point 1 in eight steps.
+  const p = await handle(page, 1);
+  await page.mouse.move(p.x, p.y);
+  await page.mouse.down();
+  for (let k = 1; k <= 8; k++) await page.mouse.move(p.x + 5 * k, p.y - 3 * k);
+  await page.mouse.up();
+  const hash1 = await settledFragment(page, hash0);
+  const ate1 = await exact();
+  // A gain typed in, after a pause (so that it cannot join the drag's step in any case).
+  await page.waitForTimeout(1100);
+  await page.fill('[data-testid="field-gains.cmac.c1"]', '120');
+  await page.press('[data-testid="field-gains.cmac.c1"]', 'Enter');
+  const hash2 = await settledFragment(page, hash1);
+  // Then the star preset.
+  await page.selectOption('[data-testid=preset-select]', 'star');
+  const hash3 = await settledFragment(page, hash2);
+  assert.ok(!(await page.isDisabled('[data-testid=undo]')));
+
+  // Undo with the button: the circle comes back with the gain and the dragged point.
+  await page.click('[data-testid=undo]');
+  assert.equal(await settledFragment(page, hash3), hash2);
+  assert.equal(await page.inputValue('[data-testid=preset-select]'), 'custom');
+  // Ctrl+Z in the gain's field is the field's own; on the page it undoes the gain.
+  await page.click('h1');
+  await page.keyboard.press('Control+z');
+  assert.equal(await settledFragment(page, hash2), hash1);
+  assert.equal(await page.inputValue('[data-testid="field-gains.cmac.c1"]'), '300');
+  assert.equal(await exact(), ate1, 'the run after the drag, to the last digit');
+  // The whole drag is one step.
+  await page.keyboard.press('Control+z');
+  assert.equal(await settledFragment(page, hash1), hash0);
+  assert.equal(await exact(), ate0, 'the opening run, to the last digit');
+  assert.ok(await page.isDisabled('[data-testid=undo]'), 'nothing more to undo');
+  // Redo twice (Ctrl+Shift+Z, Ctrl+Y), then a new edit drops what could still be redone.
+  await page.keyboard.press('Control+Shift+z');
+  assert.equal(await settledFragment(page, hash0), hash1);
+  await page.keyboard.press('Control+y');
+  assert.equal(await settledFragment(page, hash1), hash2);
+  assert.ok(!(await page.isDisabled('[data-testid=redo]')));
+  await page.fill('[data-testid="field-gains.cmac.eta"]', '90');
+  await page.press('[data-testid="field-gains.cmac.eta"]', 'Enter');
+  await settledFragment(page, hash2);
+  assert.ok(await page.isDisabled('[data-testid=redo]'), 'a new edit ends redo');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test('touch drags move a point too (touch input through the browser, not synthetic events)', async () => {
   const { page } = await open('', { clearStorage: true });
   const hash0 = await page.evaluate(() => location.hash);

@@ -1,0 +1,315 @@
+//! Undo and redo of scenario edits.
+//!
+//! Every change of the working scenario is a step, except that a run of changes to the same
+//! values in quick succession is one: a drag of a control point, a slider moved, a number
+//! typed digit by digit. Which values changed is found by comparing the scenario before
+//! and after as JSON (its leaf paths: `gains.cmac.c1`, `contour.points.3.0`, ...), so no
+//! editor has to say what it edits. A change of shape (a point added or removed) is always
+//! a step of its own, and so is a replacement of the whole scenario (preset, reset, import,
+//! link), so that undo brings back what was there before.
+//!
+//! Pure and clock-free: the caller passes the time of each change.
+
+use serde_json::Value;
+use xytune_core::scenario::Scenario;
+
+/// Steps kept; older ones are forgotten.
+pub const DEPTH: usize = 200;
+/// Changes to the same values at most this far apart (ms) are one step.
+pub const COALESCE_MS: f64 = 1000.0;
+
+/// What a change touched: the leaf paths whose values differ, or a change of shape.
+#[derive(Debug, Clone, PartialEq, Eq)]
+enum Touched {
+    /// These leaves changed value; nothing was added or removed.
+    Values(Vec<String>),
+    /// An array changed length, a field appeared or went: never merged with another.
+    Shape,
+}
+
+/// The leaves of `a` and `b` whose values differ, into `out`; `Err` on a change of shape.
+fn differences(a: &Value, b: &Value, path: &mut String, out: &mut Vec<String>) -> Result<(), ()> {
+    let mut descend = |key: &str, a: &Value, b: &Value, out: &mut Vec<String>| {
+        let len = path.len();
+        if !path.is_empty() {
+            path.push('.');
+        }
+        path.push_str(key);
+        let r = differences(a, b, path, out);
+        path.truncate(len);
+        r
+    };
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            if x.len() != y.len() || x.keys().any(|k| !y.contains_key(k)) {
+                return Err(());
+            }
+            for (k, v) in x {
+                descend(k, v, &y[k], out)?;
+            }
+            Ok(())
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            if x.len() != y.len() {
+                return Err(());
+            }
+            for (i, (v, w)) in x.iter().zip(y).enumerate() {
+                descend(&i.to_string(), v, w, out)?;
+            }
+            Ok(())
+        }
+        // A tagged enum switching variant (another controller kind, time law or switching
+        // function) changes its fields: a change of shape.
+        (Value::Object(_), _)
+        | (_, Value::Object(_))
+        | (Value::Array(_), _)
+        | (_, Value::Array(_)) => Err(()),
+        _ => {
+            if a != b {
+                out.push(path.clone());
+            }
+            Ok(())
+        }
+    }
+}
+
+/// What changed from `a` to `b`.
+fn touched(a: &Scenario, b: &Scenario) -> Touched {
+    // Through the JSON text: the page has that serializer and the `Value` parser already
+    // (`serde_json::to_value` would add 18 KB of wasm for the same tree).
+    let value = |s: &Scenario| serde_json::from_str::<Value>(&serde_json::to_string(s).ok()?).ok();
+    let (Some(x), Some(y)) = (value(a), value(b)) else {
+        return Touched::Shape;
+    };
+    let mut out = Vec::new();
+    match differences(&x, &y, &mut String::new(), &mut out) {
+        Ok(()) => Touched::Values(out),
+        Err(()) => Touched::Shape,
+    }
+}
+
+/// The last step recorded, while later changes may still join it.
+#[derive(Debug, Clone)]
+struct Open {
+    touched: Touched,
+    at_ms: f64,
+}
+
+/// The undo and redo stacks.
+#[derive(Debug, Clone, Default)]
+pub struct History {
+    /// Scenarios before each step, oldest first.
+    past: Vec<Scenario>,
+    /// Scenarios undone, the next to redo last.
+    future: Vec<Scenario>,
+    open: Option<Open>,
+}
+
+impl History {
+    /// Record that the scenario went from `before` to `after` at `now_ms` by an edit (or, with
+    /// `replaced`, by a replacement of the whole scenario). Clears what could be redone.
+    pub fn record(&mut self, before: &Scenario, after: &Scenario, now_ms: f64, replaced: bool) {
+        if before == after {
+            return;
+        }
+        let touched = if replaced {
+            Touched::Shape
+        } else {
+            touched(before, after)
+        };
+        self.future.clear();
+        let joins = self.open.as_ref().is_some_and(|o| {
+            o.touched == touched
+                && matches!(touched, Touched::Values(_))
+                && now_ms - o.at_ms <= COALESCE_MS
+                && now_ms >= o.at_ms
+        });
+        if !joins {
+            self.past.push(before.clone());
+            if self.past.len() > DEPTH {
+                self.past.remove(0);
+            }
+        }
+        self.open = Some(Open {
+            touched,
+            at_ms: now_ms,
+        });
+    }
+
+    /// The scenario to go back to from `current`, if any; `current` becomes redoable.
+    pub fn undo(&mut self, current: &Scenario) -> Option<Scenario> {
+        let prev = self.past.pop()?;
+        self.future.push(current.clone());
+        self.open = None;
+        Some(prev)
+    }
+
+    /// The scenario undone last, if any; `current` becomes undoable again.
+    pub fn redo(&mut self, current: &Scenario) -> Option<Scenario> {
+        let next = self.future.pop()?;
+        self.past.push(current.clone());
+        self.open = None;
+        Some(next)
+    }
+
+    /// Whether there is a step to undo.
+    pub fn can_undo(&self) -> bool {
+        !self.past.is_empty()
+    }
+
+    /// Whether there is a step to redo.
+    pub fn can_redo(&self) -> bool {
+        !self.future.is_empty()
+    }
+
+    /// Steps that can be undone.
+    pub fn depth(&self) -> usize {
+        self.past.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use xytune_core::presets;
+
+    fn with_c1(s: &Scenario, c1: f64) -> Scenario {
+        let mut s = s.clone();
+        s.gains.cmac.c1 = c1;
+        s
+    }
+
+    #[test]
+    fn quick_changes_to_one_value_are_one_step_others_are_not() {
+        let s0 = presets::reproduction();
+        let mut h = History::default();
+        // A slider moved: three changes of c1 within a second of each other.
+        let (s1, s2, s3) = (
+            with_c1(&s0, 310.0),
+            with_c1(&s0, 320.0),
+            with_c1(&s0, 330.0),
+        );
+        h.record(&s0, &s1, 0.0, false);
+        h.record(&s1, &s2, 400.0, false);
+        h.record(&s2, &s3, 1300.0, false);
+        assert_eq!(h.depth(), 1);
+        // Another value at once: a step of its own.
+        let mut s4 = s3.clone();
+        s4.gains.cmac.eta = 50.0;
+        h.record(&s3, &s4, 1400.0, false);
+        assert_eq!(h.depth(), 2);
+        // The same value again after a pause: another step.
+        let s5 = with_c1(&s4, 340.0);
+        h.record(&s4, &s5, 1500.0, false);
+        let s6 = with_c1(&s5, 350.0);
+        h.record(&s5, &s6, 2600.0, false);
+        assert_eq!(h.depth(), 4);
+        assert_eq!(h.undo(&s6), Some(s5.clone()));
+        assert_eq!(h.undo(&s5), Some(s4.clone()));
+        assert_eq!(h.undo(&s4), Some(s3.clone()));
+        assert_eq!(
+            h.undo(&s3),
+            Some(s0.clone()),
+            "the slider's moves undo at once"
+        );
+        assert_eq!(h.undo(&s0), None);
+    }
+
+    #[test]
+    fn a_drag_is_one_step_an_added_point_and_a_preset_are_their_own() {
+        let s0 = presets::reproduction();
+        let mut h = History::default();
+        let mut prev = s0.clone();
+        for k in 1..=20 {
+            let mut next = prev.clone();
+            next.contour.points[3][0] += 1e-4;
+            next.contour.points[3][1] -= 1e-4;
+            h.record(&prev, &next, 50.0 * k as f64, false);
+            prev = next;
+        }
+        assert_eq!(h.depth(), 1, "a drag of one point");
+        let mut more = prev.clone();
+        more.contour.points.push([0.0, 0.0]);
+        more.contour.weights.push(1.0);
+        h.record(&prev, &more, 1100.0, false);
+        let mut again = more.clone();
+        again.contour.points.push([0.0, 0.0]);
+        again.contour.weights.push(1.0);
+        h.record(&more, &again, 1150.0, false);
+        assert_eq!(h.depth(), 3, "each change of shape is a step");
+        let star = presets::robustness();
+        h.record(&again, &star, 1200.0, true);
+        let star2 = with_c1(&star, 1.0);
+        h.record(&star, &star2, 1210.0, false);
+        assert_eq!(
+            h.depth(),
+            5,
+            "a replacement is a step, and nothing joins it"
+        );
+        assert_eq!(h.undo(&star2), Some(star.clone()));
+        assert_eq!(h.undo(&star), Some(again.clone()));
+    }
+
+    #[test]
+    fn redo_replays_undone_steps_until_a_new_edit() {
+        let s0 = presets::reproduction();
+        let (s1, s2) = (with_c1(&s0, 1.0), with_c1(&s0, 2.0));
+        let mut h = History::default();
+        h.record(&s0, &s1, 0.0, false);
+        h.record(&s1, &s2, 5000.0, false);
+        assert!(!h.can_redo());
+        assert_eq!(h.undo(&s2), Some(s1.clone()));
+        assert_eq!(h.undo(&s1), Some(s0.clone()));
+        assert!(h.can_redo() && !h.can_undo());
+        assert_eq!(h.redo(&s0), Some(s1.clone()));
+        assert!(h.can_undo());
+        // An undo ends the open step: the next change of c1 does not join the old one.
+        let s3 = with_c1(&s1, 3.0);
+        h.record(&s1, &s3, 5100.0, false);
+        assert!(!h.can_redo(), "a new edit drops what could be redone");
+        assert_eq!(h.undo(&s3), Some(s1.clone()));
+        assert_eq!(h.undo(&s1), Some(s0));
+        // Recording no change records nothing.
+        let mut h = History::default();
+        h.record(&s1, &s1, 0.0, false);
+        assert!(!h.can_undo());
+    }
+
+    #[test]
+    fn the_oldest_steps_are_forgotten_beyond_the_depth() {
+        let s0 = presets::reproduction();
+        let mut h = History::default();
+        let mut prev = s0.clone();
+        for k in 0..DEPTH + 10 {
+            let next = with_c1(&prev, k as f64);
+            h.record(&prev, &next, 2000.0 * k as f64, false);
+            prev = next;
+        }
+        assert_eq!(h.depth(), DEPTH);
+        let mut last = prev;
+        while let Some(p) = h.undo(&last) {
+            last = p;
+        }
+        assert_eq!(last.gains.cmac.c1, 9.0, "the first ten steps are gone");
+    }
+
+    #[test]
+    fn switching_a_tagged_variant_is_a_change_of_shape() {
+        let s0 = presets::reproduction();
+        let mut s1 = s0.clone();
+        s1.time_law = xytune_core::timelaw::TimeLaw::Paper { period: 7.0 };
+        assert_eq!(
+            touched(&s0, &s1),
+            Touched::Values(vec!["time_law.period".into()])
+        );
+        let mut s2 = s0.clone();
+        s2.gains.cmac.switching = xytune_core::control::Switching::Sign;
+        assert_eq!(touched(&s0, &s2), Touched::Shape, "boundary layer → sign");
+        let mut v = with_c1(&s0, 1.0);
+        v.gains.cmac.eta = 2.0;
+        assert_eq!(
+            touched(&s0, &v),
+            Touched::Values(vec!["gains.cmac.c1".into(), "gains.cmac.eta".into()])
+        );
+    }
+}
