@@ -2,11 +2,12 @@
 //!
 //! Every change of the working scenario is a step, except that a run of changes to the same
 //! values in quick succession is one: a drag of a control point, a slider moved, a number
-//! typed digit by digit. Which values changed is found by comparing the scenario before
+//! typed digit by digit. Which numbers changed is found by comparing the scenario before
 //! and after as JSON (its leaf paths: `gains.cmac.c1`, `contour.points.3.0`, ...), so no
-//! editor has to say what it edits. A change of shape (a point added or removed) is always
-//! a step of its own, and so is a replacement of the whole scenario (preset, reset, import,
-//! link), so that undo brings back what was there before.
+//! editor has to say what it edits. A change of shape (a point added or removed) or of a
+//! choice (a preset, the controller kind, a name) is always a step of its own, and so is a
+//! replacement of the whole scenario (reset, import, link), so that undo brings back what
+//! was there before.
 //!
 //! Pure and clock-free: the caller passes the time of each change.
 
@@ -18,16 +19,18 @@ pub const DEPTH: usize = 200;
 /// Changes to the same values at most this far apart (ms) are one step.
 pub const COALESCE_MS: f64 = 1000.0;
 
-/// What a change touched: the leaf paths whose values differ, or a change of shape.
+/// What a change touched: the numbers that changed, or something that is a step of its own.
 #[derive(Debug, Clone, PartialEq, Eq)]
 enum Touched {
-    /// These leaves changed value; nothing was added or removed.
+    /// The numbers at these leaf paths changed; nothing else did.
     Values(Vec<String>),
-    /// An array changed length, a field appeared or went: never merged with another.
-    Shape,
+    /// An array changed length, a field appeared or went, a text or a choice changed:
+    /// never merged with another change.
+    Own,
 }
 
-/// The leaves of `a` and `b` whose values differ, into `out`; `Err` on a change of shape.
+/// The numeric leaves of `a` and `b` that differ, into `out`; `Err` on a change of shape,
+/// or of a leaf that is not a number.
 fn differences(a: &Value, b: &Value, path: &mut String, out: &mut Vec<String>) -> Result<(), ()> {
     let mut descend = |key: &str, a: &Value, b: &Value, out: &mut Vec<String>| {
         let len = path.len();
@@ -64,12 +67,14 @@ fn differences(a: &Value, b: &Value, path: &mut String, out: &mut Vec<String>) -
         | (_, Value::Object(_))
         | (Value::Array(_), _)
         | (_, Value::Array(_)) => Err(()),
-        _ => {
+        (Value::Number(_), Value::Number(_)) => {
             if a != b {
                 out.push(path.clone());
             }
             Ok(())
         }
+        _ if a == b => Ok(()),
+        _ => Err(()),
     }
 }
 
@@ -79,12 +84,12 @@ fn touched(a: &Scenario, b: &Scenario) -> Touched {
     // (`serde_json::to_value` would add 18 KB of wasm for the same tree).
     let value = |s: &Scenario| serde_json::from_str::<Value>(&serde_json::to_string(s).ok()?).ok();
     let (Some(x), Some(y)) = (value(a), value(b)) else {
-        return Touched::Shape;
+        return Touched::Own;
     };
     let mut out = Vec::new();
     match differences(&x, &y, &mut String::new(), &mut out) {
         Ok(()) => Touched::Values(out),
-        Err(()) => Touched::Shape,
+        Err(()) => Touched::Own,
     }
 }
 
@@ -113,7 +118,7 @@ impl History {
             return;
         }
         let touched = if replaced {
-            Touched::Shape
+            Touched::Own
         } else {
             touched(before, after)
         };
@@ -304,7 +309,21 @@ mod tests {
         );
         let mut s2 = s0.clone();
         s2.gains.cmac.switching = xytune_core::control::Switching::Sign;
-        assert_eq!(touched(&s0, &s2), Touched::Shape, "boundary layer → sign");
+        assert_eq!(touched(&s0, &s2), Touched::Own, "boundary layer → sign");
+        let mut s3 = s0.clone();
+        s3.name = "another".into();
+        assert_eq!(touched(&s0, &s3), Touched::Own, "a text");
+        // The controller kind is a choice: two within a second are two steps.
+        let pid = s0
+            .clone()
+            .with_controller(xytune_core::scenario::ControllerKind::PidFf);
+        let smc = pid
+            .clone()
+            .with_controller(xytune_core::scenario::ControllerKind::Smc);
+        let mut h = History::default();
+        h.record(&s0, &pid, 0.0, false);
+        h.record(&pid, &smc, 100.0, false);
+        assert_eq!(h.depth(), 2);
         let mut v = with_c1(&s0, 1.0);
         v.gains.cmac.eta = 2.0;
         assert_eq!(

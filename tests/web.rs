@@ -635,6 +635,76 @@ async fn contour_zoom_keys_change_the_view_and_keep_the_scenario() {
     assert_eq!(app.text("contour-view"), "whole contour", "a preset fits");
 }
 
+/// Press Ctrl+`key` (with Shift if `shift`) on the element `el`; the event bubbles.
+fn ctrl_key_on(el: &web_sys::Element, key: &str, shift: bool) {
+    let init = web_sys::KeyboardEventInit::new();
+    init.set_key(key);
+    init.set_ctrl_key(true);
+    init.set_shift_key(shift);
+    init.set_bubbles(true);
+    init.set_cancelable(true);
+    let ev = web_sys::KeyboardEvent::new_with_keyboard_event_init_dict("keydown", &init)
+        .expect("keyboard event");
+    el.dispatch_event(&ev).expect("dispatch");
+}
+
+#[wasm_bindgen_test]
+async fn undo_and_redo_step_back_and_forth_except_in_a_text_field() {
+    clean_environment(None);
+    let app = mount_app().await;
+    let disabled = |id: &str| app.get(id).has_attribute("disabled");
+    assert!(
+        disabled("undo") && disabled("redo"),
+        "nothing to undo at first"
+    );
+    let circle = app.input("share-url").value();
+    let preset = || {
+        app.get("preset-select")
+            .dyn_into::<web_sys::HtmlSelectElement>()
+            .expect("select")
+            .value()
+    };
+    app.change("preset-select", "star");
+    sleep(60).await;
+    app.change("preset-select", "heart");
+    sleep(60).await;
+    assert!(!disabled("undo"));
+    app.click("undo");
+    sleep(60).await;
+    assert_eq!(
+        app.text("point-count"),
+        "13 control points",
+        "back to the star"
+    );
+    assert!(!disabled("redo"));
+    // In a text field Ctrl+Z is the field's: the scenario stays.
+    let name = app.get("scenario-name");
+    ctrl_key_on(&name, "z", false);
+    sleep(60).await;
+    assert_eq!(app.text("point-count"), "13 control points");
+    // On the page it undoes.
+    ctrl_key_on(&app.get("contour-canvas"), "z", false);
+    sleep(400).await; // the link follows after its debounce
+    assert_eq!(preset(), "circle");
+    assert_eq!(
+        app.input("share-url").value(),
+        circle,
+        "the opening scenario exactly"
+    );
+    assert!(disabled("undo"));
+    ctrl_key_on(&app.get("contour-canvas"), "z", true);
+    sleep(60).await;
+    assert_eq!(
+        app.text("point-count"),
+        "13 control points",
+        "Ctrl+Shift+Z redoes"
+    );
+    ctrl_key_on(&app.get("contour-canvas"), "y", false);
+    sleep(60).await;
+    assert_eq!(preset(), "heart", "Ctrl+Y redoes");
+    assert!(disabled("redo"));
+}
+
 #[wasm_bindgen_test]
 async fn controller_kind_shows_its_gains() {
     clean_environment(None);
