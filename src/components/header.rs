@@ -66,6 +66,60 @@ fn copy_to_clipboard(st: AppState, text: String) {
 }
 
 /// The header and toolbar.
+/// Which way through the history a button goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Step {
+    /// Back one step.
+    Undo,
+    /// Forward again.
+    Redo,
+}
+
+/// The Undo or Redo button: off when there is no step to take.
+#[component]
+fn HistoryButton(step: Step) -> impl IntoView {
+    let st = expect_context::<AppState>();
+    let (id, label, title, keys) = match step {
+        Step::Undo => (
+            "undo",
+            "Undo",
+            "Undo the last change of the scenario (Ctrl+Z)",
+            "Control+Z Meta+Z",
+        ),
+        Step::Redo => (
+            "redo",
+            "Redo",
+            "Redo the change undone last (Ctrl+Shift+Z or Ctrl+Y)",
+            "Control+Shift+Z Control+Y Meta+Shift+Z",
+        ),
+    };
+    let possible = move || {
+        st.history.with(|h| match step {
+            Step::Undo => h.can_undo(),
+            Step::Redo => h.can_redo(),
+        })
+    };
+    let take = move |_| {
+        match step {
+            Step::Undo => st.undo(),
+            Step::Redo => st.redo(),
+        };
+    };
+    view! {
+        <button
+            type="button"
+            class="ghost"
+            data-testid=id
+            title=title
+            aria-keyshortcuts=keys
+            disabled=move || !possible()
+            on:click=take
+        >
+            {label}
+        </button>
+    }
+}
+
 #[component]
 pub fn Header() -> impl IntoView {
     let st = expect_context::<AppState>();
@@ -183,32 +237,8 @@ pub fn Header() -> impl IntoView {
                 />
             </label>
             <div class="topbar-actions">
-                <button
-                    type="button"
-                    class="ghost"
-                    data-testid="undo"
-                    title="Undo the last change of the scenario (Ctrl+Z)"
-                    aria-keyshortcuts="Control+Z Meta+Z"
-                    disabled=move || st.history.with(|h| !h.can_undo())
-                    on:click=move |_| {
-                        st.undo();
-                    }
-                >
-                    "Undo"
-                </button>
-                <button
-                    type="button"
-                    class="ghost"
-                    data-testid="redo"
-                    title="Redo the change undone last (Ctrl+Shift+Z or Ctrl+Y)"
-                    aria-keyshortcuts="Control+Shift+Z Control+Y Meta+Shift+Z"
-                    disabled=move || st.history.with(|h| !h.can_redo())
-                    on:click=move |_| {
-                        st.redo();
-                    }
-                >
-                    "Redo"
-                </button>
+                <HistoryButton step=Step::Undo />
+                <HistoryButton step=Step::Redo />
                 <button
                     type="button"
                     class="danger"
