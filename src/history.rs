@@ -1,8 +1,9 @@
 //! Undo and redo of scenario edits.
 //!
-//! Every change of the working scenario is a step, except that a run of changes to the same
-//! values in quick succession is one: a drag of a control point, a slider moved, a number
-//! typed digit by digit. Which numbers changed is found by comparing the scenario before
+//! Every change of the working scenario is a step, except that a gesture (a drag of a
+//! control point, from pointer down to up, or a double-click that adds a point and places
+//! it) is one, and so is a run of changes to the same values in quick succession: a slider
+//! moved, a point nudged with the same arrow key. Which numbers changed is found by comparing the scenario before
 //! and after as JSON (its leaf paths: `gains.cmac.c1`, `contour.points.3.0`, ...), so no
 //! editor has to say what it edits. A change of shape (a point added or removed) or of a
 //! choice (a preset, the controller kind, a name) is always a step of its own, and so is a
@@ -10,6 +11,8 @@
 //! was there before.
 //!
 //! Pure and clock-free: the caller passes the time of each change.
+
+use std::collections::VecDeque;
 
 use serde_json::Value;
 use xytune_core::scenario::Scenario;
@@ -104,13 +107,27 @@ struct Open {
 #[derive(Debug, Clone, Default)]
 pub struct History {
     /// Scenarios before each step, oldest first.
-    past: Vec<Scenario>,
+    past: VecDeque<Scenario>,
     /// Scenarios undone, the next to redo last.
     future: Vec<Scenario>,
     open: Option<Open>,
+    /// A gesture is on: `Some(true)` once it has recorded its step.
+    gesture: Option<bool>,
 }
 
 impl History {
+    /// A gesture starts: every change until [`History::end_gesture`] is one step.
+    pub fn begin_gesture(&mut self) {
+        self.gesture = Some(false);
+        self.open = None;
+    }
+
+    /// The gesture is over: the next change is a new step.
+    pub fn end_gesture(&mut self) {
+        self.gesture = None;
+        self.open = None;
+    }
+
     /// Record that the scenario went from `before` to `after` at `now_ms` by an edit (or, with
     /// `replaced`, by a replacement of the whole scenario). Clears what could be redone.
     pub fn record(&mut self, before: &Scenario, after: &Scenario, now_ms: f64, replaced: bool) {
@@ -123,6 +140,13 @@ impl History {
             touched(before, after)
         };
         self.future.clear();
+        if let Some(recorded) = self.gesture {
+            if !recorded {
+                self.push(before);
+                self.gesture = Some(true);
+            }
+            return;
+        }
         let joins = self.open.as_ref().is_some_and(|o| {
             o.touched == touched
                 && matches!(touched, Touched::Values(_))
@@ -130,10 +154,7 @@ impl History {
                 && now_ms >= o.at_ms
         });
         if !joins {
-            self.past.push(before.clone());
-            if self.past.len() > DEPTH {
-                self.past.remove(0);
-            }
+            self.push(before);
         }
         self.open = Some(Open {
             touched,
@@ -141,9 +162,17 @@ impl History {
         });
     }
 
-    /// The scenario to go back to from `current`, if any; `current` becomes redoable.
+    fn push(&mut self, before: &Scenario) {
+        self.past.push_back(before.clone());
+        if self.past.len() > DEPTH {
+            self.past.pop_front();
+        }
+    }
+
+    /// The scenario to go back to from `current`, if any; `current` becomes redoable. A
+    /// step that came back to where it started (a slider moved and put back) is skipped.
     pub fn undo(&mut self, current: &Scenario) -> Option<Scenario> {
-        let prev = self.past.pop()?;
+        let prev = std::iter::from_fn(|| self.past.pop_back()).find(|p| p != current)?;
         self.future.push(current.clone());
         self.open = None;
         Some(prev)
@@ -151,8 +180,8 @@ impl History {
 
     /// The scenario undone last, if any; `current` becomes undoable again.
     pub fn redo(&mut self, current: &Scenario) -> Option<Scenario> {
-        let next = self.future.pop()?;
-        self.past.push(current.clone());
+        let next = std::iter::from_fn(|| self.future.pop()).find(|n| n != current)?;
+        self.push(current);
         self.open = None;
         Some(next)
     }
@@ -225,30 +254,46 @@ mod tests {
         let s0 = presets::reproduction();
         let mut h = History::default();
         let mut prev = s0.clone();
-        for k in 1..=20 {
+        h.begin_gesture();
+        // Sideways, then both ways, then up, with a pause: one gesture, one step.
+        for k in 1..=30 {
             let mut next = prev.clone();
-            next.contour.points[3][0] += 1e-4;
-            next.contour.points[3][1] -= 1e-4;
-            h.record(&prev, &next, 50.0 * k as f64, false);
+            if k % 3 != 0 {
+                next.contour.points[3][0] += 1e-4;
+            }
+            if k > 10 {
+                next.contour.points[3][1] -= 1e-4;
+            }
+            let t = 50.0 * k as f64 + if k > 20 { 3000.0 } else { 0.0 };
+            h.record(&prev, &next, t, false);
             prev = next;
         }
+        h.end_gesture();
         assert_eq!(h.depth(), 1, "a drag of one point");
+        // The next change of that point, at once, is a step of its own.
+        let mut nudged = prev.clone();
+        nudged.contour.points[3][0] += 1e-4;
+        h.record(&prev, &nudged, 4600.0, false);
+        assert_eq!(h.depth(), 2);
+        assert_eq!(h.undo(&nudged), Some(prev.clone()));
+        assert_eq!(h.redo(&prev), Some(nudged.clone()));
+        let prev = nudged;
         let mut more = prev.clone();
         more.contour.points.push([0.0, 0.0]);
         more.contour.weights.push(1.0);
-        h.record(&prev, &more, 1100.0, false);
+        h.record(&prev, &more, 5100.0, false);
         let mut again = more.clone();
         again.contour.points.push([0.0, 0.0]);
         again.contour.weights.push(1.0);
-        h.record(&more, &again, 1150.0, false);
-        assert_eq!(h.depth(), 3, "each change of shape is a step");
+        h.record(&more, &again, 5150.0, false);
+        assert_eq!(h.depth(), 4, "each change of shape is a step");
         let star = presets::robustness();
-        h.record(&again, &star, 1200.0, true);
+        h.record(&again, &star, 5200.0, true);
         let star2 = with_c1(&star, 1.0);
-        h.record(&star, &star2, 1210.0, false);
+        h.record(&star, &star2, 5210.0, false);
         assert_eq!(
             h.depth(),
-            5,
+            6,
             "a replacement is a step, and nothing joins it"
         );
         assert_eq!(h.undo(&star2), Some(star.clone()));
@@ -273,10 +318,18 @@ mod tests {
         h.record(&s1, &s3, 5100.0, false);
         assert!(!h.can_redo(), "a new edit drops what could be redone");
         assert_eq!(h.undo(&s3), Some(s1.clone()));
-        assert_eq!(h.undo(&s1), Some(s0));
+        assert_eq!(h.undo(&s1), Some(s0.clone()));
         // Recording no change records nothing.
         let mut h = History::default();
         h.record(&s1, &s1, 0.0, false);
+        assert!(!h.can_undo());
+        // A slider moved and put back within a second is a step that changed nothing:
+        // undo skips it.
+        let mut h = History::default();
+        h.record(&s0, &s1, 0.0, false);
+        h.record(&s1, &s2, 5000.0, false);
+        h.record(&s2, &s1, 5200.0, false);
+        assert_eq!(h.undo(&s1), Some(s0.clone()), "past the empty step");
         assert!(!h.can_undo());
     }
 

@@ -672,15 +672,22 @@ impl AppState {
         Ok(())
     }
 
-    /// Go back one step of [`AppState::history`]; false when there is none.
+    /// Go back one step of [`AppState::history`]; false when there is none, or while a
+    /// point is dragged (the drag's next move would make a new step at once).
     pub fn undo(&self) -> bool {
+        if self.frozen_view.get_untracked().is_some() {
+            return false;
+        }
         let current = self.scenario.get_untracked();
         let prev = self.history.try_update(|h| h.undo(&current)).flatten();
         self.restore(prev, "Undone")
     }
 
-    /// Redo the step undone last; false when there is none.
+    /// Redo the step undone last; false when there is none, or while a point is dragged.
     pub fn redo(&self) -> bool {
+        if self.frozen_view.get_untracked().is_some() {
+            return false;
+        }
         let current = self.scenario.get_untracked();
         let next = self.history.try_update(|h| h.redo(&current)).flatten();
         self.restore(next, "Redone")
@@ -699,10 +706,19 @@ impl AppState {
         {
             self.selected_point.set(None);
         }
-        self.frozen_view.set(None);
         self.say(format!("{done}: {}.", s.name));
         self.commit(s, None);
         true
+    }
+
+    /// Every change from now until [`AppState::end_gesture`] is one step of the history.
+    pub fn begin_gesture(&self) {
+        self.history.update_untracked(History::begin_gesture);
+    }
+
+    /// See [`AppState::begin_gesture`].
+    pub fn end_gesture(&self) {
+        self.history.update_untracked(History::end_gesture);
     }
 
     /// Make `next` the scenario and run it. `record`: whether to record the change in the
@@ -961,15 +977,16 @@ impl AppState {
         let resize = window_event_listener(leptos::ev::resize, move |_| {
             st.layout_tick.update(|n| *n = n.wrapping_add(1));
         });
-        // Ctrl+Z (⌘Z) undoes, Ctrl+Shift+Z or Ctrl+Y redoes, except in a text field, where
-        // they undo the typing as usual.
+        // Ctrl+Z (⌘Z) undoes, Ctrl+Shift+Z (⌘⇧Z) or Ctrl+Y redoes, except in a text field,
+        // where they undo the typing as usual. (⌘Y is the browser's history on macOS.)
         let keys = window_event_listener(leptos::ev::keydown, move |ev| {
             if !(ev.ctrl_key() || ev.meta_key()) || ev.alt_key() || in_text_field(&ev) {
                 return;
             }
-            let done = match ev.key().as_str() {
-                "z" | "Z" if !ev.shift_key() => st.undo(),
-                "z" | "Z" | "y" | "Y" => st.redo(),
+            let done = match shortcut_letter(&ev) {
+                Some('z') if !ev.shift_key() => st.undo(),
+                Some('z') => st.redo(),
+                Some('y') if ev.ctrl_key() && !ev.shift_key() => st.redo(),
                 _ => return,
             };
             if done {
@@ -990,6 +1007,21 @@ impl AppState {
     }
 }
 
+/// The letter of a shortcut: the key's, or on a layout whose key there is not a Latin
+/// letter (Cyrillic, Greek...), the letter of the key's place on a US keyboard.
+fn shortcut_letter(ev: &web_sys::KeyboardEvent) -> Option<char> {
+    let key = ev.key();
+    let mut chars = key.chars();
+    match (chars.next(), chars.next()) {
+        (Some(c), None) if c.is_ascii_alphabetic() => Some(c.to_ascii_lowercase()),
+        _ => ev
+            .code()
+            .strip_prefix("Key")
+            .and_then(|l| l.chars().next())
+            .map(|c| c.to_ascii_lowercase()),
+    }
+}
+
 /// Whether `ev` is aimed at a field that edits text (its own undo applies there).
 fn in_text_field(ev: &web_sys::KeyboardEvent) -> bool {
     use wasm_bindgen::JsCast as _;
@@ -1002,9 +1034,9 @@ fn in_text_field(ev: &web_sys::KeyboardEvent) -> bool {
     match el.tag_name().as_str() {
         "TEXTAREA" => true,
         "INPUT" => el.dyn_ref::<web_sys::HtmlInputElement>().is_some_and(|i| {
-            !matches!(
+            matches!(
                 i.type_().as_str(),
-                "range" | "checkbox" | "radio" | "button"
+                "text" | "search" | "url" | "tel" | "email" | "password" | "number"
             )
         }),
         _ => el

@@ -47,6 +47,8 @@ pub fn view_width(view: &View) -> String {
 /// A pan of the view by dragging the background: where it started.
 #[derive(Debug, Clone, Copy)]
 struct Pan {
+    /// The pointer that pans.
+    id: i32,
     px: f64,
     py: f64,
     view: View,
@@ -122,7 +124,8 @@ pub fn ContourEditor() -> impl IntoView {
     let overlay = NodeRef::<html::Canvas>::new();
     let transform = StoredValue::new(None::<PlotTransform>);
     let surf = StoredValue::new(None::<Surface>);
-    let dragging = StoredValue::new(None::<usize>);
+    // The pointer dragging a point, and the point.
+    let dragging = StoredValue::new(None::<(i32, usize)>);
     let panning = StoredValue::new(None::<Pan>);
     let touches = StoredValue::new(Touches::new());
     let pinching = StoredValue::new(None::<Pinch>);
@@ -306,6 +309,10 @@ pub fn ContourEditor() -> impl IntoView {
                 return;
             }
         }
+        // One drag or pan at a time (a pen while a mouse drags, say).
+        if dragging.get_value().is_some() || panning.get_value().is_some() {
+            return;
+        }
         let radius = if ev.pointer_type() == "mouse" {
             10.0
         } else {
@@ -315,7 +322,9 @@ pub fn ContourEditor() -> impl IntoView {
             ev.prevent_default();
             let _ = el.focus();
             st.selected_point.set(Some(i));
-            dragging.set_value(Some(i));
+            dragging.set_value(Some((ev.pointer_id(), i)));
+            // The whole drag is one step of the history.
+            st.begin_gesture();
             if let Some(t) = transform.get_value() {
                 st.frozen_view.set(Some((t.x, t.y)));
             }
@@ -323,6 +332,7 @@ pub fn ContourEditor() -> impl IntoView {
         } else if let Some(t) = current() {
             // The background: a drag pans the view.
             panning.set_value(Some(Pan {
+                id: ev.pointer_id(),
                 px,
                 py,
                 view: (t.x, t.y),
@@ -354,7 +364,7 @@ pub fn ContourEditor() -> impl IntoView {
             }
             return;
         }
-        if let Some(p) = panning.get_value() {
+        if let Some(p) = panning.get_value().filter(|p| p.id == ev.pointer_id()) {
             let (dx, dy) = (px - p.px, py - p.py);
             if p.moved || dx.hypot(dy) > 3.0 {
                 panning.set_value(Some(Pan { moved: true, ..p }));
@@ -364,7 +374,11 @@ pub fn ContourEditor() -> impl IntoView {
             return;
         }
         match dragging.get_value() {
-            Some(i) => {
+            Some((id, i)) => {
+                // Only the pointer that took the point moves it.
+                if id != ev.pointer_id() {
+                    return;
+                }
                 if let Some(t) = transform.get_value() {
                     let (x, y) = t.to_data(px, py);
                     move_point(st, i, x, y);
@@ -390,17 +404,18 @@ pub fn ContourEditor() -> impl IntoView {
                 let _ = el.release_pointer_capture(id);
             }
         }
-        if panning.get_value().is_some() {
+        if panning.get_value().is_some_and(|p| p.id == id) {
             panning.set_value(None);
             if let Some(el) = canvas.get_untracked() {
-                let _ = el.release_pointer_capture(ev.pointer_id());
+                let _ = el.release_pointer_capture(id);
             }
         }
-        if dragging.get_value().is_some() {
+        if dragging.get_value().is_some_and(|(d, _)| d == id) {
             dragging.set_value(None);
             st.frozen_view.set(None);
+            st.end_gesture();
             if let Some(el) = canvas.get_untracked() {
-                let _ = el.release_pointer_capture(ev.pointer_id());
+                let _ = el.release_pointer_capture(id);
             }
         }
     };
@@ -424,9 +439,12 @@ pub fn ContourEditor() -> impl IntoView {
             .min_by(|a, b| a.1.total_cmp(&b.1));
         if let Some((i, _)) = best {
             let (x, y) = t.to_data(px, py);
+            // Added and placed: one step of the history.
+            st.begin_gesture();
             if insert_after(st, i) {
                 move_point(st, i + 1, x, y);
             }
+            st.end_gesture();
         }
     };
     let on_key = move |ev: leptos::ev::KeyboardEvent| {

@@ -159,11 +159,15 @@ test('undo and redo: a drag is one step, a gain another, a preset a third; the r
   assert.ok(await page.isDisabled('[data-testid=undo]') && await page.isDisabled('[data-testid=redo]'));
   const hash0 = await page.evaluate(() => location.hash);
   const ate0 = await exact();
-  // A drag of point 1 in eight steps.
+  // A drag of point 1 in eight steps: four straight sideways (y does not change), then
+  // four up and to the right, with a pause longer than the history's coalescing window.
   const p = await handle(page, 1);
   await page.mouse.move(p.x, p.y);
   await page.mouse.down();
-  for (let k = 1; k <= 8; k++) await page.mouse.move(p.x + 5 * k, p.y - 3 * k);
+  for (let k = 1; k <= 8; k++) {
+    if (k === 5) await page.waitForTimeout(1200);
+    await page.mouse.move(p.x + 5 * k, p.y - (k > 4 ? 3 * (k - 4) : 0));
+  }
   await page.mouse.up();
   const hash1 = await settledFragment(page, hash0);
   const ate1 = await exact();
@@ -181,7 +185,8 @@ test('undo and redo: a drag is one step, a gain another, a preset a third; the r
   await page.click('[data-testid=undo]');
   assert.equal(await settledFragment(page, hash3), hash2);
   assert.equal(await page.inputValue('[data-testid=preset-select]'), 'custom');
-  // Ctrl+Z in the gain's field is the field's own; on the page it undoes the gain.
+  // On the page (not in a text field: there Ctrl+Z is the field's own, tests/web.rs)
+  // Ctrl+Z undoes the gain.
   await page.click('h1');
   await page.keyboard.press('Control+z');
   assert.equal(await settledFragment(page, hash2), hash1);
@@ -200,8 +205,22 @@ test('undo and redo: a drag is one step, a gain another, a preset a third; the r
   assert.ok(!(await page.isDisabled('[data-testid=redo]')));
   await page.fill('[data-testid="field-gains.cmac.eta"]', '90');
   await page.press('[data-testid="field-gains.cmac.eta"]', 'Enter');
-  await settledFragment(page, hash2);
+  const hash4 = await settledFragment(page, hash2);
   assert.ok(await page.isDisabled('[data-testid=redo]'), 'a new edit ends redo');
+  // A double-click on the control polygon adds a point and places it: one step. (Typing
+  // in the gain scrolled the page: back to the top, where the contour is.)
+  await page.evaluate(() => window.scrollTo(0, 0));
+  const [a, b] = [await handle(page, 1), await handle(page, 2)];
+  await page.mouse.dblclick((a.x + b.x) / 2, (a.y + b.y) / 2);
+  await page.waitForFunction(() => document.querySelector('[data-testid=point-count]').textContent === '8 control points');
+  const hash5 = await settledFragment(page, hash4);
+  await page.click('[data-testid=undo]');
+  assert.equal(await settledFragment(page, hash5), hash4, 'one undo takes the added point away');
+  // Reset can be undone.
+  await page.click('[data-testid=reset]');
+  const hash6 = await settledFragment(page, hash4);
+  await page.click('[data-testid=undo]');
+  assert.equal(await settledFragment(page, hash6), hash4, 'the scenario before Reset');
   assert.deepEqual(errors, []);
   await page.close();
 });
@@ -639,7 +658,13 @@ test('two fingers pinch the contour view about them and pan it with them (touch 
     await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: at(0) });
     for (let k = 1; k <= steps; k++) await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: at(k) });
     await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
-    await page.waitForTimeout(200);
+    // Until the canvas shows the view the last move set (it is redrawn in a frame).
+    await page.waitForFunction(async () => {
+      const el = document.querySelector('[data-testid=contour-canvas]');
+      const v = el.getAttribute('data-view');
+      await new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)));
+      return el.getAttribute('data-view') === v;
+    });
   };
   // About a spot up and left of the circle's centre, away from every point (the
   // background): fingers 80 px → 160 px apart.
