@@ -74,6 +74,8 @@ const GRID: usize = MAX_LAYERS * (NEIGHBOURS + 1);
 struct LayerAssociation {
     /// Weight index of the first active hypercube (lowest block in both inputs).
     first: usize,
+    /// First active block per input.
+    block: [usize; 2],
     /// Active blocks per input.
     count: [usize; 2],
     /// Membership of each active block per input.
@@ -81,6 +83,15 @@ struct LayerAssociation {
 }
 
 impl LayerAssociation {
+    /// A layer before any input. Its memberships of 1 are those of the binary basis, which
+    /// [`Cmac::associate`] therefore never writes.
+    const EMPTY: LayerAssociation = LayerAssociation {
+        first: 0,
+        block: [0; 2],
+        count: [0; 2],
+        member: [[1.0; NEIGHBOURS]; 2],
+    };
+
     /// The active hypercubes as (weight index, strength), row by row.
     fn cells(&self, side: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
         let [c0, c1] = self.count;
@@ -103,12 +114,23 @@ pub struct Cmac {
     layout: CmacLayout,
     basis: Basis,
     weights: Vec<f64>,
-    /// The association of each layer for the last input.
-    active: Vec<LayerAssociation>,
+    /// The association of each layer for the last input, in the first `associated`
+    /// entries: a fixed array rather than a `Vec`, so that an update neither checks a
+    /// capacity per layer nor re-initialises the memberships it is about to overwrite.
+    active: [LayerAssociation; MAX_LAYERS],
+    /// How many layers `active` holds: the layer count once [`Cmac::associate`] has run,
+    /// 0 before that and after [`Cmac::reset`].
+    associated: usize,
+    /// The shift of each layer, `(l + ½)/L` of a block (see [`Cmac::predict`]), divided
+    /// out once here rather than on every update.
+    shift: [f64; MAX_LAYERS],
     /// 1/σ, per block.
     inv_sigma: f64,
-    /// exp(−2δ²), δ = 1/(Lσ): how much the ratio of neighbouring memberships on the
-    /// grid of all layers shrinks per step (see [`Cmac::associate`]).
+    /// δ = 1/(Lσ): the step of the grid of all layers' memberships (see
+    /// [`Cmac::associate`]).
+    delta: f64,
+    /// exp(−2δ²): how much the ratio of neighbouring memberships on that grid shrinks per
+    /// step.
     shrink: f64,
     /// Scratch for the memberships along the grid of all layers (kept between updates so
     /// that it is not zeroed on every one).
@@ -126,14 +148,18 @@ impl Cmac {
         };
         // One extra block per input so that shifted layers still cover the whole range.
         let per_layer = (layout.blocks + 1) * (layout.blocks + 1);
+        let lf = layout.layers as f64;
         let a = 1.0 / layout.sigma;
-        let delta = a / layout.layers as f64;
+        let delta = a / lf;
         Cmac {
             layout,
             basis,
             weights: vec![0.0; per_layer * layout.layers],
-            active: Vec::with_capacity(layout.layers),
+            active: [LayerAssociation::EMPTY; MAX_LAYERS],
+            associated: 0,
+            shift: std::array::from_fn(|layer| (layer as f64 + 0.5) / lf),
             inv_sigma: a,
+            delta,
             shrink: libm::exp(-2.0 * delta * delta),
             grid: [0.0; GRID],
         }
@@ -157,7 +183,7 @@ impl Cmac {
     /// Zero all weights.
     pub fn reset(&mut self) {
         self.weights.iter_mut().for_each(|w| *w = 0.0);
-        self.active.clear();
+        self.associated = 0;
     }
 
     /// Compute the association/strength vector ξ for scaled inputs `z` (each nominally in
@@ -188,92 +214,99 @@ impl Cmac {
     pub fn associate(&mut self, z: [f64; 2]) {
         let n = self.layout.blocks;
         let side = n + 1;
-        let per_layer = side * side;
         let l = self.layout.layers;
-        let gaussian = self.basis == Basis::Gaussian;
-        let reach = if gaussian { GAUSSIAN_REACH } else { 0 };
-        self.active.clear();
-        // First active block of each input in each layer.
-        let mut firsts = [[0usize; 2]; MAX_LAYERS];
+        let reach = match self.basis {
+            Basis::Gaussian => GAUSSIAN_REACH,
+            Basis::Binary => 0,
+        };
         // Position of each input in block units, before the layer shift.
         let p = z.map(|zi| ((zi.clamp(-1.0, 1.0) + 1.0) * 0.5) * n as f64);
-        for (layer, first_blocks) in firsts.iter_mut().enumerate().take(l) {
-            let shift = (layer as f64 + 0.5) / l as f64;
-            let mut assoc = LayerAssociation {
-                first: layer * per_layer,
-                count: [1, 1],
-                member: [[1.0; NEIGHBOURS]; 2],
-            };
-            for i in 0..2 {
-                let b = ((p[i] + shift).floor().max(0.0) as usize).min(n);
-                let first = b.saturating_sub(reach);
-                assoc.count[i] = (b + reach).min(n) - first + 1;
-                assoc.first += first * if i == 0 { side } else { 1 };
-                first_blocks[i] = first;
-            }
-            self.active.push(assoc);
+        self.associated = l;
+        for (layer, assoc) in self.active[..l].iter_mut().enumerate() {
+            assoc.first = layer * side * side;
         }
-        if !gaussian {
-            return;
-        }
-        let a = self.inv_sigma;
-        let shrink = self.shrink;
-        let lf = l as f64;
         for (i, &pi) in p.iter().enumerate() {
-            if a <= 2.0 {
-                // g spans from the last block of the last layer to the first of the first.
-                let g_of = |layer: usize, block: usize| layer as i64 - (l * block) as i64;
-                let (mut g_min, mut g_max) = (i64::MAX, i64::MIN);
-                for (layer, assoc) in self.active.iter().enumerate() {
-                    let first = firsts[layer][i];
-                    g_min = g_min.min(g_of(layer, first + assoc.count[i] - 1));
-                    g_max = g_max.max(g_of(layer, first));
-                }
-                let len = (g_max - g_min + 1) as usize;
-                let grid = &mut self.grid;
-                let delta = a / lf;
-                let x0 = (pi + 0.5 / lf - self.layout.mean) * a + g_min as f64 * delta;
-                let mut m = libm::exp(-x0 * x0);
-                let mut ratio = libm::exp(-2.0 * x0 * delta - delta * delta);
-                for slot in grid[..len].iter_mut() {
-                    *slot = m;
-                    m *= ratio;
-                    ratio *= shrink;
-                }
-                for (layer, assoc) in self.active.iter_mut().enumerate() {
-                    // Block `first + k` of this layer is grid slot `top − L·k`: one
-                    // bounds check per layer, then a strided walk down the grid.
-                    let count = assoc.count[i];
-                    let top = (g_of(layer, firsts[layer][i]) - g_min) as usize;
-                    let lowest = top - (count - 1) * l;
-                    let slots = &grid[lowest..=top];
-                    if count == NEIGHBOURS {
-                        // The whole neighbourhood (every layer away from the range's edges).
-                        assoc.member[i] = std::array::from_fn(|k| slots[(NEIGHBOURS - 1 - k) * l]);
-                    } else {
-                        for (k, m) in assoc.member[i][..count].iter_mut().enumerate() {
-                            *m = slots[(count - 1 - k) * l];
-                        }
-                    }
-                }
-            } else {
-                for (layer, assoc) in self.active.iter_mut().enumerate() {
-                    let first = firsts[layer][i];
-                    let q = pi + (layer as f64 + 0.5) / lf;
-                    for k in 0..assoc.count[i] {
-                        let d = (q - ((first + k) as f64 + self.layout.mean)) * a;
-                        assoc.member[i][k] = libm::exp(-d * d);
-                    }
-                }
+            let stride = if i == 0 { side } else { 1 };
+            // The grid steps from the last active block of any layer to the first.
+            let (mut g_min, mut g_max) = (i64::MAX, i64::MIN);
+            let layers = self.active[..l].iter_mut().enumerate();
+            for ((layer, assoc), &shift) in layers.zip(&self.shift) {
+                let b = block_at(pi + shift, n);
+                let first = b.saturating_sub(reach);
+                let count = (b + reach).min(n) - first + 1;
+                assoc.first += first * stride;
+                assoc.block[i] = first;
+                assoc.count[i] = count;
+                g_min = g_min.min(grid_step(l, layer, first + count - 1));
+                g_max = g_max.max(grid_step(l, layer, first));
+            }
+            if self.basis == Basis::Gaussian {
+                self.memberships(i, pi, g_min, g_max);
             }
         }
+    }
+
+    /// The Gaussian memberships of input `i`, at `pi` blocks before the layer shift, of
+    /// every layer's active blocks, which span grid steps `g_min..=g_max` (see
+    /// [`Cmac::associate`]).
+    fn memberships(&mut self, i: usize, pi: f64, g_min: i64, g_max: i64) {
+        if self.inv_sigma <= 2.0 {
+            self.memberships_along_grid(i, pi, g_min, g_max);
+        } else {
+            self.memberships_one_by_one(i, pi);
+        }
+    }
+
+    /// [`Cmac::memberships`] by the recurrence along the grid.
+    fn memberships_along_grid(&mut self, i: usize, pi: f64, g_min: i64, g_max: i64) {
+        let l = self.layout.layers;
+        let (a, delta) = (self.inv_sigma, self.delta);
+        let grid = &mut self.grid[..(g_max - g_min + 1) as usize];
+        // D + g_min·δ, D the distance to block 0 of layer 0 (whose shift is ½/L).
+        let x0 = (pi + self.shift[0] - self.layout.mean) * a + g_min as f64 * delta;
+        let mut m = libm::exp(-x0 * x0);
+        let mut ratio = libm::exp(-2.0 * x0 * delta - delta * delta);
+        for slot in grid.iter_mut() {
+            *slot = m;
+            m *= ratio;
+            ratio *= self.shrink;
+        }
+        for (layer, assoc) in self.active[..l].iter_mut().enumerate() {
+            // Block `first + k` of this layer is grid slot `top − L·k`: a strided walk
+            // down the grid from `top`, checked against the grid's end once.
+            let top = (grid_step(l, layer, assoc.block[i]) - g_min) as usize;
+            let slots = grid[..=top].iter().rev().step_by(l);
+            for (m, &slot) in assoc.member[i][..assoc.count[i]].iter_mut().zip(slots) {
+                *m = slot;
+            }
+        }
+    }
+
+    /// [`Cmac::memberships`] with one exponential each (σ < ½ block, see
+    /// [`Cmac::associate`]).
+    fn memberships_one_by_one(&mut self, i: usize, pi: f64) {
+        let (a, mean) = (self.inv_sigma, self.layout.mean);
+        let l = self.layout.layers;
+        for (assoc, &shift) in self.active[..l].iter_mut().zip(&self.shift) {
+            let first = assoc.block[i];
+            let q = pi + shift;
+            for (k, m) in assoc.member[i][..assoc.count[i]].iter_mut().enumerate() {
+                let d = (q - ((first + k) as f64 + mean)) * a;
+                *m = libm::exp(-d * d);
+            }
+        }
+    }
+
+    /// The layers' associations for the last [`Cmac::associate`].
+    fn layers(&self) -> &[LayerAssociation] {
+        &self.active[..self.associated]
     }
 
     /// The active hypercubes of the last [`Cmac::associate`] as (weight index, strength ξ),
     /// layer by layer.
     pub fn active(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
         let side = self.layout.blocks + 1;
-        self.active.iter().flat_map(move |l| l.cells(side))
+        self.layers().iter().flat_map(move |l| l.cells(side))
     }
 
     /// ξᵀθ for the ξ of the last [`Cmac::predict`] with the current weights.
@@ -283,7 +316,7 @@ impl Cmac {
 
     /// Number of active hypercubes (one per layer for the binary basis).
     pub fn active_count(&self) -> usize {
-        self.active.iter().map(|l| l.count[0] * l.count[1]).sum()
+        self.layers().iter().map(|l| l.count[0] * l.count[1]).sum()
     }
 
     /// Σξ² of the last prediction (the effective adaptation gain factor).
@@ -313,26 +346,25 @@ impl Cmac {
         let side = self.layout.blocks + 1;
         let keep = 1.0 - leak;
         let mut acc = [0.0; NEIGHBOURS];
-        for assoc in &self.active {
+        for assoc in &self.active[..self.associated] {
             let [c0, c1] = assoc.count;
+            let rows = &assoc.member[0][..c0];
+            // The layer's active weights, one bounds check for all its rows: row `k0`
+            // starts `k0·side` in.
+            let span = &mut self.weights[assoc.first..assoc.first + (c0 - 1) * side + c1];
             if c1 == NEIGHBOURS && leak == 0.0 {
                 // The whole neighbourhood in the second input (every layer of an input away
-                // from the range's edges): fixed-length rows.
-                for (k0, &m0) in assoc.member[0][..c0].iter().enumerate() {
-                    let row = assoc.first + k0 * side;
-                    let w = &mut self.weights[row..row + NEIGHBOURS];
-                    // Always a whole row (the slice above is NEIGHBOURS long): as an
-                    // array, its loop is unrolled without bounds checks.
-                    if let Ok(w) = <&mut [f64; NEIGHBOURS]>::try_from(w) {
+                // from the range's edges): fixed-length rows, as arrays unrolled without
+                // bounds checks.
+                for (w, &m0) in span.chunks_mut(side).zip(rows) {
+                    if let Some(w) = w.first_chunk_mut::<NEIGHBOURS>() {
                         full_row(w, m0, &assoc.member[1], gain, bound, &mut acc);
                     }
                 }
                 continue;
             }
             let m1 = &assoc.member[1][..c1];
-            for (k0, m0) in assoc.member[0][..c0].iter().enumerate() {
-                let row = assoc.first + k0 * side;
-                let w = &mut self.weights[row..row + c1];
+            for (w, &m0) in span.chunks_mut(side).zip(rows) {
                 let cells = w.iter_mut().zip(m1).zip(acc.iter_mut());
                 if leak == 0.0 {
                     // w·1 = w exactly: the same result without the multiplication.
@@ -360,6 +392,22 @@ impl Cmac {
         let norm = self.strength_sq().max(1e-12);
         self.adapt(alpha * (target - y) / norm, f64::INFINITY, 0.0);
     }
+}
+
+/// The block of a layer that a position `x` (in block units, shifted) falls in, clamped to
+/// the last block `n`. `x` is never negative, so truncation is `floor` without its libm
+/// call (there is no SSE4.1 `roundsd` in the x86-64 baseline); NaN gives block 0, as
+/// `floor().max(0.0)` would.
+#[inline(always)]
+fn block_at(x: f64, n: usize) -> usize {
+    (x as usize).min(n)
+}
+
+/// The step `g = l − L·c` of block `c` of layer `l` of `layers` on the membership grid
+/// (see [`Cmac::associate`]).
+#[inline(always)]
+fn grid_step(layers: usize, layer: usize, block: usize) -> i64 {
+    layer as i64 - (layers * block) as i64
 }
 
 /// `x.clamp(-bound, bound)`, the same comparisons in the same order, without the clamp's
