@@ -64,8 +64,9 @@ pub const MAX_BLOCKS: usize = 64;
 
 /// Width of one input's neighbourhood of blocks in a layer.
 const NEIGHBOURS: usize = 2 * GAUSSIAN_REACH + 1;
-/// Largest number of membership grid points per input (see [`Cmac::associate`]).
-const GRID: usize = MAX_LAYERS * (NEIGHBOURS + 1);
+/// Blocks per input that the neighbourhoods of all layers span together: the layers' shifts
+/// differ by less than a block, so their blocks containing the input differ by at most one.
+const SPAN: usize = NEIGHBOURS + 1;
 
 /// The association of one layer for the last input: the active hypercubes are the
 /// `count[0] × count[1]` blocks starting at weight `first`, and each one's strength is the
@@ -78,8 +79,13 @@ struct LayerAssociation {
     block: [usize; 2],
     /// Active blocks per input.
     count: [usize; 2],
-    /// Membership of each active block per input.
-    member: [[f64; NEIGHBOURS]; 2],
+    /// Per input, where the memberships of the active blocks start in `member`.
+    offset: [usize; 2],
+    /// Per input, the memberships of the active blocks from `offset` on. The Gaussian
+    /// recurrence fills them for the blocks of all layers at once (see
+    /// [`Cmac::associate`]): one more than a layer's neighbourhood, the same blocks in
+    /// every layer.
+    member: [[f64; SPAN]; 2],
 }
 
 impl LayerAssociation {
@@ -89,22 +95,25 @@ impl LayerAssociation {
         first: 0,
         block: [0; 2],
         count: [0; 2],
-        member: [[1.0; NEIGHBOURS]; 2],
+        offset: [0; 2],
+        member: [[1.0; SPAN]; 2],
     };
+
+    /// The memberships of the active blocks of each input.
+    fn members(&self) -> [&[f64]; 2] {
+        let m = |i: usize| &self.member[i][self.offset[i]..self.offset[i] + self.count[i]];
+        [m(0), m(1)]
+    }
 
     /// The active hypercubes as (weight index, strength), row by row.
     fn cells(&self, side: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
-        let [c0, c1] = self.count;
-        self.member[0][..c0]
-            .iter()
-            .enumerate()
-            .flat_map(move |(k0, m0)| {
-                let row = self.first + k0 * side;
-                self.member[1][..c1]
-                    .iter()
-                    .enumerate()
-                    .map(move |(k1, m1)| (row + k1, m0 * m1))
-            })
+        let [m0, m1] = self.members();
+        m0.iter().enumerate().flat_map(move |(k0, m0)| {
+            let row = self.first + k0 * side;
+            m1.iter()
+                .enumerate()
+                .map(move |(k1, m1)| (row + k1, m0 * m1))
+        })
     }
 }
 
@@ -132,9 +141,6 @@ pub struct Cmac {
     /// exp(−2δ²): how much the ratio of neighbouring memberships on that grid shrinks per
     /// step.
     shrink: f64,
-    /// Scratch for the memberships along the grid of all layers (kept between updates so
-    /// that it is not zeroed on every one).
-    grid: [f64; GRID],
 }
 
 impl Cmac {
@@ -161,7 +167,6 @@ impl Cmac {
             inv_sigma: a,
             delta,
             shrink: libm::exp(-2.0 * delta * delta),
-            grid: [0.0; GRID],
         }
     }
 
@@ -210,7 +215,9 @@ impl Cmac {
     /// and `D` the same for every layer. For σ ≥ ½ block they are computed along that grid
     /// by the recurrence `exp(−(x + δ)²) = exp(−x²)·exp(−2xδ − δ²)`, whose ratio shrinks
     /// by the constant `exp(−2δ²)` per step: two exponentials per input for the whole
-    /// network instead of two per input and layer.
+    /// network instead of two per input and layer. Going up the grid, `g` runs down the
+    /// blocks and, within each block, up the layers, so the recurrence writes each
+    /// membership straight into its layer's association.
     pub fn associate(&mut self, z: [f64; 2]) {
         let n = self.layout.blocks;
         let side = n + 1;
@@ -260,25 +267,26 @@ impl Cmac {
     /// [`Cmac::memberships`] by the recurrence along the grid.
     fn memberships_along_grid(&mut self, i: usize, pi: f64, g_min: i64, g_max: i64) {
         let l = self.layout.layers;
-        let (a, delta) = (self.inv_sigma, self.delta);
-        let grid = &mut self.grid[..(g_max - g_min + 1) as usize];
+        let (a, delta, shrink) = (self.inv_sigma, self.delta, self.shrink);
         // D + g_min·δ, D the distance to block 0 of layer 0 (whose shift is ½/L).
         let x0 = (pi + self.shift[0] - self.layout.mean) * a + g_min as f64 * delta;
         let mut m = libm::exp(-x0 * x0);
         let mut ratio = libm::exp(-2.0 * x0 * delta - delta * delta);
-        for slot in grid.iter_mut() {
-            *slot = m;
-            m *= ratio;
-            ratio *= self.shrink;
-        }
-        for (layer, assoc) in self.active[..l].iter_mut().enumerate() {
-            // Block `first + k` of this layer is grid slot `top − L·k`: a strided walk
-            // down the grid from `top`, checked against the grid's end once.
-            let top = (grid_step(l, layer, assoc.block[i]) - g_min) as usize;
-            let slots = grid[..=top].iter().rev().step_by(l);
-            for (m, &slot) in assoc.member[i][..assoc.count[i]].iter_mut().zip(slots) {
-                *m = slot;
+        // g = layer − L·block with 0 ≤ layer < L: the grid's ends as (block, layer).
+        let at = |g: i64| (-g.div_euclid(l as i64), g.rem_euclid(l as i64) as usize);
+        let ((top, first_layer), (bottom, last_layer)) = (at(g_min), at(g_max));
+        for block in (bottom..=top).rev() {
+            let from = if block == top { first_layer } else { 0 };
+            let to = if block == bottom { last_layer + 1 } else { l };
+            let k = (block - bottom) as usize;
+            for assoc in &mut self.active[from..to] {
+                assoc.member[i][k] = m;
+                m *= ratio;
+                ratio *= shrink;
             }
+        }
+        for assoc in &mut self.active[..l] {
+            assoc.offset[i] = assoc.block[i] - bottom as usize;
         }
     }
 
@@ -290,6 +298,7 @@ impl Cmac {
         for (assoc, &shift) in self.active[..l].iter_mut().zip(&self.shift) {
             let first = assoc.block[i];
             let q = pi + shift;
+            assoc.offset[i] = 0;
             for (k, m) in assoc.member[i][..assoc.count[i]].iter_mut().enumerate() {
                 let d = (q - ((first + k) as f64 + mean)) * a;
                 *m = libm::exp(-d * d);
@@ -348,24 +357,28 @@ impl Cmac {
         let mut acc = [0.0; NEIGHBOURS];
         for assoc in &self.active[..self.associated] {
             let [c0, c1] = assoc.count;
-            let rows = &assoc.member[0][..c0];
+            let [m0, m1] = assoc.members();
             // The layer's active weights, one bounds check for all its rows: row `k0`
             // starts `k0·side` in.
             let span = &mut self.weights[assoc.first..assoc.first + (c0 - 1) * side + c1];
-            if c1 == NEIGHBOURS && leak == 0.0 {
+            let full_rows = if leak == 0.0 {
+                <&[f64; NEIGHBOURS]>::try_from(m1).ok()
+            } else {
+                None
+            };
+            if let Some(m1) = full_rows {
                 // The whole neighbourhood in the second input (every layer of an input away
                 // from the range's edges): fixed-length rows, as arrays unrolled without
                 // bounds checks.
-                for (w, &m0) in span.chunks_mut(side).zip(rows) {
-                    if let Some(w) = w.first_chunk_mut::<NEIGHBOURS>() {
-                        full_row(w, m0, &assoc.member[1], gain, bound, &mut acc);
+                for (k0, &m0) in m0.iter().enumerate() {
+                    if let Some(w) = span[k0 * side..].first_chunk_mut::<NEIGHBOURS>() {
+                        full_row(w, m0, m1, gain, bound, &mut acc);
                     }
                 }
                 continue;
             }
-            let m1 = &assoc.member[1][..c1];
-            for (w, &m0) in span.chunks_mut(side).zip(rows) {
-                let cells = w.iter_mut().zip(m1).zip(acc.iter_mut());
+            for (k0, &m0) in m0.iter().enumerate() {
+                let cells = span[k0 * side..].iter_mut().zip(m1).zip(acc.iter_mut());
                 if leak == 0.0 {
                     // w·1 = w exactly: the same result without the multiplication.
                     for ((w, m1), y) in cells {
@@ -400,7 +413,8 @@ impl Cmac {
 /// `floor().max(0.0)` would.
 #[inline(always)]
 fn block_at(x: f64, n: usize) -> usize {
-    (x as usize).min(n)
+    // Through u32 (which holds any block): a shorter conversion than to u64 on x86-64.
+    (x as u32 as usize).min(n)
 }
 
 /// The step `g = l − L·c` of block `c` of layer `l` of `layers` on the membership grid
