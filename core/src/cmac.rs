@@ -234,8 +234,11 @@ impl Cmac {
         }
         for (i, &pi) in p.iter().enumerate() {
             let stride = if i == 0 { side } else { 1 };
-            // The grid steps from the last active block of any layer to the first.
-            let (mut g_min, mut g_max) = (i64::MAX, i64::MIN);
+            // The ends of the grid the active blocks span, as (block, layer): g = l − L·c
+            // with 0 ≤ l < L orders the steps by block downwards, then by layer upwards.
+            // Its lowest step is the highest last active block in the first layer to
+            // reach it, its highest the lowest first block in the last layer to have it.
+            let (mut lowest, mut highest) = ((0, 0), (usize::MAX, 0));
             let layers = self.active[..l].iter_mut().enumerate();
             for ((layer, assoc), &shift) in layers.zip(&self.shift) {
                 let b = block_at(pi + shift, n);
@@ -244,49 +247,59 @@ impl Cmac {
                 assoc.first += first * stride;
                 assoc.block[i] = first;
                 assoc.count[i] = count;
-                g_min = g_min.min(grid_step(l, layer, first + count - 1));
-                g_max = g_max.max(grid_step(l, layer, first));
+                if first + count - 1 > lowest.0 {
+                    lowest = (first + count - 1, layer);
+                }
+                if first <= highest.0 {
+                    highest = (first, layer);
+                }
             }
             if self.basis == Basis::Gaussian {
-                self.memberships(i, pi, g_min, g_max);
+                self.memberships(i, pi, lowest, highest);
             }
         }
     }
 
     /// The Gaussian memberships of input `i`, at `pi` blocks before the layer shift, of
-    /// every layer's active blocks, which span grid steps `g_min..=g_max` (see
-    /// [`Cmac::associate`]).
-    fn memberships(&mut self, i: usize, pi: f64, g_min: i64, g_max: i64) {
+    /// every layer's active blocks, which span the grid (see [`Cmac::associate`]) from
+    /// (block, layer) `lowest` to `highest`.
+    fn memberships(&mut self, i: usize, pi: f64, lowest: (usize, usize), highest: (usize, usize)) {
         if self.inv_sigma <= 2.0 {
-            self.memberships_along_grid(i, pi, g_min, g_max);
+            self.memberships_along_grid(i, pi, lowest, highest);
         } else {
             self.memberships_one_by_one(i, pi);
         }
     }
 
     /// [`Cmac::memberships`] by the recurrence along the grid.
-    fn memberships_along_grid(&mut self, i: usize, pi: f64, g_min: i64, g_max: i64) {
+    fn memberships_along_grid(
+        &mut self,
+        i: usize,
+        pi: f64,
+        (top, first_layer): (usize, usize),
+        (bottom, last_layer): (usize, usize),
+    ) {
         let l = self.layout.layers;
         let (a, delta, shrink) = (self.inv_sigma, self.delta, self.shrink);
-        // D + g_min·δ, D the distance to block 0 of layer 0 (whose shift is ½/L).
+        // D + g·δ at the lowest step g, D the distance to block 0 of layer 0 (whose shift
+        // is ½/L).
+        let g_min = first_layer as i64 - (l * top) as i64;
         let x0 = (pi + self.shift[0] - self.layout.mean) * a + g_min as f64 * delta;
         let mut m = libm::exp(-x0 * x0);
         let mut ratio = libm::exp(-2.0 * x0 * delta - delta * delta);
-        // g = layer − L·block with 0 ≤ layer < L: the grid's ends as (block, layer).
-        let at = |g: i64| (-g.div_euclid(l as i64), g.rem_euclid(l as i64) as usize);
-        let ((top, first_layer), (bottom, last_layer)) = (at(g_min), at(g_max));
-        for block in (bottom..=top).rev() {
-            let from = if block == top { first_layer } else { 0 };
-            let to = if block == bottom { last_layer + 1 } else { l };
-            let k = (block - bottom) as usize;
+        // Up the grid: down the blocks from `top`, within each up the layers.
+        let mut from = first_layer;
+        for k in (0..=top - bottom).rev() {
+            let to = if k == 0 { last_layer + 1 } else { l };
             for assoc in &mut self.active[from..to] {
                 assoc.member[i][k] = m;
                 m *= ratio;
                 ratio *= shrink;
             }
+            from = 0;
         }
         for assoc in &mut self.active[..l] {
-            assoc.offset[i] = assoc.block[i] - bottom as usize;
+            assoc.offset[i] = assoc.block[i] - bottom;
         }
     }
 
@@ -415,13 +428,6 @@ impl Cmac {
 fn block_at(x: f64, n: usize) -> usize {
     // Through u32 (which holds any block): a shorter conversion than to u64 on x86-64.
     (x as u32 as usize).min(n)
-}
-
-/// The step `g = l − L·c` of block `c` of layer `l` of `layers` on the membership grid
-/// (see [`Cmac::associate`]).
-#[inline(always)]
-fn grid_step(layers: usize, layer: usize, block: usize) -> i64 {
-    layer as i64 - (layers * block) as i64
 }
 
 /// `x.clamp(-bound, bound)`, the same comparisons in the same order, without the clamp's
