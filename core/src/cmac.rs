@@ -635,6 +635,90 @@ mod tests {
         }
     }
 
+    /// ξ as the network computed it before the recurrence wrote into the layers: every
+    /// layer's blocks by `floor`, the whole grid from its lowest step into a scratch
+    /// array, then each layer's memberships gathered from it, slot `top − L·k`.
+    fn associate_reference(c: &Cmac, z: [f64; 2]) -> Vec<(usize, f64)> {
+        let CmacLayout {
+            layers: l,
+            blocks: n,
+            mean,
+            ..
+        } = c.layout;
+        let (side, lf, a) = (n + 1, l as f64, c.inv_sigma);
+        let p = z.map(|zi| ((zi.clamp(-1.0, 1.0) + 1.0) * 0.5) * n as f64);
+        let g_of = |layer: usize, block: usize| layer as i64 - (l * block) as i64;
+        // Per input and layer: first block and memberships.
+        let mut per_input = [vec![], vec![]];
+        for (i, &pi) in p.iter().enumerate() {
+            let blocks: Vec<(usize, usize)> = (0..l)
+                .map(|layer| {
+                    let shift = (layer as f64 + 0.5) / lf;
+                    let b = ((pi + shift).floor().max(0.0) as usize).min(n);
+                    let first = b.saturating_sub(GAUSSIAN_REACH);
+                    (first, (b + GAUSSIAN_REACH).min(n) - first + 1)
+                })
+                .collect();
+            let g_min = (0..l).map(|k| g_of(k, blocks[k].0 + blocks[k].1 - 1)).min();
+            let g_max = (0..l).map(|k| g_of(k, blocks[k].0)).max();
+            let (g_min, g_max) = (g_min.unwrap_or(0), g_max.unwrap_or(0));
+            let delta = a / lf;
+            let x0 = (pi + 0.5 / lf - mean) * a + g_min as f64 * delta;
+            let (mut m, mut ratio) = (
+                libm::exp(-x0 * x0),
+                libm::exp(-2.0 * x0 * delta - delta * delta),
+            );
+            let mut grid = vec![];
+            for _ in g_min..=g_max {
+                grid.push(m);
+                m *= ratio;
+                ratio *= c.shrink;
+            }
+            for (layer, &(first, count)) in blocks.iter().enumerate() {
+                let top = (g_of(layer, first) - g_min) as usize;
+                let member: Vec<f64> = (0..count).map(|k| grid[top - k * l]).collect();
+                per_input[i].push((first, member));
+            }
+        }
+        let mut cells = vec![];
+        for (layer, ((f0, m0), (f1, m1))) in per_input[0].iter().zip(&per_input[1]).enumerate() {
+            for (k0, m0) in m0.iter().enumerate() {
+                for (k1, m1) in m1.iter().enumerate() {
+                    let k = layer * side * side + (f0 + k0) * side + f1 + k1;
+                    cells.push((k, m0 * m1));
+                }
+            }
+        }
+        cells
+    }
+
+    #[test]
+    fn recurrence_into_the_layers_equals_the_grid_and_gather_to_the_bit() {
+        let shapes = [(4, 9), (1, 2), (3, 5), (16, 64), (16, 2), (7, 11)];
+        for ((layers, blocks), sigma) in shapes
+            .into_iter()
+            .flat_map(|s| [0.6, 1.0, 2.5].map(|sigma| (s, sigma)))
+        {
+            let layout = CmacLayout {
+                layers,
+                blocks,
+                sigma,
+                ..CmacLayout::default()
+            };
+            let mut c = Cmac::new(layout, Basis::Gaussian);
+            for k in 0..200 {
+                let z = [1.2 * (k as f64 * 0.37).sin(), 1.1 * (k as f64 * 0.23).cos()];
+                c.associate(z);
+                let got: Vec<(usize, u64)> = c.active().map(|(k, s)| (k, s.to_bits())).collect();
+                let want: Vec<(usize, u64)> = associate_reference(&c, z)
+                    .into_iter()
+                    .map(|(k, s)| (k, s.to_bits()))
+                    .collect();
+                assert_eq!(got, want, "{layout:?} at {z:?}");
+            }
+        }
+    }
+
     #[test]
     fn adapt_and_output_equals_adapt_then_output() {
         let mut a = Cmac::new(CmacLayout::default(), Basis::Gaussian);
