@@ -64,8 +64,9 @@ pub const MAX_BLOCKS: usize = 64;
 
 /// Width of one input's neighbourhood of blocks in a layer.
 const NEIGHBOURS: usize = 2 * GAUSSIAN_REACH + 1;
-/// Largest number of membership grid points per input (see [`Cmac::associate`]).
-const GRID: usize = MAX_LAYERS * (NEIGHBOURS + 1);
+/// Blocks per input that the neighbourhoods of all layers span together: the layers' shifts
+/// differ by less than a block, so their blocks containing the input differ by at most one.
+const SPAN: usize = NEIGHBOURS + 1;
 
 /// The association of one layer for the last input: the active hypercubes are the
 /// `count[0] × count[1]` blocks starting at weight `first`, and each one's strength is the
@@ -74,26 +75,45 @@ const GRID: usize = MAX_LAYERS * (NEIGHBOURS + 1);
 struct LayerAssociation {
     /// Weight index of the first active hypercube (lowest block in both inputs).
     first: usize,
+    /// First active block per input.
+    block: [usize; 2],
     /// Active blocks per input.
     count: [usize; 2],
-    /// Membership of each active block per input.
-    member: [[f64; NEIGHBOURS]; 2],
+    /// Per input, where the memberships of the active blocks start in `member`.
+    offset: [usize; 2],
+    /// Per input, the memberships of the active blocks from `offset` on. The Gaussian
+    /// recurrence fills them for the blocks of all layers at once (see
+    /// [`Cmac::associate`]): one more than a layer's neighbourhood, the same blocks in
+    /// every layer.
+    member: [[f64; SPAN]; 2],
 }
 
 impl LayerAssociation {
+    /// A layer before any input. Its memberships of 1 are those of the binary basis, which
+    /// [`Cmac::associate`] therefore never writes.
+    const EMPTY: LayerAssociation = LayerAssociation {
+        first: 0,
+        block: [0; 2],
+        count: [0; 2],
+        offset: [0; 2],
+        member: [[1.0; SPAN]; 2],
+    };
+
+    /// The memberships of the active blocks of each input.
+    fn members(&self) -> [&[f64]; 2] {
+        let m = |i: usize| &self.member[i][self.offset[i]..self.offset[i] + self.count[i]];
+        [m(0), m(1)]
+    }
+
     /// The active hypercubes as (weight index, strength), row by row.
     fn cells(&self, side: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
-        let [c0, c1] = self.count;
-        self.member[0][..c0]
-            .iter()
-            .enumerate()
-            .flat_map(move |(k0, m0)| {
-                let row = self.first + k0 * side;
-                self.member[1][..c1]
-                    .iter()
-                    .enumerate()
-                    .map(move |(k1, m1)| (row + k1, m0 * m1))
-            })
+        let [m0, m1] = self.members();
+        m0.iter().enumerate().flat_map(move |(k0, m0)| {
+            let row = self.first + k0 * side;
+            m1.iter()
+                .enumerate()
+                .map(move |(k1, m1)| (row + k1, m0 * m1))
+        })
     }
 }
 
@@ -103,16 +123,24 @@ pub struct Cmac {
     layout: CmacLayout,
     basis: Basis,
     weights: Vec<f64>,
-    /// The association of each layer for the last input.
-    active: Vec<LayerAssociation>,
+    /// The association of each layer for the last input, in the first `associated`
+    /// entries: a fixed array rather than a `Vec`, so that an update neither checks a
+    /// capacity per layer nor re-initialises the memberships it is about to overwrite.
+    active: [LayerAssociation; MAX_LAYERS],
+    /// How many layers `active` holds: the layer count once [`Cmac::associate`] has run,
+    /// 0 before that and after [`Cmac::reset`].
+    associated: usize,
+    /// The shift of each layer, `(l + ½)/L` of a block (see [`Cmac::predict`]), divided
+    /// out once here rather than on every update.
+    shift: [f64; MAX_LAYERS],
     /// 1/σ, per block.
     inv_sigma: f64,
-    /// exp(−2δ²), δ = 1/(Lσ): how much the ratio of neighbouring memberships on the
-    /// grid of all layers shrinks per step (see [`Cmac::associate`]).
+    /// δ = 1/(Lσ): the step of the grid of all layers' memberships (see
+    /// [`Cmac::associate`]).
+    delta: f64,
+    /// exp(−2δ²): how much the ratio of neighbouring memberships on that grid shrinks per
+    /// step.
     shrink: f64,
-    /// Scratch for the memberships along the grid of all layers (kept between updates so
-    /// that it is not zeroed on every one).
-    grid: [f64; GRID],
 }
 
 impl Cmac {
@@ -126,16 +154,19 @@ impl Cmac {
         };
         // One extra block per input so that shifted layers still cover the whole range.
         let per_layer = (layout.blocks + 1) * (layout.blocks + 1);
+        let lf = layout.layers as f64;
         let a = 1.0 / layout.sigma;
-        let delta = a / layout.layers as f64;
+        let delta = a / lf;
         Cmac {
             layout,
             basis,
             weights: vec![0.0; per_layer * layout.layers],
-            active: Vec::with_capacity(layout.layers),
+            active: [LayerAssociation::EMPTY; MAX_LAYERS],
+            associated: 0,
+            shift: std::array::from_fn(|layer| (layer as f64 + 0.5) / lf),
             inv_sigma: a,
+            delta,
             shrink: libm::exp(-2.0 * delta * delta),
-            grid: [0.0; GRID],
         }
     }
 
@@ -157,7 +188,7 @@ impl Cmac {
     /// Zero all weights.
     pub fn reset(&mut self) {
         self.weights.iter_mut().for_each(|w| *w = 0.0);
-        self.active.clear();
+        self.associated = 0;
     }
 
     /// Compute the association/strength vector ξ for scaled inputs `z` (each nominally in
@@ -184,96 +215,120 @@ impl Cmac {
     /// and `D` the same for every layer. For σ ≥ ½ block they are computed along that grid
     /// by the recurrence `exp(−(x + δ)²) = exp(−x²)·exp(−2xδ − δ²)`, whose ratio shrinks
     /// by the constant `exp(−2δ²)` per step: two exponentials per input for the whole
-    /// network instead of two per input and layer.
+    /// network instead of two per input and layer. Going up the grid, `g` runs down the
+    /// blocks and, within each block, up the layers, so the recurrence writes each
+    /// membership straight into its layer's association.
     pub fn associate(&mut self, z: [f64; 2]) {
         let n = self.layout.blocks;
         let side = n + 1;
-        let per_layer = side * side;
         let l = self.layout.layers;
-        let gaussian = self.basis == Basis::Gaussian;
-        let reach = if gaussian { GAUSSIAN_REACH } else { 0 };
-        self.active.clear();
-        // First active block of each input in each layer.
-        let mut firsts = [[0usize; 2]; MAX_LAYERS];
+        let reach = match self.basis {
+            Basis::Gaussian => GAUSSIAN_REACH,
+            Basis::Binary => 0,
+        };
         // Position of each input in block units, before the layer shift.
         let p = z.map(|zi| ((zi.clamp(-1.0, 1.0) + 1.0) * 0.5) * n as f64);
-        for (layer, first_blocks) in firsts.iter_mut().enumerate().take(l) {
-            let shift = (layer as f64 + 0.5) / l as f64;
-            let mut assoc = LayerAssociation {
-                first: layer * per_layer,
-                count: [1, 1],
-                member: [[1.0; NEIGHBOURS]; 2],
-            };
-            for i in 0..2 {
-                let b = ((p[i] + shift).floor().max(0.0) as usize).min(n);
-                let first = b.saturating_sub(reach);
-                assoc.count[i] = (b + reach).min(n) - first + 1;
-                assoc.first += first * if i == 0 { side } else { 1 };
-                first_blocks[i] = first;
-            }
-            self.active.push(assoc);
+        self.associated = l;
+        for (layer, assoc) in self.active[..l].iter_mut().enumerate() {
+            assoc.first = layer * side * side;
         }
-        if !gaussian {
-            return;
-        }
-        let a = self.inv_sigma;
-        let shrink = self.shrink;
-        let lf = l as f64;
         for (i, &pi) in p.iter().enumerate() {
-            if a <= 2.0 {
-                // g spans from the last block of the last layer to the first of the first.
-                let g_of = |layer: usize, block: usize| layer as i64 - (l * block) as i64;
-                let (mut g_min, mut g_max) = (i64::MAX, i64::MIN);
-                for (layer, assoc) in self.active.iter().enumerate() {
-                    let first = firsts[layer][i];
-                    g_min = g_min.min(g_of(layer, first + assoc.count[i] - 1));
-                    g_max = g_max.max(g_of(layer, first));
+            let stride = if i == 0 { side } else { 1 };
+            // The ends of the grid the active blocks span, as (block, layer): g = l − L·c
+            // with 0 ≤ l < L orders the steps by block downwards, then by layer upwards.
+            // Its lowest step is the highest last active block in the first layer to
+            // reach it, its highest the lowest first block in the last layer to have it.
+            let (mut lowest, mut highest) = ((0, 0), (usize::MAX, 0));
+            let layers = self.active[..l].iter_mut().enumerate();
+            for ((layer, assoc), &shift) in layers.zip(&self.shift) {
+                let b = block_at(pi + shift, n);
+                let first = b.saturating_sub(reach);
+                let count = (b + reach).min(n) - first + 1;
+                assoc.first += first * stride;
+                assoc.block[i] = first;
+                assoc.count[i] = count;
+                if first + count - 1 > lowest.0 {
+                    lowest = (first + count - 1, layer);
                 }
-                let len = (g_max - g_min + 1) as usize;
-                let grid = &mut self.grid;
-                let delta = a / lf;
-                let x0 = (pi + 0.5 / lf - self.layout.mean) * a + g_min as f64 * delta;
-                let mut m = libm::exp(-x0 * x0);
-                let mut ratio = libm::exp(-2.0 * x0 * delta - delta * delta);
-                for slot in grid[..len].iter_mut() {
-                    *slot = m;
-                    m *= ratio;
-                    ratio *= shrink;
-                }
-                for (layer, assoc) in self.active.iter_mut().enumerate() {
-                    // Block `first + k` of this layer is grid slot `top − L·k`: one
-                    // bounds check per layer, then a strided walk down the grid.
-                    let count = assoc.count[i];
-                    let top = (g_of(layer, firsts[layer][i]) - g_min) as usize;
-                    let lowest = top - (count - 1) * l;
-                    let slots = &grid[lowest..=top];
-                    if count == NEIGHBOURS {
-                        // The whole neighbourhood (every layer away from the range's edges).
-                        assoc.member[i] = std::array::from_fn(|k| slots[(NEIGHBOURS - 1 - k) * l]);
-                    } else {
-                        for (k, m) in assoc.member[i][..count].iter_mut().enumerate() {
-                            *m = slots[(count - 1 - k) * l];
-                        }
-                    }
-                }
-            } else {
-                for (layer, assoc) in self.active.iter_mut().enumerate() {
-                    let first = firsts[layer][i];
-                    let q = pi + (layer as f64 + 0.5) / lf;
-                    for k in 0..assoc.count[i] {
-                        let d = (q - ((first + k) as f64 + self.layout.mean)) * a;
-                        assoc.member[i][k] = libm::exp(-d * d);
-                    }
+                if first <= highest.0 {
+                    highest = (first, layer);
                 }
             }
+            if self.basis == Basis::Gaussian {
+                self.memberships(i, pi, lowest, highest);
+            }
         }
+    }
+
+    /// The Gaussian memberships of input `i`, at `pi` blocks before the layer shift, of
+    /// every layer's active blocks, which span the grid (see [`Cmac::associate`]) from
+    /// (block, layer) `lowest` to `highest`.
+    fn memberships(&mut self, i: usize, pi: f64, lowest: (usize, usize), highest: (usize, usize)) {
+        if self.inv_sigma <= 2.0 {
+            self.memberships_along_grid(i, pi, lowest, highest);
+        } else {
+            self.memberships_one_by_one(i, pi);
+        }
+    }
+
+    /// [`Cmac::memberships`] by the recurrence along the grid.
+    fn memberships_along_grid(
+        &mut self,
+        i: usize,
+        pi: f64,
+        (top, first_layer): (usize, usize),
+        (bottom, last_layer): (usize, usize),
+    ) {
+        let l = self.layout.layers;
+        let (a, delta, shrink) = (self.inv_sigma, self.delta, self.shrink);
+        // D + g·δ at the lowest step g, D the distance to block 0 of layer 0 (whose shift
+        // is ½/L).
+        let g_min = first_layer as i64 - (l * top) as i64;
+        let x0 = (pi + self.shift[0] - self.layout.mean) * a + g_min as f64 * delta;
+        let mut m = libm::exp(-x0 * x0);
+        let mut ratio = libm::exp(-2.0 * x0 * delta - delta * delta);
+        // Up the grid: down the blocks from `top`, within each up the layers.
+        let mut from = first_layer;
+        for k in (0..=top - bottom).rev() {
+            let to = if k == 0 { last_layer + 1 } else { l };
+            for assoc in &mut self.active[from..to] {
+                assoc.member[i][k] = m;
+                m *= ratio;
+                ratio *= shrink;
+            }
+            from = 0;
+        }
+        for assoc in &mut self.active[..l] {
+            assoc.offset[i] = assoc.block[i] - bottom;
+        }
+    }
+
+    /// [`Cmac::memberships`] with one exponential each (σ < ½ block, see
+    /// [`Cmac::associate`]).
+    fn memberships_one_by_one(&mut self, i: usize, pi: f64) {
+        let (a, mean) = (self.inv_sigma, self.layout.mean);
+        let l = self.layout.layers;
+        for (assoc, &shift) in self.active[..l].iter_mut().zip(&self.shift) {
+            let first = assoc.block[i];
+            let q = pi + shift;
+            assoc.offset[i] = 0;
+            for (k, m) in assoc.member[i][..assoc.count[i]].iter_mut().enumerate() {
+                let d = (q - ((first + k) as f64 + mean)) * a;
+                *m = libm::exp(-d * d);
+            }
+        }
+    }
+
+    /// The layers' associations for the last [`Cmac::associate`].
+    fn layers(&self) -> &[LayerAssociation] {
+        &self.active[..self.associated]
     }
 
     /// The active hypercubes of the last [`Cmac::associate`] as (weight index, strength ξ),
     /// layer by layer.
     pub fn active(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
         let side = self.layout.blocks + 1;
-        self.active.iter().flat_map(move |l| l.cells(side))
+        self.layers().iter().flat_map(move |l| l.cells(side))
     }
 
     /// ξᵀθ for the ξ of the last [`Cmac::predict`] with the current weights.
@@ -283,7 +338,7 @@ impl Cmac {
 
     /// Number of active hypercubes (one per layer for the binary basis).
     pub fn active_count(&self) -> usize {
-        self.active.iter().map(|l| l.count[0] * l.count[1]).sum()
+        self.layers().iter().map(|l| l.count[0] * l.count[1]).sum()
     }
 
     /// Σξ² of the last prediction (the effective adaptation gain factor).
@@ -313,27 +368,30 @@ impl Cmac {
         let side = self.layout.blocks + 1;
         let keep = 1.0 - leak;
         let mut acc = [0.0; NEIGHBOURS];
-        for assoc in &self.active {
+        for assoc in &self.active[..self.associated] {
             let [c0, c1] = assoc.count;
-            if c1 == NEIGHBOURS && leak == 0.0 {
+            let [m0, m1] = assoc.members();
+            // The layer's active weights, one bounds check for all its rows: row `k0`
+            // starts `k0·side` in.
+            let span = &mut self.weights[assoc.first..assoc.first + (c0 - 1) * side + c1];
+            let full_rows = if leak == 0.0 {
+                <&[f64; NEIGHBOURS]>::try_from(m1).ok()
+            } else {
+                None
+            };
+            if let Some(m1) = full_rows {
                 // The whole neighbourhood in the second input (every layer of an input away
-                // from the range's edges): fixed-length rows.
-                for (k0, &m0) in assoc.member[0][..c0].iter().enumerate() {
-                    let row = assoc.first + k0 * side;
-                    let w = &mut self.weights[row..row + NEIGHBOURS];
-                    // Always a whole row (the slice above is NEIGHBOURS long): as an
-                    // array, its loop is unrolled without bounds checks.
-                    if let Ok(w) = <&mut [f64; NEIGHBOURS]>::try_from(w) {
-                        full_row(w, m0, &assoc.member[1], gain, bound, &mut acc);
+                // from the range's edges): fixed-length rows, as arrays unrolled without
+                // bounds checks.
+                for (k0, &m0) in m0.iter().enumerate() {
+                    if let Some(w) = span[k0 * side..].first_chunk_mut::<NEIGHBOURS>() {
+                        full_row(w, m0, m1, gain, bound, &mut acc);
                     }
                 }
                 continue;
             }
-            let m1 = &assoc.member[1][..c1];
-            for (k0, m0) in assoc.member[0][..c0].iter().enumerate() {
-                let row = assoc.first + k0 * side;
-                let w = &mut self.weights[row..row + c1];
-                let cells = w.iter_mut().zip(m1).zip(acc.iter_mut());
+            for (k0, &m0) in m0.iter().enumerate() {
+                let cells = span[k0 * side..].iter_mut().zip(m1).zip(acc.iter_mut());
                 if leak == 0.0 {
                     // w·1 = w exactly: the same result without the multiplication.
                     for ((w, m1), y) in cells {
@@ -360,6 +418,16 @@ impl Cmac {
         let norm = self.strength_sq().max(1e-12);
         self.adapt(alpha * (target - y) / norm, f64::INFINITY, 0.0);
     }
+}
+
+/// The block of a layer that a position `x` (in block units, shifted) falls in, clamped to
+/// the last block `n`. `x` is never negative, so truncation is `floor` without its libm
+/// call (there is no SSE4.1 `roundsd` in the x86-64 baseline); NaN gives block 0, as
+/// `floor().max(0.0)` would.
+#[inline(always)]
+fn block_at(x: f64, n: usize) -> usize {
+    // Through u32 (which holds any block): a shorter conversion than to u64 on x86-64.
+    (x as u32 as usize).min(n)
 }
 
 /// `x.clamp(-bound, bound)`, the same comparisons in the same order, without the clamp's
@@ -563,6 +631,90 @@ mod tests {
                         "{s} vs {want}"
                     );
                 }
+            }
+        }
+    }
+
+    /// ξ as the network computed it before the recurrence wrote into the layers: every
+    /// layer's blocks by `floor`, the whole grid from its lowest step into a scratch
+    /// array, then each layer's memberships gathered from it, slot `top − L·k`.
+    fn associate_reference(c: &Cmac, z: [f64; 2]) -> Vec<(usize, f64)> {
+        let CmacLayout {
+            layers: l,
+            blocks: n,
+            mean,
+            ..
+        } = c.layout;
+        let (side, lf, a) = (n + 1, l as f64, c.inv_sigma);
+        let p = z.map(|zi| ((zi.clamp(-1.0, 1.0) + 1.0) * 0.5) * n as f64);
+        let g_of = |layer: usize, block: usize| layer as i64 - (l * block) as i64;
+        // Per input and layer: first block and memberships.
+        let mut per_input = [vec![], vec![]];
+        for (i, &pi) in p.iter().enumerate() {
+            let blocks: Vec<(usize, usize)> = (0..l)
+                .map(|layer| {
+                    let shift = (layer as f64 + 0.5) / lf;
+                    let b = ((pi + shift).floor().max(0.0) as usize).min(n);
+                    let first = b.saturating_sub(GAUSSIAN_REACH);
+                    (first, (b + GAUSSIAN_REACH).min(n) - first + 1)
+                })
+                .collect();
+            let g_min = (0..l).map(|k| g_of(k, blocks[k].0 + blocks[k].1 - 1)).min();
+            let g_max = (0..l).map(|k| g_of(k, blocks[k].0)).max();
+            let (g_min, g_max) = (g_min.unwrap_or(0), g_max.unwrap_or(0));
+            let delta = a / lf;
+            let x0 = (pi + 0.5 / lf - mean) * a + g_min as f64 * delta;
+            let (mut m, mut ratio) = (
+                libm::exp(-x0 * x0),
+                libm::exp(-2.0 * x0 * delta - delta * delta),
+            );
+            let mut grid = vec![];
+            for _ in g_min..=g_max {
+                grid.push(m);
+                m *= ratio;
+                ratio *= c.shrink;
+            }
+            for (layer, &(first, count)) in blocks.iter().enumerate() {
+                let top = (g_of(layer, first) - g_min) as usize;
+                let member: Vec<f64> = (0..count).map(|k| grid[top - k * l]).collect();
+                per_input[i].push((first, member));
+            }
+        }
+        let mut cells = vec![];
+        for (layer, ((f0, m0), (f1, m1))) in per_input[0].iter().zip(&per_input[1]).enumerate() {
+            for (k0, m0) in m0.iter().enumerate() {
+                for (k1, m1) in m1.iter().enumerate() {
+                    let k = layer * side * side + (f0 + k0) * side + f1 + k1;
+                    cells.push((k, m0 * m1));
+                }
+            }
+        }
+        cells
+    }
+
+    #[test]
+    fn recurrence_into_the_layers_equals_the_grid_and_gather_to_the_bit() {
+        let shapes = [(4, 9), (1, 2), (3, 5), (16, 64), (16, 2), (7, 11)];
+        for ((layers, blocks), sigma) in shapes
+            .into_iter()
+            .flat_map(|s| [0.6, 1.0, 2.5].map(|sigma| (s, sigma)))
+        {
+            let layout = CmacLayout {
+                layers,
+                blocks,
+                sigma,
+                ..CmacLayout::default()
+            };
+            let mut c = Cmac::new(layout, Basis::Gaussian);
+            for k in 0..200 {
+                let z = [1.2 * (k as f64 * 0.37).sin(), 1.1 * (k as f64 * 0.23).cos()];
+                c.associate(z);
+                let got: Vec<(usize, u64)> = c.active().map(|(k, s)| (k, s.to_bits())).collect();
+                let want: Vec<(usize, u64)> = associate_reference(&c, z)
+                    .into_iter()
+                    .map(|(k, s)| (k, s.to_bits()))
+                    .collect();
+                assert_eq!(got, want, "{layout:?} at {z:?}");
             }
         }
     }
