@@ -103,6 +103,25 @@ struct Open {
     at_ms: f64,
 }
 
+/// Which way through the history.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Step {
+    /// Back one step.
+    Undo,
+    /// Forward again.
+    Redo,
+}
+
+impl Step {
+    /// The past participle for a status line ("Undone", "Redone").
+    pub fn done(self) -> &'static str {
+        match self {
+            Step::Undo => "Undone",
+            Step::Redo => "Redone",
+        }
+    }
+}
+
 /// The undo and redo stacks.
 #[derive(Debug, Clone, Default)]
 pub struct History {
@@ -184,6 +203,22 @@ impl History {
         self.push(current);
         self.open = None;
         Some(next)
+    }
+
+    /// [`History::undo`] or [`History::redo`].
+    pub fn step(&mut self, step: Step, current: &Scenario) -> Option<Scenario> {
+        match step {
+            Step::Undo => self.undo(current),
+            Step::Redo => self.redo(current),
+        }
+    }
+
+    /// Whether there is a step to take that way.
+    pub fn can(&self, step: Step) -> bool {
+        match step {
+            Step::Undo => self.can_undo(),
+            Step::Redo => self.can_redo(),
+        }
     }
 
     /// Whether there is a step to undo.

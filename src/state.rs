@@ -19,7 +19,7 @@ use xytune_core::scenario::{ControllerKind, Scenario};
 use xytune_core::sim::Trace;
 
 use crate::diagnose;
-use crate::history::History;
+use crate::history::{History, Step};
 use crate::plots::transform::{TimeWindow, View};
 use crate::runner::{self, Outcome, Scores};
 use crate::url;
@@ -675,22 +675,25 @@ impl AppState {
     /// Go back one step of [`AppState::history`]; false when there is none, or while a
     /// point is dragged (the drag's next move would make a new step at once).
     pub fn undo(&self) -> bool {
-        if self.frozen_view.get_untracked().is_some() {
-            return false;
-        }
-        let current = self.scenario.get_untracked();
-        let prev = self.history.try_update(|h| h.undo(&current)).flatten();
-        self.restore(prev, "Undone")
+        self.step(Step::Undo)
     }
 
     /// Redo the step undone last; false when there is none, or while a point is dragged.
     pub fn redo(&self) -> bool {
+        self.step(Step::Redo)
+    }
+
+    /// Take one step through the history (see [`AppState::undo`], [`AppState::redo`]).
+    pub fn step(&self, step: Step) -> bool {
         if self.frozen_view.get_untracked().is_some() {
             return false;
         }
         let current = self.scenario.get_untracked();
-        let next = self.history.try_update(|h| h.redo(&current)).flatten();
-        self.restore(next, "Redone")
+        let to = self
+            .history
+            .try_update(|h| h.step(step, &current))
+            .flatten();
+        self.restore(to, step.done())
     }
 
     /// Make `s` (from the history: it was valid) the scenario, without recording it.

@@ -596,21 +596,27 @@ mod tests {
         assert!(c.weights().iter().all(|w| w.is_finite()));
     }
 
+    /// Every (layers, blocks) shape with every σ, other fields default.
+    fn layouts(shapes: &[(usize, usize)], sigmas: &[f64]) -> Vec<CmacLayout> {
+        shapes
+            .iter()
+            .flat_map(|&(layers, blocks)| {
+                sigmas.iter().map(move |&sigma| CmacLayout {
+                    layers,
+                    blocks,
+                    sigma,
+                    ..CmacLayout::default()
+                })
+            })
+            .collect()
+    }
+
     #[test]
     fn recurrence_memberships_match_direct_exponentials() {
         // σ < 0.5 blocks uses direct exponentials, wider fields the recurrence: both must
         // give the same ξ as exp(−d²) computed directly.
         let shapes = [(4, 9), (1, 2), (3, 5), (16, 64), (16, 2)];
-        for ((layers, blocks), sigma) in shapes
-            .into_iter()
-            .flat_map(|s| [0.3, 0.6, 1.0, 2.5].map(|sigma| (s, sigma)))
-        {
-            let layout = CmacLayout {
-                layers,
-                blocks,
-                sigma,
-                ..CmacLayout::default()
-            };
+        for layout in layouts(&shapes, &[0.3, 0.6, 1.0, 2.5]) {
             let mut c = Cmac::new(layout, Basis::Gaussian);
             for z in [[0.0, 0.0], [0.37, -0.81], [-1.0, 1.0], [0.99, 0.01]] {
                 c.associate(z);
@@ -622,7 +628,7 @@ mod tests {
                     let shift = (layer as f64 + 0.5) / layout.layers as f64;
                     let m = |zi: f64, b: usize| {
                         let q = (zi + 1.0) * 0.5 * n as f64 + shift;
-                        let d = (q - (b as f64 + layout.mean)) / sigma;
+                        let d = (q - (b as f64 + layout.mean)) / layout.sigma;
                         (-d * d).exp()
                     };
                     let want = m(z[0], b0) * m(z[1], b1);
@@ -695,16 +701,7 @@ mod tests {
     #[test]
     fn recurrence_into_the_layers_equals_the_grid_and_gather_to_the_bit() {
         let shapes = [(4, 9), (1, 2), (3, 5), (16, 64), (16, 2), (7, 11)];
-        for ((layers, blocks), sigma) in shapes
-            .into_iter()
-            .flat_map(|s| [0.6, 1.0, 2.5].map(|sigma| (s, sigma)))
-        {
-            let layout = CmacLayout {
-                layers,
-                blocks,
-                sigma,
-                ..CmacLayout::default()
-            };
+        for layout in layouts(&shapes, &[0.6, 1.0, 2.5]) {
             let mut c = Cmac::new(layout, Basis::Gaussian);
             for k in 0..200 {
                 let z = [1.2 * (k as f64 * 0.37).sin(), 1.1 * (k as f64 * 0.23).cos()];

@@ -8,6 +8,7 @@ use xytune_core::scenario::ControllerKind;
 use xytune_core::sim::Trace;
 
 use crate::csv::trace_csv;
+use crate::history::Step;
 use crate::io;
 use crate::state::{self, AppState, ImportedLog, NoticeKind, Theme};
 use crate::url;
@@ -66,15 +67,6 @@ fn copy_to_clipboard(st: AppState, text: String) {
 }
 
 /// The header and toolbar.
-/// Which way through the history a button goes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Step {
-    /// Back one step.
-    Undo,
-    /// Forward again.
-    Redo,
-}
-
 /// The Undo or Redo button: off when there is no step to take.
 #[component]
 fn HistoryButton(step: Step) -> impl IntoView {
@@ -93,17 +85,9 @@ fn HistoryButton(step: Step) -> impl IntoView {
             "Control+Shift+Z Control+Y Meta+Shift+Z",
         ),
     };
-    let possible = move || {
-        st.history.with(|h| match step {
-            Step::Undo => h.can_undo(),
-            Step::Redo => h.can_redo(),
-        })
-    };
+    let possible = move || st.history.with(|h| h.can(step));
     let take = move |_| {
-        match step {
-            Step::Undo => st.undo(),
-            Step::Redo => st.redo(),
-        };
+        st.step(step);
     };
     view! {
         <button
