@@ -66,7 +66,6 @@ fn copy_to_clipboard(st: AppState, text: String) {
     });
 }
 
-/// The header and toolbar.
 /// The Undo or Redo button: off when there is no step to take.
 #[component]
 fn HistoryButton(step: Step) -> impl IntoView {
@@ -104,6 +103,7 @@ fn HistoryButton(step: Step) -> impl IntoView {
     }
 }
 
+/// The header and toolbar.
 #[component]
 pub fn Header() -> impl IntoView {
     let st = expect_context::<AppState>();
