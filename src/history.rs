@@ -3,9 +3,9 @@
 //! Every change of the working scenario is a step, except that a gesture (a drag of a
 //! control point, from pointer down to up, or a double-click that adds a point and places
 //! it) is one, and so is a run of changes to the same values in quick succession: a slider
-//! moved, a point nudged with the same arrow key. Which numbers changed is found by comparing the scenario before
-//! and after as JSON (its leaf paths: `gains.cmac.c1`, `contour.points.3.0`, ...), so no
-//! editor has to say what it edits. A change of shape (a point added or removed) or of a
+//! moved, a point nudged with the same arrow key. Which numbers changed is found by
+//! comparing the scenario before and after as JSON (its leaf paths: `gains.cmac.c1`,
+//! `contour.points.3.0`, ...), so no editor has to say what it edits. A change of shape (a point added or removed) or of a
 //! choice (a preset, the controller kind, a name) is always a step of its own, and so is a
 //! replacement of the whole scenario (reset, import, link), so that undo brings back what
 //! was there before.
@@ -96,6 +96,15 @@ fn touched(a: &Scenario, b: &Scenario) -> Touched {
     }
 }
 
+/// How the scenario changed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Change {
+    /// An edit of some of its values (which ones decides whether it joins the last step).
+    Edit,
+    /// A replacement of the whole scenario (reset, import, link): a step of its own.
+    Replacement,
+}
+
 /// The last step recorded, while later changes may still join it.
 #[derive(Debug, Clone)]
 struct Open {
@@ -147,18 +156,14 @@ impl History {
         self.open = None;
     }
 
-    /// Record that the scenario went from `before` to `after` at `now_ms` by an edit (or, with
-    /// `replaced`, by a replacement of the whole scenario). Clears what could be redone.
-    pub fn record(&mut self, before: &Scenario, after: &Scenario, now_ms: f64, replaced: bool) {
+    /// Record that the scenario went from `before` to `after` at `now_ms` by `change`.
+    /// Clears what could be redone.
+    pub fn record(&mut self, before: &Scenario, after: &Scenario, now_ms: f64, change: Change) {
         if before == after {
             return;
         }
-        let touched = if replaced {
-            Touched::Own
-        } else {
-            touched(before, after)
-        };
         self.future.clear();
+        // In a gesture, every change joins its one step: nothing to compare.
         if let Some(recorded) = self.gesture {
             if !recorded {
                 self.push(before);
@@ -166,6 +171,10 @@ impl History {
             }
             return;
         }
+        let touched = match change {
+            Change::Edit => touched(before, after),
+            Change::Replacement => Touched::Own,
+        };
         let joins = self.open.as_ref().is_some_and(|o| {
             o.touched == touched
                 && matches!(touched, Touched::Values(_))
@@ -258,20 +267,20 @@ mod tests {
             with_c1(&s0, 320.0),
             with_c1(&s0, 330.0),
         );
-        h.record(&s0, &s1, 0.0, false);
-        h.record(&s1, &s2, 400.0, false);
-        h.record(&s2, &s3, 1300.0, false);
+        h.record(&s0, &s1, 0.0, Change::Edit);
+        h.record(&s1, &s2, 400.0, Change::Edit);
+        h.record(&s2, &s3, 1300.0, Change::Edit);
         assert_eq!(h.depth(), 1);
         // Another value at once: a step of its own.
         let mut s4 = s3.clone();
         s4.gains.cmac.eta = 50.0;
-        h.record(&s3, &s4, 1400.0, false);
+        h.record(&s3, &s4, 1400.0, Change::Edit);
         assert_eq!(h.depth(), 2);
         // The same value again after a pause: another step.
         let s5 = with_c1(&s4, 340.0);
-        h.record(&s4, &s5, 1500.0, false);
+        h.record(&s4, &s5, 1500.0, Change::Edit);
         let s6 = with_c1(&s5, 350.0);
-        h.record(&s5, &s6, 2600.0, false);
+        h.record(&s5, &s6, 2600.0, Change::Edit);
         assert_eq!(h.depth(), 4);
         assert_eq!(h.undo(&s6), Some(s5.clone()));
         assert_eq!(h.undo(&s5), Some(s4.clone()));
@@ -300,7 +309,7 @@ mod tests {
                 next.contour.points[3][1] -= 1e-4;
             }
             let t = 50.0 * k as f64 + if k > 20 { 3000.0 } else { 0.0 };
-            h.record(&prev, &next, t, false);
+            h.record(&prev, &next, t, Change::Edit);
             prev = next;
         }
         h.end_gesture();
@@ -308,7 +317,7 @@ mod tests {
         // The next change of that point, at once, is a step of its own.
         let mut nudged = prev.clone();
         nudged.contour.points[3][0] += 1e-4;
-        h.record(&prev, &nudged, 4600.0, false);
+        h.record(&prev, &nudged, 4600.0, Change::Edit);
         assert_eq!(h.depth(), 2);
         assert_eq!(h.undo(&nudged), Some(prev.clone()));
         assert_eq!(h.redo(&prev), Some(nudged.clone()));
@@ -316,16 +325,16 @@ mod tests {
         let mut more = prev.clone();
         more.contour.points.push([0.0, 0.0]);
         more.contour.weights.push(1.0);
-        h.record(&prev, &more, 5100.0, false);
+        h.record(&prev, &more, 5100.0, Change::Edit);
         let mut again = more.clone();
         again.contour.points.push([0.0, 0.0]);
         again.contour.weights.push(1.0);
-        h.record(&more, &again, 5150.0, false);
+        h.record(&more, &again, 5150.0, Change::Edit);
         assert_eq!(h.depth(), 4, "each change of shape is a step");
         let star = presets::robustness();
-        h.record(&again, &star, 5200.0, true);
+        h.record(&again, &star, 5200.0, Change::Replacement);
         let star2 = with_c1(&star, 1.0);
-        h.record(&star, &star2, 5210.0, false);
+        h.record(&star, &star2, 5210.0, Change::Edit);
         assert_eq!(
             h.depth(),
             6,
@@ -340,8 +349,8 @@ mod tests {
         let s0 = presets::reproduction();
         let (s1, s2) = (with_c1(&s0, 1.0), with_c1(&s0, 2.0));
         let mut h = History::default();
-        h.record(&s0, &s1, 0.0, false);
-        h.record(&s1, &s2, 5000.0, false);
+        h.record(&s0, &s1, 0.0, Change::Edit);
+        h.record(&s1, &s2, 5000.0, Change::Edit);
         assert!(!h.can_redo());
         assert_eq!(h.undo(&s2), Some(s1.clone()));
         assert_eq!(h.undo(&s1), Some(s0.clone()));
@@ -350,20 +359,20 @@ mod tests {
         assert!(h.can_undo());
         // An undo ends the open step: the next change of c1 does not join the old one.
         let s3 = with_c1(&s1, 3.0);
-        h.record(&s1, &s3, 5100.0, false);
+        h.record(&s1, &s3, 5100.0, Change::Edit);
         assert!(!h.can_redo(), "a new edit drops what could be redone");
         assert_eq!(h.undo(&s3), Some(s1.clone()));
         assert_eq!(h.undo(&s1), Some(s0.clone()));
         // Recording no change records nothing.
         let mut h = History::default();
-        h.record(&s1, &s1, 0.0, false);
+        h.record(&s1, &s1, 0.0, Change::Edit);
         assert!(!h.can_undo());
         // A slider moved and put back within a second is a step that changed nothing:
         // undo skips it.
         let mut h = History::default();
-        h.record(&s0, &s1, 0.0, false);
-        h.record(&s1, &s2, 5000.0, false);
-        h.record(&s2, &s1, 5200.0, false);
+        h.record(&s0, &s1, 0.0, Change::Edit);
+        h.record(&s1, &s2, 5000.0, Change::Edit);
+        h.record(&s2, &s1, 5200.0, Change::Edit);
         assert_eq!(h.undo(&s1), Some(s0.clone()), "past the empty step");
         assert!(!h.can_undo());
     }
@@ -375,7 +384,7 @@ mod tests {
         let mut prev = s0.clone();
         for k in 0..DEPTH + 10 {
             let next = with_c1(&prev, k as f64);
-            h.record(&prev, &next, 2000.0 * k as f64, false);
+            h.record(&prev, &next, 2000.0 * k as f64, Change::Edit);
             prev = next;
         }
         assert_eq!(h.depth(), DEPTH);
@@ -409,8 +418,8 @@ mod tests {
             .clone()
             .with_controller(xytune_core::scenario::ControllerKind::Smc);
         let mut h = History::default();
-        h.record(&s0, &pid, 0.0, false);
-        h.record(&pid, &smc, 100.0, false);
+        h.record(&s0, &pid, 0.0, Change::Edit);
+        h.record(&pid, &smc, 100.0, Change::Edit);
         assert_eq!(h.depth(), 2);
         let mut v = with_c1(&s0, 1.0);
         v.gains.cmac.eta = 2.0;

@@ -19,7 +19,7 @@ use xytune_core::scenario::{ControllerKind, Scenario};
 use xytune_core::sim::Trace;
 
 use crate::diagnose;
-use crate::history::{History, Step};
+use crate::history::{Change, History, Step};
 use crate::plots::transform::{TimeWindow, View};
 use crate::runner::{self, Outcome, Scores};
 use crate::url;
@@ -636,7 +636,7 @@ impl AppState {
         }
         match next.validate() {
             Ok(()) => {
-                self.commit(next, Some(false));
+                self.commit(next, Some(Change::Edit));
                 true
             }
             Err(e) => {
@@ -668,7 +668,7 @@ impl AppState {
         self.selected_point.set(None);
         self.frozen_view.set(None);
         self.contour_view.set(None);
-        self.commit(next, Some(true));
+        self.commit(next, Some(Change::Replacement));
         Ok(())
     }
 
@@ -724,10 +724,9 @@ impl AppState {
         self.history.update_untracked(History::end_gesture);
     }
 
-    /// Make `next` the scenario and run it. `record`: whether to record the change in the
-    /// history, as an edit (`Some(false)`) or a replacement of the whole scenario
-    /// (`Some(true)`); `None` for undo and redo themselves.
-    fn commit(&self, next: Scenario, record: Option<bool>) {
+    /// Make `next` the scenario and run it, recording the change in the history as
+    /// `record` (`None` for undo and redo themselves).
+    fn commit(&self, next: Scenario, record: Option<Change>) {
         if self
             .notice
             .with_untracked(|n| n.as_ref().is_some_and(|n| n.kind == NoticeKind::Edit))
@@ -737,11 +736,11 @@ impl AppState {
         if self.scenario.with_untracked(|s| *s == next) {
             return;
         }
-        if let Some(replaced) = record {
+        if let Some(change) = record {
             let now = now_ms();
             self.scenario.with_untracked(|before| {
                 self.history
-                    .update(|h| h.record(before, &next, now, replaced));
+                    .update(|h| h.record(before, &next, now, change));
             });
         }
         let t0 = self.timer.edit_start();
