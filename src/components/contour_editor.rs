@@ -16,7 +16,7 @@ use crate::plots::palette::{error_gradient_css, error_scale, Palette};
 use crate::plots::surface::pointer_in;
 use crate::plots::surface::{self, Surface};
 use crate::plots::transform::{
-    fit_equal_aspect, pan_view, pinch_view, zoom_view, PlotTransform, View, ViewLimits,
+    fit_equal_aspect, midpoint, pan_view, pinch_view, zoom_view, PlotTransform, View, ViewLimits,
 };
 use crate::state::AppState;
 
@@ -294,7 +294,7 @@ pub fn ContourEditor() -> impl IntoView {
                 ev.prevent_default();
                 panning.set_value(None);
                 let from = [a.1, b.1];
-                let mid = (0.5 * (from[0].0 + from[1].0), 0.5 * (from[0].1 + from[1].1));
+                let mid = midpoint(from);
                 pinching.set_value(Some(Pinch {
                     ids: [a.0, b.0],
                     from,

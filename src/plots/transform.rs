@@ -216,6 +216,11 @@ pub fn pan_view(view: View, dx: f64, dy: f64, limits: ViewLimits) -> View {
     (shift(view.0, dx), shift(view.1, dy))
 }
 
+/// The point halfway between two fingers (pixels).
+pub fn midpoint(p: [(f64, f64); 2]) -> (f64, f64) {
+    (0.5 * (p[0].0 + p[1].0), 0.5 * (p[0].1 + p[1].1))
+}
+
 /// A two-finger pinch: `start` is the view when the second finger came down, `per_pixel`
 /// its data units per CSS pixel and `anchor` the data point under the fingers' midpoint
 /// then; `from` and `to` are the two fingers' pixel positions then and now. The scale
@@ -239,7 +244,6 @@ pub fn pinch_view(
         return start;
     }
     let dist = |p: [(f64, f64); 2]| (p[1].0 - p[0].0).hypot(p[1].1 - p[0].1);
-    let mid = |p: [(f64, f64); 2]| (0.5 * (p[0].0 + p[1].0), 0.5 * (p[0].1 + p[1].1));
     let (d0, d1) = (dist(from), dist(to));
     let zoomed = if d0 > 0.0 && d1 > 0.0 {
         zoom_view(start, d0 / d1, anchor, limits)
@@ -253,7 +257,7 @@ pub fn pinch_view(
     } else {
         per_pixel
     };
-    let ((x0, y0), (x1, y1)) = (mid(from), mid(to));
+    let ((x0, y0), (x1, y1)) = (midpoint(from), midpoint(to));
     // Screen y grows downwards, data y upwards.
     pan_view(zoomed, -(x1 - x0) * scale, (y1 - y0) * scale, limits)
 }
