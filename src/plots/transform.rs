@@ -184,8 +184,18 @@ pub struct ViewLimits {
 /// factor is limited so that the sides stay within `limits`, and the centre is kept within
 /// its reach. A factor that is not finite and positive leaves the view as it is.
 pub fn zoom_view(view: View, factor: f64, about: (f64, f64), limits: ViewLimits) -> View {
+    let about = (
+        about.0.clamp(view.0.lo, view.0.hi),
+        about.1.clamp(view.1.lo, view.1.hi),
+    );
+    scale_view(view, factor, about, limits)
+}
+
+/// `view` scaled by `factor` about `about`, which may lie outside the view and still keeps
+/// its place on screen; the factor and the centre are limited as in [`zoom_view`].
+fn scale_view(view: View, factor: f64, about: (f64, f64), limits: ViewLimits) -> View {
     let (x, y) = view;
-    if !(factor.is_finite() && factor > 0.0) {
+    if !(factor.is_finite() && factor > 0.0 && about.0.is_finite() && about.1.is_finite()) {
         return view;
     }
     let short = x.len().min(y.len());
@@ -198,10 +208,7 @@ pub fn zoom_view(view: View, factor: f64, about: (f64, f64), limits: ViewLimits)
     if !(f.is_finite() && f > 0.0) {
         return view;
     }
-    let scale = |s: Span, a: f64| {
-        let a = a.clamp(s.lo, s.hi);
-        Span::new(a - (a - s.lo) * f, a + (s.hi - a) * f)
-    };
+    let scale = |s: Span, a: f64| Span::new(a - (a - s.lo) * f, a + (s.hi - a) * f);
     pan_view((scale(x, about.0), scale(y, about.1)), 0.0, 0.0, limits)
 }
 
@@ -246,7 +253,9 @@ pub fn pinch_view(
     let dist = |p: [(f64, f64); 2]| (p[1].0 - p[0].0).hypot(p[1].1 - p[0].1);
     let (d0, d1) = (dist(from), dist(to));
     let zoomed = if d0 > 0.0 && d1 > 0.0 {
-        zoom_view(start, d0 / d1, anchor, limits)
+        // Not clamped into the view, unlike the wheel's anchor: fingers that came down in
+        // the plot's margin keep what is under them there.
+        scale_view(start, d0 / d1, anchor, limits)
     } else {
         start
     };
@@ -462,6 +471,27 @@ mod tests {
             LIMITS,
         );
         assert!((deep.1.len() - LIMITS.min_side).abs() < 1e-15, "{deep:?}");
+        // Fingers whose midpoint is in the plot's margin, left of the view (px −50): what
+        // is under it stays there, where the wheel's zoom would clamp it to the edge.
+        let edge = [(-100.0, 200.0), (0.0, 200.0)];
+        let outside = to_data(v, (-50.0, 200.0));
+        assert!(outside.0 < v.0.lo);
+        let o = pinch_view(
+            v,
+            per_px,
+            outside,
+            edge,
+            [(-150.0, 200.0), (50.0, 200.0)],
+            LIMITS,
+        );
+        assert!((o.0.len() - 0.05).abs() < 1e-15, "{o:?}");
+        let (ox, oy) = to_data(o, (-50.0, 200.0));
+        assert!(
+            (ox - outside.0).abs() < 1e-15 && (oy - outside.1).abs() < 1e-15,
+            "{ox} {oy}"
+        );
+        assert_eq!(zoom_view(v, 0.5, outside, LIMITS).0.lo, v.0.lo);
+        assert_eq!(zoom_view(v, 0.5, (f64::NAN, 0.0), LIMITS), v);
         let nan = pinch_view(
             v,
             per_px,
