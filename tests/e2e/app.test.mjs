@@ -715,6 +715,10 @@ test('paper comparison and a pinned baseline', async () => {
   await page.waitForSelector('[data-testid=delta-ate]');
   assert.match(await text(page, 'delta-ate'), /µm.*vs baseline/);
   assert.ok(await page.isVisible('.stale'), 'the comparison says it is outdated');
+  // Both tables fit their columns: nothing is cut off or needs a sideways scroll.
+  const overflow = await page.$$eval('.compare-col', (cols) =>
+    cols.map((c) => c.scrollWidth - c.clientWidth));
+  assert.deepEqual(overflow, overflow.map(() => 0), `columns overflow by ${overflow} px`);
   await page.locator('.compare-card').screenshot({ path: path.join(ARTIFACTS, 'comparison.png') });
   await shot(page, 'baseline.png');
   assert.deepEqual(errors, []);
