@@ -241,7 +241,6 @@ fn draw_paper(canvas: NodeRef<html::Canvas>, c: &PaperComparison, pal: &Palette)
         .zip([pal.series[1], pal.series[0]])
         .map(|(t, color)| Series {
             color,
-            width: 1.3,
             dashed: false,
             points: decimate::min_max(
                 &t.t,

@@ -72,26 +72,16 @@ pub struct Line {
     pub value: Value,
     /// Colour role.
     pub ink: Ink,
-    /// Stroke width, CSS px.
-    pub width: f64,
     /// Dashed.
     pub dashed: bool,
 }
 
-const fn line(
-    label: &'static str,
-    source: Source,
-    value: Value,
-    ink: Ink,
-    width: f64,
-    dashed: bool,
-) -> Line {
+const fn line(label: &'static str, source: Source, value: Value, ink: Ink, dashed: bool) -> Line {
     Line {
         label,
         source,
         value,
         ink,
-        width,
         dashed,
     }
 }
@@ -120,13 +110,16 @@ fn err_um(t: &Trace, i: usize) -> f64 {
     t.ex[i].hypot(t.ey[i]) * 1e6
 }
 
+// A plot draws its lines in this order, each over the ones before; with every line one
+// pixel wide (timeseries::LINE_WIDTH), the line on top is the one seen where they meet. So
+// the parts come before the whole (e_x and e_y before |E|, a current's terms before its
+// total), the reference before the actual, and the baseline and the log last.
 const POSITION_X: [Line; 4] = [
     line(
         "x_d reference",
         Source::Run,
         Value::Column(|t| &t.xd[..], 1e3),
         Ink::Reference,
-        2.5,
         false,
     ),
     line(
@@ -134,7 +127,6 @@ const POSITION_X: [Line; 4] = [
         Source::Run,
         Value::Column(|t| &t.x[..], 1e3),
         Ink::Series(0),
-        1.5,
         false,
     ),
     line(
@@ -142,7 +134,6 @@ const POSITION_X: [Line; 4] = [
         Source::Baseline,
         Value::Column(|t| &t.x[..], 1e3),
         Ink::Baseline,
-        1.2,
         true,
     ),
     line(
@@ -150,7 +141,6 @@ const POSITION_X: [Line; 4] = [
         Source::Log,
         Value::Column(|t| &t.x[..], 1e3),
         Ink::Log,
-        1.2,
         true,
     ),
 ];
@@ -160,7 +150,6 @@ const POSITION_Y: [Line; 4] = [
         Source::Run,
         Value::Column(|t| &t.yd[..], 1e3),
         Ink::Reference,
-        2.5,
         false,
     ),
     line(
@@ -168,7 +157,6 @@ const POSITION_Y: [Line; 4] = [
         Source::Run,
         Value::Column(|t| &t.y[..], 1e3),
         Ink::Series(1),
-        1.5,
         false,
     ),
     line(
@@ -176,7 +164,6 @@ const POSITION_Y: [Line; 4] = [
         Source::Baseline,
         Value::Column(|t| &t.y[..], 1e3),
         Ink::Baseline,
-        1.2,
         true,
     ),
     line(
@@ -184,25 +171,15 @@ const POSITION_Y: [Line; 4] = [
         Source::Log,
         Value::Column(|t| &t.y[..], 1e3),
         Ink::Log,
-        1.2,
         true,
     ),
 ];
 const ERROR: [Line; 5] = [
     line(
-        "|E|",
-        Source::Run,
-        Value::ErrorUm,
-        Ink::Series(0),
-        1.6,
-        false,
-    ),
-    line(
         "e_x",
         Source::Run,
         Value::Column(|t| &t.ex[..], 1e6),
         Ink::Series(1),
-        1.0,
         false,
     ),
     line(
@@ -210,34 +187,24 @@ const ERROR: [Line; 5] = [
         Source::Run,
         Value::Column(|t| &t.ey[..], 1e6),
         Ink::Series(2),
-        1.0,
         false,
     ),
+    line("|E|", Source::Run, Value::ErrorUm, Ink::Series(0), false),
     line(
         "|E| baseline",
         Source::Baseline,
         Value::ErrorUm,
         Ink::Baseline,
-        1.2,
         true,
     ),
-    line("|E| log", Source::Log, Value::ErrorUm, Ink::Log, 1.2, true),
+    line("|E| log", Source::Log, Value::ErrorUm, Ink::Log, true),
 ];
 const CURRENT_X: [Line; 6] = [
-    line(
-        "u_x total",
-        Source::Run,
-        Value::Column(|t| &t.ux[..], 1.0),
-        Ink::Series(0),
-        1.5,
-        false,
-    ),
     line(
         "equivalent / FF",
         Source::Run,
         Value::Column(|t| &t.ux_eq[..], 1.0),
         Ink::Series(1),
-        1.0,
         false,
     ),
     line(
@@ -245,7 +212,6 @@ const CURRENT_X: [Line; 6] = [
         Source::Run,
         Value::Column(|t| &t.ux_sw[..], 1.0),
         Ink::Series(3),
-        1.0,
         false,
     ),
     line(
@@ -253,7 +219,6 @@ const CURRENT_X: [Line; 6] = [
         Source::Run,
         Value::Column(|t| &t.ux_ad[..], 1.0),
         Ink::Series(2),
-        1.0,
         false,
     ),
     line(
@@ -261,7 +226,13 @@ const CURRENT_X: [Line; 6] = [
         Source::Run,
         Value::Column(|t| &t.ux_fb[..], 1.0),
         Ink::Series(4),
-        1.0,
+        false,
+    ),
+    line(
+        "u_x total",
+        Source::Run,
+        Value::Column(|t| &t.ux[..], 1.0),
+        Ink::Series(0),
         false,
     ),
     line(
@@ -269,25 +240,15 @@ const CURRENT_X: [Line; 6] = [
         Source::Baseline,
         Value::Column(|t| &t.ux[..], 1.0),
         Ink::Baseline,
-        1.2,
         true,
     ),
 ];
 const CURRENT_Y: [Line; 6] = [
     line(
-        "u_y total",
-        Source::Run,
-        Value::Column(|t| &t.uy[..], 1.0),
-        Ink::Series(0),
-        1.5,
-        false,
-    ),
-    line(
         "equivalent / FF",
         Source::Run,
         Value::Column(|t| &t.uy_eq[..], 1.0),
         Ink::Series(1),
-        1.0,
         false,
     ),
     line(
@@ -295,7 +256,6 @@ const CURRENT_Y: [Line; 6] = [
         Source::Run,
         Value::Column(|t| &t.uy_sw[..], 1.0),
         Ink::Series(3),
-        1.0,
         false,
     ),
     line(
@@ -303,7 +263,6 @@ const CURRENT_Y: [Line; 6] = [
         Source::Run,
         Value::Column(|t| &t.uy_ad[..], 1.0),
         Ink::Series(2),
-        1.0,
         false,
     ),
     line(
@@ -311,7 +270,13 @@ const CURRENT_Y: [Line; 6] = [
         Source::Run,
         Value::Column(|t| &t.uy_fb[..], 1.0),
         Ink::Series(4),
-        1.0,
+        false,
+    ),
+    line(
+        "u_y total",
+        Source::Run,
+        Value::Column(|t| &t.uy[..], 1.0),
+        Ink::Series(0),
         false,
     ),
     line(
@@ -319,7 +284,6 @@ const CURRENT_Y: [Line; 6] = [
         Source::Baseline,
         Value::Column(|t| &t.uy[..], 1.0),
         Ink::Baseline,
-        1.2,
         true,
     ),
 ];
@@ -329,7 +293,6 @@ const SLIDING: [Line; 4] = [
         Source::Run,
         Value::Column(|t| &t.sx[..], 1e3),
         Ink::Series(0),
-        1.2,
         false,
     ),
     line(
@@ -337,7 +300,6 @@ const SLIDING: [Line; 4] = [
         Source::Run,
         Value::Column(|t| &t.sy[..], 1e3),
         Ink::Series(1),
-        1.2,
         false,
     ),
     line(
@@ -345,7 +307,6 @@ const SLIDING: [Line; 4] = [
         Source::Baseline,
         Value::Column(|t| &t.sx[..], 1e3),
         Ink::Baseline,
-        1.0,
         true,
     ),
     line(
@@ -353,7 +314,6 @@ const SLIDING: [Line; 4] = [
         Source::Baseline,
         Value::Column(|t| &t.sy[..], 1e3),
         Ink::Baseline,
-        1.0,
         true,
     ),
 ];
@@ -468,7 +428,6 @@ pub fn series(
             };
             Some(Series {
                 color: l.ink.color(palette),
-                width: l.width,
                 dashed: l.dashed,
                 points,
             })

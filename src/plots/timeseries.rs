@@ -17,13 +17,18 @@ use super::transform::{Margins, PixelRect, PlotTransform, Span, TimeWindow};
 pub struct Series {
     /// Colour.
     pub color: RGBColor,
-    /// Stroke width, CSS px.
-    pub width: f64,
     /// Dashed (baselines, references).
     pub dashed: bool,
     /// `(t, value)` in display units.
     pub points: Vec<(f64, f64)>,
 }
+
+/// Stroke width of every time-plot line, CSS px. One device pixel on a 1× display, where
+/// Skia strokes a line no wider than a pixel as a hairline: rasterising in software (no
+/// GPU), that is about 3.5 times cheaper than a 2 px stroke of the same path
+/// (`node tests/e2e/bench-strokes.mjs`), and a run's seven plots hold about 25 000
+/// segments. Lines are told apart by colour, dashes and the legend, not by width.
+pub const LINE_WIDTH: f64 = 1.0;
 
 /// Margins of every time plot, CSS px.
 pub const MARGINS: Margins = Margins {
@@ -104,12 +109,12 @@ pub fn draw(
                 [s.points.iter().map(|p| super::axes::pixel(&coords, p))],
                 &Pen {
                     color: css(s.color),
-                    width: f64::from(surface.upx(s.width)),
+                    width: f64::from(surface.upx(LINE_WIDTH)),
                     dash: Some((surface.px(6.0), surface.px(4.0))),
                 },
             );
         } else {
-            let style = s.color.stroke_width(surface.upx(s.width));
+            let style = s.color.stroke_width(surface.upx(LINE_WIDTH));
             chart
                 .draw_series(LineSeries::new(s.points.iter().copied(), style))
                 .map_err(|e| e.to_string())?;
