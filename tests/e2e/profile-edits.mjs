@@ -8,41 +8,15 @@
 // XY_EDITS=drag (default: 24 drag steps of control point 1, as in bench-redraw.mjs) or
 // XY_EDITS=gains (12 gain edits); XY_TOP=n rows per table (default 25).
 import { openDashboard } from './open.mjs';
+import { traceEdits } from './trace.mjs';
 
 const EDITS = process.env.XY_EDITS ?? 'drag';
 const TOP = Number(process.env.XY_TOP ?? 25);
 const { srv, ctx, page } = await openDashboard(process.argv[2] ?? 'dist-prof');
-const count = () => page.evaluate(() => window.__xytuneTimings.length);
-async function edit(act) {
-  const n = await count();
-  await act();
-  await page.waitForFunction((k) => window.__xytuneTimings.length > k, n, { timeout: 10000 });
-}
-const gain = (g) => edit(async () => {
-  await page.fill('[data-testid="field-gains.cmac.c1"]', String(g));
-  await page.press('[data-testid="field-gains.cmac.c1"]', 'Enter');
+const { events } = await traceEdits(page, ctx, {
+  edits: EDITS,
+  categories: 'disabled-by-default-v8.cpu_profiler',
 });
-await gain(310); // warm-up, not profiled
-
-const cdp = await ctx.newCDPSession(page);
-const events = [];
-cdp.on('Tracing.dataCollected', (e) => events.push(...e.value));
-const complete = new Promise((resolve) => cdp.once('Tracing.tracingComplete', resolve));
-await page.evaluate(() => window.scrollTo(0, 0));
-const box = await page.locator('[data-testid=contour-canvas]').boundingBox();
-const [hx, hy] = (await page.getAttribute('[data-testid=contour-canvas]', 'data-handles'))
-  .split(';')[1].split(',').map(Number);
-await page.mouse.move(box.x + hx, box.y + hy);
-await page.mouse.down();
-await cdp.send('Tracing.start', { categories: 'disabled-by-default-v8.cpu_profiler', transferMode: 'ReportEvents' });
-if (EDITS === 'gains') {
-  for (const g of [250, 200, 150, 120, 100, 80, 60, 90, 130, 170, 220, 300]) await gain(g);
-} else {
-  for (let k = 1; k <= 24; k++) await edit(() => page.mouse.move(box.x + hx + 2 * k, box.y + hy - 1.5 * k));
-}
-await cdp.send('Tracing.end');
-await complete;
-await page.mouse.up();
 await ctx.close();
 srv.server.close();
 

@@ -10,54 +10,15 @@
 // steps of control point 1). The trace's own overhead makes every figure larger than in
 // an untraced run; compare builds with it, do not quote it as latency.
 import { openDashboard } from './open.mjs';
+import { traceEdits } from './trace.mjs';
 
 const EDITS = process.env.XY_EDITS ?? 'gains';
 const { srv, ctx, page } = await openDashboard(process.argv[2] ?? 'dist');
-const count = () => page.evaluate(() => window.__xytuneTimings.length);
-// Each edit waits for its redraw, then long enough for its frames to be rasterised.
-async function edit(act) {
-  const n = await count();
-  await act();
-  await page.waitForFunction((k) => window.__xytuneTimings.length > k, n, { timeout: 10000 });
-  await page.waitForTimeout(150);
-}
-const gain = (g) => edit(async () => {
-  await page.fill('[data-testid="field-gains.cmac.c1"]', String(g));
-  await page.press('[data-testid="field-gains.cmac.c1"]', 'Enter');
-});
-await gain(310); // warm-up, not traced
-
-const cdp = await ctx.newCDPSession(page);
-const events = [];
-cdp.on('Tracing.dataCollected', (e) => events.push(...e.value));
-const complete = new Promise((resolve) => cdp.once('Tracing.tracingComplete', resolve));
-let edits;
-let drag;
-if (EDITS === 'drag') {
-  await page.evaluate(() => window.scrollTo(0, 0));
-  const box = await page.locator('[data-testid=contour-canvas]').boundingBox();
-  const [hx, hy] = (await page.getAttribute('[data-testid=contour-canvas]', 'data-handles'))
-    .split(';')[1].split(',').map(Number);
-  await page.mouse.move(box.x + hx, box.y + hy);
-  await page.mouse.down();
-  drag = { box, hx, hy };
-}
-await cdp.send('Tracing.start', {
+const { events, edits } = await traceEdits(page, ctx, {
+  edits: EDITS,
   categories: 'devtools.timeline,cc,viz,skia,disabled-by-default-skia',
-  transferMode: 'ReportEvents',
+  settleMs: 150,
 });
-if (drag) {
-  edits = 24;
-  const { box, hx, hy } = drag;
-  for (let k = 1; k <= edits; k++) await edit(() => page.mouse.move(box.x + hx + 2 * k, box.y + hy - 1.5 * k));
-} else {
-  const gains = [250, 200, 150, 120, 100, 80, 60, 90, 130, 170, 220, 300];
-  edits = gains.length;
-  for (const g of gains) await gain(g);
-}
-await cdp.send('Tracing.end');
-await complete;
-if (drag) await page.mouse.up();
 await ctx.close();
 srv.server.close();
 
