@@ -10,10 +10,13 @@
 //! replacement of the whole scenario (reset, import, link), so that undo brings back what
 //! was there before.
 //!
-//! Pure and clock-free: the caller passes the time of each change.
+//! Pure and clock-free: the caller passes the time of each change. The stacks can be saved
+//! as JSON and restored ([`History::to_json`], [`History::restore`]), so that the page can
+//! keep them across a reload of its tab.
 
 use std::collections::VecDeque;
 
+use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use xytune_core::scenario::Scenario;
 
@@ -21,6 +24,8 @@ use xytune_core::scenario::Scenario;
 pub const DEPTH: usize = 200;
 /// Changes to the same values at most this far apart (ms) are one step.
 pub const COALESCE_MS: f64 = 1000.0;
+/// Version of the saved history's format.
+const SAVED_VERSION: u32 = 1;
 
 /// What a change touched: the numbers that changed, or something that is a step of its own.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -244,9 +249,76 @@ impl History {
     pub fn depth(&self) -> usize {
         self.past.len()
     }
+
+    /// The stacks as JSON, together with `present`, the scenario they lead to (the working
+    /// one), which [`History::restore`] checks. Each scenario is kept as its own JSON text,
+    /// which [`Scenario::from_json`] reads back with its validation. A step still open (a
+    /// slider being moved) is closed: after a restore, the next change is a step of its own.
+    pub fn to_json(&self, present: &Scenario) -> String {
+        let saved = Saved {
+            version: SAVED_VERSION,
+            present: present.to_json(),
+            past: self.past.iter().map(Scenario::to_json).collect(),
+            future: self.future.iter().map(Scenario::to_json).collect(),
+        };
+        // Strings and a number: cannot fail.
+        serde_json::to_string(&saved).unwrap_or_default()
+    }
+
+    /// The history saved by [`History::to_json`]: `Ok(None)` if it led to another scenario
+    /// than `present` (the page opened a link, say), and an error naming what is wrong if
+    /// it is not a saved history, holds more than [`DEPTH`] steps either way, or holds a
+    /// scenario that does not validate.
+    pub fn restore(text: &str, present: &Scenario) -> Result<Option<History>, String> {
+        let saved: Saved =
+            serde_json::from_str(text).map_err(|e| format!("not a saved history ({e})"))?;
+        if saved.version != SAVED_VERSION {
+            return Err(format!(
+                "its format version {} is not {SAVED_VERSION}",
+                saved.version
+            ));
+        }
+        if saved.present != present.to_json() {
+            return Ok(None);
+        }
+        let mut stacks = [Vec::new(), Vec::new()];
+        for ((what, steps), out) in [("undo", &saved.past), ("redo", &saved.future)]
+            .into_iter()
+            .zip(&mut stacks)
+        {
+            if steps.len() > DEPTH {
+                return Err(format!("{} {what} steps, more than {DEPTH}", steps.len()));
+            }
+            // Counted from the present outwards, as the user would step.
+            let n = steps.len();
+            for (k, text) in steps.iter().enumerate() {
+                let s =
+                    Scenario::from_json(text).map_err(|e| format!("{what} step {}: {e}", n - k))?;
+                out.push(s);
+            }
+        }
+        let [past, future] = stacks;
+        Ok(Some(History {
+            past: past.into(),
+            future,
+            open: None,
+            gesture: None,
+        }))
+    }
+}
+
+/// A history as [`History::to_json`] writes it: each scenario as its JSON text.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Saved {
+    version: u32,
+    present: String,
+    past: Vec<String>,
+    future: Vec<String>,
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
     use super::*;
     use xytune_core::presets;
@@ -427,5 +499,72 @@ mod tests {
             touched(&s0, &v),
             Touched::Values(vec!["gains.cmac.c1".into(), "gains.cmac.eta".into()])
         );
+    }
+
+    #[test]
+    fn a_saved_history_restores_the_same_steps_and_nothing_else() {
+        let s0 = presets::reproduction();
+        let (s1, s2, s3) = (
+            with_c1(&s0, 100.0),
+            presets::for_contour(xytune_core::nurbs::ContourPreset::Star),
+            with_c1(&s0, 200.0),
+        );
+        let mut h = History::default();
+        h.record(&s0, &s1, 0.0, Change::Edit);
+        h.record(&s1, &s2, 5000.0, Change::Replacement);
+        h.record(&s2, &s3, 9000.0, Change::Replacement);
+        // One step undone: s3 is redoable, s2 the present.
+        assert_eq!(h.undo(&s3), Some(s2.clone()));
+        let text = h.to_json(&s2);
+        let mut back = History::restore(&text, &s2)
+            .expect("valid")
+            .expect("the same present");
+        assert_eq!((back.depth(), back.can_redo()), (2, true));
+        assert_eq!(back.redo(&s2), Some(s3.clone()));
+        assert_eq!(back.undo(&s3), Some(s2.clone()));
+        assert_eq!(back.undo(&s2), Some(s1.clone()));
+        assert_eq!(back.undo(&s1), Some(s0.clone()));
+        assert_eq!(back.undo(&s0), None);
+        // A history of another scenario (a link was opened) is not this page's.
+        assert_eq!(History::restore(&text, &s3).map(|h| h.is_some()), Ok(false));
+        // Closed on saving: a change after the restore is a step of its own.
+        let mut again = History::restore(&text, &s2).unwrap().unwrap();
+        again.record(&s2, &with_c1(&s2, 1.0), 9001.0, Change::Edit);
+        assert_eq!((again.depth(), again.can_redo()), (3, false));
+    }
+
+    #[test]
+    fn a_broken_saved_history_is_refused_with_what_is_wrong() {
+        let s0 = presets::reproduction();
+        let mut h = History::default();
+        h.record(&s0, &with_c1(&s0, 100.0), 0.0, Change::Edit);
+        h.record(
+            &with_c1(&s0, 100.0),
+            &with_c1(&s0, 200.0),
+            5000.0,
+            Change::Edit,
+        );
+        let present = with_c1(&s0, 200.0);
+        let text = h.to_json(&present);
+        let err = |t: &str| History::restore(t, &present).expect_err(t);
+        assert!(err("").starts_with("not a saved history"));
+        assert!(err("{\"version\":1}").starts_with("not a saved history"));
+        assert!(err(&text.replacen("\"version\":1", "\"version\":9", 1)).contains("version 9"));
+        // The nearest undo step (c1 = 100) made invalid: named as undo step 1.
+        let mut saved: Saved = serde_json::from_str(&text).unwrap();
+        assert_eq!(saved.past.len(), 2);
+        saved.past[1] = with_c1(&s0, -1.0).to_json();
+        let e = err(&serde_json::to_string(&saved).unwrap());
+        assert!(e.starts_with("undo step 1: gains.cmac.c1"), "{e}");
+        // More steps than the depth.
+        let many = vec![s0.to_json(); DEPTH + 1];
+        let huge = serde_json::to_string(&Saved {
+            version: SAVED_VERSION,
+            present: present.to_json(),
+            past: many,
+            future: Vec::new(),
+        })
+        .unwrap();
+        assert!(err(&huge).contains("more than 200"), "{}", err(&huge));
     }
 }

@@ -28,6 +28,9 @@ use crate::url;
 pub const STORAGE_KEY: &str = "xytune.scenario.v1";
 /// `localStorage` key of the explicit theme choice.
 pub const THEME_KEY: &str = "xytune.theme";
+/// `sessionStorage` key of the undo history: saved when the page is hidden (a reload, say),
+/// restored when the tab opens the page again on the same scenario.
+pub const HISTORY_KEY: &str = "xytune.history.v1";
 /// Global array of the last edit-to-redraw durations, ms.
 pub const TIMINGS_GLOBAL: &str = "__xytuneTimings";
 /// Global array of the last simulation durations, ms.
@@ -853,6 +856,48 @@ impl AppState {
         self.notice.set(Some(Notice { kind, text }));
     }
 
+    /// Restore the undo history that a reload of this tab kept ([`AppState::keep_history`]),
+    /// if it leads to the scenario the page opened with (not after opening a link, say).
+    /// A broken one is dropped, and the banner says so unless it already has a message.
+    pub fn restore_history(&self) {
+        let Some(store) = session_storage() else {
+            return;
+        };
+        let Some(text) = store.get_item(HISTORY_KEY).ok().flatten() else {
+            return;
+        };
+        let _ = store.remove_item(HISTORY_KEY);
+        match self.scenario.with_untracked(|s| History::restore(&text, s)) {
+            Ok(Some(h)) => self.history.set(h),
+            Ok(None) => {}
+            Err(e) => {
+                if self.notice.get_untracked().is_none() {
+                    self.report(
+                        NoticeKind::Storage,
+                        format!("The undo history could not be restored: {e}. Undo starts afresh."),
+                    );
+                }
+            }
+        }
+    }
+
+    /// Keep the undo history in this tab's `sessionStorage` for a reload.
+    fn keep_history(&self) {
+        let Some(store) = session_storage() else {
+            return;
+        };
+        let text = self.history.with_untracked(|h| {
+            (h.can_undo() || h.can_redo()).then(|| self.scenario.with_untracked(|s| h.to_json(s)))
+        });
+        let Some(text) = text else {
+            let _ = store.remove_item(HISTORY_KEY);
+            return;
+        };
+        if let Err(e) = store.set_item(HISTORY_KEY, &text) {
+            leptos::logging::warn!("could not keep the undo history for a reload: {e:?}");
+        }
+    }
+
     /// Show a non-error status line.
     pub fn say(&self, text: String) {
         self.status.set(Some(text));
@@ -916,6 +961,9 @@ impl AppState {
         Effect::new(move |_| {
             st.scenario.with(save_stored);
         });
+        // The undo history, kept across a reload of the tab.
+        st.restore_history();
+        let hide = window_event_listener(leptos::ev::pagehide, move |_| st.keep_history());
 
         // The URL fragment, debounced so typing or dragging does not flood replaceState.
         let mut write_url = debounce(URL_DEBOUNCE, move |()| {
@@ -996,6 +1044,7 @@ impl AppState {
             }
         });
         on_cleanup(move || {
+            hide.remove();
             hash.remove();
             resize.remove();
             keys.remove();
@@ -1056,6 +1105,10 @@ pub fn startup_from_environment() -> Startup {
 
 fn storage() -> Option<web_sys::Storage> {
     web_sys::window()?.local_storage().ok()?
+}
+
+fn session_storage() -> Option<web_sys::Storage> {
+    web_sys::window()?.session_storage().ok()?
 }
 
 fn load_key(key: &str) -> Option<String> {

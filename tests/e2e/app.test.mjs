@@ -225,6 +225,48 @@ test('undo and redo: a drag is one step, a gain another, a preset a third; the r
   await page.close();
 });
 
+test('the undo history survives a reload of the tab, not a link; a broken one is dropped with a message', async () => {
+  const { page, errors } = await open('', { clearStorage: true });
+  const hash0 = await page.evaluate(() => location.hash);
+  await page.selectOption('[data-testid=preset-select]', 'heart');
+  const hash1 = await settledFragment(page, hash0);
+  await page.fill('[data-testid="field-gains.cmac.c1"]', '120');
+  await page.press('[data-testid="field-gains.cmac.c1"]', 'Enter');
+  const hash2 = await settledFragment(page, hash1);
+  await page.click('[data-testid=undo]');
+  assert.equal(await settledFragment(page, hash2), hash1);
+  // Reloaded with one step to undo and one to redo: both are still there.
+  await page.reload();
+  await settled(page);
+  assert.equal(await page.evaluate(() => location.hash), hash1);
+  assert.ok(!(await page.isDisabled('[data-testid=redo]')), 'redo survives the reload');
+  await page.click('[data-testid=redo]');
+  assert.equal(await settledFragment(page, hash1), hash2);
+  await page.click('[data-testid=undo]');
+  await settledFragment(page, hash2);
+  await page.click('[data-testid=undo]');
+  assert.equal(await settledFragment(page, hash1), hash0, 'back to before the preset');
+  assert.ok(await page.isDisabled('[data-testid=undo]'));
+  // A link to another scenario opens without this tab's history.
+  await page.click('[data-testid=redo]');
+  await settledFragment(page, hash0);
+  // (Through another page: a change of the fragment alone would not reload this one.)
+  await page.goto(srv.base + 'blank');
+  await page.goto(srv.base + hash2);
+  await settled(page);
+  assert.ok(await page.isDisabled('[data-testid=undo]') && await page.isDisabled('[data-testid=redo]'),
+    'a link opens with an empty history');
+  // A broken saved history (as if storage were tampered with): dropped, and said so.
+  await page.evaluate(() => addEventListener('pagehide', () => sessionStorage.setItem('xytune.history.v1', '{"version":1,"past":[nan]}')));
+  await page.reload();
+  await settled(page);
+  assert.match(await page.textContent('[data-testid=error-banner]'), /undo history could not be restored: not a saved history/);
+  assert.ok(await page.isDisabled('[data-testid=undo]'));
+  assert.equal(await page.evaluate(() => location.hash), hash2, 'the scenario itself is kept');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test('touch drags move a point too (touch input through the browser, not synthetic events)', async () => {
   const { page } = await open('', { clearStorage: true });
   const hash0 = await page.evaluate(() => location.hash);
