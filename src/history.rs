@@ -281,23 +281,23 @@ impl History {
         if saved.present != present.to_json() {
             return Ok(None);
         }
-        let mut stacks = [Vec::new(), Vec::new()];
-        for ((what, steps), out) in [("undo", &saved.past), ("redo", &saved.future)]
-            .into_iter()
-            .zip(&mut stacks)
-        {
+        // Each stack read back with the scenario loader's validation, its steps counted from
+        // the present outwards, as the user would step.
+        let read = |what: &str, steps: &[String]| -> Result<Vec<Scenario>, String> {
             if steps.len() > DEPTH {
                 return Err(format!("{} {what} steps, more than {DEPTH}", steps.len()));
             }
-            // Counted from the present outwards, as the user would step.
             let n = steps.len();
-            for (k, text) in steps.iter().enumerate() {
-                let s =
-                    Scenario::from_json(text).map_err(|e| format!("{what} step {}: {e}", n - k))?;
-                out.push(s);
-            }
-        }
-        let [past, future] = stacks;
+            steps
+                .iter()
+                .enumerate()
+                .map(|(k, text)| {
+                    Scenario::from_json(text).map_err(|e| format!("{what} step {}: {e}", n - k))
+                })
+                .collect()
+        };
+        let past = read("undo", &saved.past)?;
+        let future = read("redo", &saved.future)?;
         Ok(Some(History {
             past: past.into(),
             future,

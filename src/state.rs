@@ -859,7 +859,7 @@ impl AppState {
     /// Restore the undo history that a reload of this tab kept ([`AppState::keep_history`]),
     /// if it leads to the scenario the page opened with (not after opening a link, say).
     /// A broken one is dropped, and the banner says so unless it already has a message.
-    pub fn restore_history(&self) {
+    fn restore_history(&self) {
         let Some(store) = session_storage() else {
             return;
         };
