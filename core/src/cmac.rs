@@ -3,15 +3,25 @@
 //! "CMAC" here is the cerebellar network of Albus, not a cipher. Both networks share one
 //! layered structure (paper eq. 5–12, Fig. 3–4): each of the two inputs is quantised into
 //! `blocks` blocks; `layers` layers each shift the quantisation by `1/layers` of a block; a
-//! state activates one block per input in each layer, and their pair is that layer's active
-//! hypercube. The networks differ only in the receptive-field basis:
+//! state lies in one block per input in each layer. The networks differ in two things, the
+//! receptive-field basis *and* the association (which hypercubes are active):
 //!
-//! * [`Basis::Binary`]: the conventional CMAC, association value 1 for each active
-//!   hypercube (eq. 6–8);
-//! * [`Basis::Gaussian`]: the fuzzy CMAC, each hypercube's strength is the product of the
-//!   Gaussian memberships `exp(−(z − m)²/σ²)` of its blocks (eq. 10–12), `ξ = a ⊙ b`, where
-//!   the association `a` covers the state's block and its neighbours (the Gaussians
-//!   overlap), so the output is a smooth function of the input.
+//! * [`Basis::Binary`]: the conventional CMAC. Each layer activates the one hypercube the
+//!   state lies in, with association value 1 (eq. 6–8).
+//! * [`Basis::Gaussian`]: the fuzzy CMAC. Each layer activates the state's hypercube *and*
+//!   its neighbours, a 5 × 5 neighbourhood ([`GAUSSIAN_REACH`] = 2 blocks each side, cut at
+//!   the grid's edges), each with the strength of the product of its blocks' Gaussian
+//!   memberships `exp(−(z − m)²/σ²)` (eq. 10–12, `ξ = a ⊙ b`). The paper's eq. 12 weights
+//!   only the binary network's one active cell per layer; the neighbourhood is this crate's
+//!   departure, which makes the output smoother and raises the effective adaptation gain:
+//!   at the origin, with the shipped layout (4 layers × 9 blocks, m = 0.5, σ = 1),
+//!   Σξ² = 6.28 against the binary network's 4 (one cell of strength 1 per layer), so at the
+//!   same learning rate r₁ the fuzzy network adapts about 1.57 times as fast.
+//!
+//! The neighbourhood's cut is not exactly smooth: the fields kept reach centres up to
+//! 2.5 blocks from the input, and the first field left out has a membership of at most
+//! exp(−2.5²) ≈ 0.19 % of its peak (σ = 1), so when the input crosses a block boundary a
+//! field of that size enters or leaves `ξ`.
 //!
 //! Means and widths are in block units: `m = 0.5` centres each Gaussian in its block and
 //! `σ = 1` makes it one block wide, which is how this crate reads the paper's m = 0.5, σ = 1.
@@ -696,6 +706,23 @@ mod tests {
             }
         }
         cells
+    }
+
+    /// The effective adaptation gain Σξ² at the origin that the module docs state: the
+    /// binary network's one cell of strength 1 per layer against the fuzzy network's 5 × 5
+    /// neighbourhood per layer, with the shipped layout.
+    #[test]
+    fn effective_adaptation_gain_at_the_origin_is_as_documented() {
+        let sum_sq = |basis| {
+            let mut c = Cmac::new(CmacLayout::default(), basis);
+            c.associate([0.0, 0.0]);
+            c.active().map(|(_, s)| s * s).sum::<f64>()
+        };
+        let binary = sum_sq(Basis::Binary);
+        let gaussian = sum_sq(Basis::Gaussian);
+        assert_eq!(binary, 4.0);
+        assert!((gaussian - 6.28).abs() < 0.005, "Σξ² = {gaussian}");
+        assert!((gaussian / binary - 1.57).abs() < 0.005);
     }
 
     #[test]

@@ -90,15 +90,19 @@ impl Switching {
 }
 
 /// Gains of the CMAC sliding-mode controllers; the same struct serves DFCMACSMC and the
-/// conventional CMAC SMC, which differ only in the receptive-field basis.
+/// conventional CMAC SMC. The two share every gain; their networks differ in the basis and in
+/// the association (the fuzzy one activates a 5 × 5 neighbourhood per layer, the binary one a
+/// single hypercube; see [`crate::cmac`]), so at equal r₁ their effective adaptation gains
+/// Σξ² differ (about 1.57× at the origin with the shipped layout).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CmacSmcGains {
     /// Sliding-surface slope c₁, 1/s.
     pub c1: f64,
     /// Reaching gain η, m/s² (the switching current is η/b).
     pub eta: f64,
-    /// Learning rate r₁ of θ̇ = −r₁·s·b·ξ, in A²·s/m² per (m/s) — this crate's r₁ absorbs the
-    /// paper's factor 2 (eq. 22 writes 2r₁).
+    /// Learning rate r₁ of θ̇ = −r₁·s·b·ξ, A²·s²/m² (θ in A, s in m/s, b in m/(s²·A)). This
+    /// crate's r₁ absorbs the paper's factor 2 (eq. 22 writes θ̇ = −2r₁·s·b·ξ), so it is twice
+    /// the paper's r₁ in the same units.
     pub r1: f64,
     /// Input scaling: the network sees z = (e / e_range, ė / edot_range) clipped to [−1, 1].
     /// Error range, m.
