@@ -1,5 +1,5 @@
 # The two commands of the README.
-.PHONY: serve test page bench reproduce presets
+.PHONY: serve test page bench reproduce presets figures
 serve:   ## set up, build the dashboard, serve it on http://127.0.0.1:8080
 	bash scripts/serve.sh
 test:    ## set up and run every test: native, wasm in headless Chromium, end-to-end
@@ -13,3 +13,5 @@ reproduce: ## the paper's Table 2 reproduction
 presets: ## regenerate assets/scenarios/*.json from the code's presets
 	for n in reproduction robustness robustness-ccc paper-switching circle bowknot heart star; do \
 	  cargo run -q --release -p xytune-rig -- preset $$n > assets/scenarios/$$n.json; done
+figures: ## regenerate the comparison tables in README.md and docs/reproduction.md
+	bash scripts/figures.sh

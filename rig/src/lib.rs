@@ -10,6 +10,7 @@
 pub mod clock;
 pub mod emulator;
 pub mod faults;
+pub mod figures;
 pub mod link;
 pub mod loopback;
 pub mod realtime;
