@@ -28,18 +28,68 @@ pub struct Metrics {
     pub samples: usize,
 }
 
+/// Which samples of a trace the indices score: all of them but those of the first
+/// [`skip`](Self::skip) seconds, so that the start from rest, which dominates TESD, can be
+/// left out. The default skips nothing.
+///
+/// A sample at time t is scored when t − t₀ ≥ skip − 1 ns (t₀: the trace's first sample),
+/// the nanosecond absorbing the rounding of t = k·Tₛ.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct ScoringWindow {
+    /// Seconds skipped from the start of the run, s (finite, ≥ 0).
+    pub skip: f64,
+}
+
+impl ScoringWindow {
+    /// Tolerance on sample times, s.
+    const TIME_TOLERANCE: f64 = 1e-9;
+
+    /// A window that skips the first `seconds` of the run.
+    pub fn skipping(seconds: f64) -> Self {
+        ScoringWindow { skip: seconds }
+    }
+
+    /// Index of the first scored sample of the sample times `t` (sorted ascending);
+    /// `t.len()` when none is scored.
+    ///
+    /// ```
+    /// use xytune_core::metrics::ScoringWindow;
+    /// let t = [0.0, 0.5, 1.0, 1.5];
+    /// assert_eq!(ScoringWindow::default().first(&t), 0);
+    /// assert_eq!(ScoringWindow::skipping(1.0).first(&t), 2);
+    /// assert_eq!(ScoringWindow::skipping(2.0).first(&t), 4);
+    /// ```
+    pub fn first(&self, t: &[f64]) -> usize {
+        let Some(&t0) = t.first() else {
+            return 0;
+        };
+        let from = self.skip - Self::TIME_TOLERANCE;
+        t.partition_point(|&ti| ti - t0 < from)
+    }
+}
+
 impl Metrics {
     /// Compute every index of `trace`; `curve` gives the contour error.
     pub fn of(trace: &Trace, curve: &Nurbs) -> Metrics {
-        let k = trace.len();
+        Metrics::of_window(trace, curve, ScoringWindow::default())
+    }
+
+    /// Compute every index over the samples of `trace` in `window`; `curve` gives the
+    /// contour error. [`samples`](Self::samples) counts the scored samples, and the
+    /// chattering index divides by the time they span. With the default window this is
+    /// [`Metrics::of`].
+    pub fn of_window(trace: &Trace, curve: &Nurbs, window: ScoringWindow) -> Metrics {
+        let i0 = window.first(&trace.t).min(trace.len());
+        let k = trace.len() - i0;
         if k == 0 {
             return Metrics::default();
         }
         let kf = k as f64;
-        let e: Vec<f64> = trace
-            .ex
+        let (ex, ey) = (&trace.ex[i0..], &trace.ey[i0..]);
+        let (ux, uy) = (&trace.ux[i0..], &trace.uy[i0..]);
+        let e: Vec<f64> = ex
             .iter()
-            .zip(&trace.ey)
+            .zip(ey)
             .map(|(x, y)| libm::hypot(*x, *y))
             .collect();
         let ate = e.iter().sum::<f64>() / kf;
@@ -47,28 +97,21 @@ impl Metrics {
         let max = e.iter().copied().fold(0.0, f64::max);
         let rms = (e.iter().map(|v| v * v).sum::<f64>() / kf).sqrt();
         let (lo, hi) = curve.domain();
-        let window = 0.05 * (hi - lo);
+        let search = 0.05 * (hi - lo);
         let mut c_sum = 0.0;
         let mut c_max: f64 = 0.0;
-        for i in 0..k {
+        for i in i0..trace.len() {
             let p = crate::Vec2::new(trace.x[i], trace.y[i]);
-            let d = contour_distance(curve, p, trace.param[i], window);
+            let d = contour_distance(curve, p, trace.param[i], search);
             c_sum += d;
             c_max = c_max.max(d);
         }
-        let effort = (trace
-            .ux
-            .iter()
-            .zip(&trace.uy)
-            .map(|(a, b)| a * a + b * b)
-            .sum::<f64>()
-            / kf)
-            .sqrt();
-        let tv: f64 = [&trace.ux, &trace.uy]
+        let effort = (ux.iter().zip(uy).map(|(a, b)| a * a + b * b).sum::<f64>() / kf).sqrt();
+        let tv: f64 = [ux, uy]
             .iter()
             .map(|u| u.windows(2).map(|w| (w[1] - w[0]).abs()).sum::<f64>())
             .sum();
-        let span = (trace.t[k - 1] - trace.t[0]).max(f64::MIN_POSITIVE);
+        let span = (trace.t[trace.len() - 1] - trace.t[i0]).max(f64::MIN_POSITIVE);
         Metrics {
             ate,
             tesd,
@@ -145,6 +188,52 @@ mod tests {
             "points on the circle have no contour error"
         );
         assert!((m.chattering - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_scoring_window_skips_the_start_and_scores_the_rest_by_hand() {
+        // Samples every 0.5 s; E = 10 (the start from rest), then 3, 4, 5; commands 0, 4,
+        // 5, 7. Skipping 0.5 s leaves E = 3, 4, 5 (ATE 4, TESD √(2/3), max 5,
+        // RMS √(50/3)), commands 4, 5, 7 (effort √(90/3), chattering (1 + 2) / 1 s).
+        let mut t = Trace::default();
+        let rows = [
+            (10.0, 0.0, 0.0),
+            (3.0, 0.0, 4.0),
+            (0.0, 4.0, 5.0),
+            (3.0, 4.0, 7.0),
+        ];
+        for (i, (ex, ey, u)) in rows.into_iter().enumerate() {
+            t.t.push(i as f64 * 0.5);
+            t.ex.push(ex);
+            t.ey.push(ey);
+            t.x.push(0.025);
+            t.y.push(0.0);
+            t.ux.push(u);
+            t.uy.push(0.0);
+            t.param.push(0.0);
+        }
+        let c = ContourPreset::Circle.curve();
+        let all = Metrics::of(&t, &c);
+        let zero = Metrics::of_window(&t, &c, ScoringWindow::skipping(0.0));
+        assert_eq!(all, zero, "skipping nothing is the unwindowed computation");
+        assert_eq!(all.samples, 4);
+        assert_eq!(all.max, 10.0);
+        let m = Metrics::of_window(&t, &c, ScoringWindow::skipping(0.5));
+        assert_ne!(m.tesd, all.tesd);
+        assert_eq!(m.samples, 3);
+        assert!((m.ate - 4.0).abs() < 1e-12);
+        assert!((m.tesd - (2.0f64 / 3.0).sqrt()).abs() < 1e-12);
+        assert_eq!(m.max, 5.0);
+        assert!((m.rms - (50.0f64 / 3.0).sqrt()).abs() < 1e-12);
+        assert!((m.effort - 30.0f64.sqrt()).abs() < 1e-12);
+        assert!((m.chattering - 3.0).abs() < 1e-12);
+        assert!(m.contour_max < 1e-9);
+        // A skip a hair past a sample time, within the nanosecond tolerance, keeps it.
+        let near = Metrics::of_window(&t, &c, ScoringWindow::skipping(0.5 + 1e-12));
+        assert_eq!(near, m);
+        // Nothing left to score: every index is zero.
+        let none = Metrics::of_window(&t, &c, ScoringWindow::skipping(2.0));
+        assert_eq!(none, Metrics::default());
     }
 
     #[test]
