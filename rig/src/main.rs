@@ -1,8 +1,14 @@
 //! `xytune`: headless runs of xytune scenarios and the native XY-stage driver.
+//!
+//! [`cli`] parses the command line, [`commands`] holds one file per subcommand, reading
+//! their inputs through [`input`] and printing through [`report`]; [`host`] is what the
+//! stage commands ask of the host process.
 
 mod cli;
 mod commands;
-mod drive;
+mod host;
+mod input;
+mod report;
 
 use std::process::ExitCode;
 
@@ -14,7 +20,7 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(e) => {
             eprintln!("xytune: {e:#}");
-            ExitCode::from(commands::exit_code(&e))
+            ExitCode::from(input::exit_code(&e))
         }
     }
 }

@@ -1,0 +1,67 @@
+//! `xytune reproduce`: the paper's Table 2 — four contours × (conventional CMAC SMC,
+//! DFCMACSMC, PID+FF).
+
+use std::process::ExitCode;
+
+use anyhow::Result;
+use xytune_core::nurbs::ContourPreset;
+use xytune_core::presets;
+use xytune_core::scenario::{ControllerKind, Scenario};
+use xytune_core::sim;
+
+use crate::input::load_scenario;
+use crate::report::{self, MetricsReport};
+
+/// `xytune reproduce`: run the twelve scenarios from `scenario` (default: the reproduction
+/// preset) and print the table (a JSON array with `json`).
+pub fn reproduce(scenario: Option<&str>, json: bool) -> Result<ExitCode> {
+    let base = match scenario {
+        Some(s) => load_scenario(s)?,
+        None => presets::reproduction(),
+    };
+    let rows = table_rows(&base)?;
+    if json {
+        report::print_json(&rows)?;
+    } else {
+        report::print_reproduction(&base, &rows);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The metrics of `base` with each contour of [`ContourPreset::ALL`] and, for each, the
+/// conventional CMAC SMC, DFCMACSMC and PID+FF, in that order.
+fn table_rows(base: &Scenario) -> Result<Vec<MetricsReport>> {
+    let kinds = [
+        ControllerKind::CmacSmc,
+        ControllerKind::Dfcmacsmc,
+        ControllerKind::PidFf,
+    ];
+    let jobs: Vec<Scenario> = ContourPreset::ALL
+        .into_iter()
+        .flat_map(|p| kinds.map(|k| base.clone().with_controller(k).with_contour(p)))
+        .collect();
+    // The twelve runs are independent: spread them over the cores. Each run is a pure
+    // function of its scenario, so the rows do not depend on the thread count.
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let chunk = jobs.len().div_ceil(threads);
+    let results: Vec<Result<MetricsReport>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = jobs
+            .chunks(chunk)
+            .map(|part| {
+                scope.spawn(move || {
+                    part.iter()
+                        .map(|s| Ok(MetricsReport::new(s, &report::metrics(s, &sim::run(s)?)?)))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| vec![Err(anyhow::anyhow!("a run panicked"))])
+            })
+            .collect()
+    });
+    results.into_iter().collect()
+}

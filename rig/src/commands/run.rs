@@ -1,0 +1,173 @@
+//! `xytune run`: a scenario's contour on a stage in real time, with its controller and the
+//! safety supervisor.
+
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+use anyhow::{Context as _, Result};
+use xytune_core::control_loop::ControlLoop;
+use xytune_core::safety::SafetyLimits;
+use xytune_core::scenario::Scenario;
+use xytune_core::supervised::{SetupError, SupervisedLoop};
+use xytune_rig::clock::{MockClock, MonotonicClock};
+use xytune_rig::link::{HostLink, LinkConfig, LinkStats};
+use xytune_rig::runner::{self, RunOptions, RunReport};
+use xytune_rig::udp::{self, UdpTransport};
+use xytune_rig::{runlog, simulated_stage};
+
+use crate::host;
+use crate::input::{load_scenario, InvalidInput};
+use crate::report::{self, RunSummary};
+
+/// A safety stop exits with this status.
+pub const EXIT_SAFETY_STOP: u8 = 3;
+
+/// Arguments of `xytune run`.
+#[derive(Debug)]
+pub struct RunArgs {
+    /// `sim` or `udp://HOST:PORT`.
+    pub stage: String,
+    /// A scenario JSON file or a share token.
+    pub scenario: String,
+    /// Directory under which to write the run log.
+    pub log: Option<PathBuf>,
+    /// Print the summary as JSON.
+    pub json: bool,
+    /// Safety limits as JSON (default: derived from the scenario).
+    pub limits: Option<PathBuf>,
+    /// Ask for real-time scheduling.
+    pub realtime: bool,
+    /// With `--stage sim`: run on a virtual clock.
+    pub lockstep: bool,
+    /// Real-time overruns in a row that stop the stage.
+    pub max_overruns: u32,
+}
+
+enum StageArg {
+    Sim,
+    Udp(String),
+}
+
+fn parse_stage(arg: &str) -> Result<StageArg> {
+    if arg == "sim" {
+        return Ok(StageArg::Sim);
+    }
+    if let Some(addr) = arg.strip_prefix("udp://") {
+        if !addr.is_empty() {
+            return Ok(StageArg::Udp(addr.to_string()));
+        }
+    }
+    Err(InvalidInput(format!(
+        "--stage {arg:?}: expected `sim` or `udp://HOST:PORT`"
+    ))
+    .into())
+}
+
+fn setup_error(e: SetupError) -> anyhow::Error {
+    match e {
+        SetupError::Scenario(e) => e.into(),
+        SetupError::Limits(e) => InvalidInput(e.to_string()).into(),
+    }
+}
+
+fn limits_for(s: &Scenario, path: Option<&PathBuf>) -> Result<SafetyLimits> {
+    match path {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| InvalidInput(format!("cannot read {}: {e}", p.display())))?;
+            let l: SafetyLimits = serde_json::from_str(&text)
+                .map_err(|e| InvalidInput(format!("invalid limits in {}: {e}", p.display())))?;
+            l.validate().map_err(|e| InvalidInput(e.to_string()))?;
+            Ok(l)
+        }
+        None => {
+            let control = ControlLoop::new(s)?;
+            Ok(SafetyLimits::for_scenario(s, control.plan()))
+        }
+    }
+}
+
+/// `xytune run`: exit status 0 when done, 3 on a safety stop.
+pub fn run(args: &RunArgs) -> Result<ExitCode> {
+    let s = load_scenario(&args.scenario)?;
+    let stage = parse_stage(&args.stage)?;
+    let limits = limits_for(&s, args.limits.as_ref())?;
+    let mut lp = SupervisedLoop::new(&s, limits).map_err(setup_error)?;
+    if args.lockstep && !matches!(stage, StageArg::Sim) {
+        return Err(InvalidInput("--lockstep needs --stage sim".into()).into());
+    }
+    if args.realtime {
+        host::request_realtime();
+    }
+    let period = Duration::from_secs_f64(s.control_period);
+    let spin = (period / 4).min(Duration::from_micros(500));
+    let mut opts = RunOptions::new(s.steps());
+    opts.max_overruns = args.max_overruns;
+    opts.operator = Some(host::operator_presses());
+    let enable = |lp: &mut SupervisedLoop| {
+        lp.enable()
+            .map_err(|e| anyhow::anyhow!("cannot enable the supervisor: {e}"))
+    };
+    let (report, link): (RunReport, Option<LinkStats>) = match &stage {
+        StageArg::Sim => {
+            let mut st = simulated_stage(&s)?;
+            enable(&mut lp)?;
+            let r = if args.lockstep {
+                runner::run(&mut lp, &mut st, MockClock::new(), &opts)
+            } else {
+                runner::run(&mut lp, &mut st, MonotonicClock::new(spin), &opts)
+            };
+            (r, None)
+        }
+        StageArg::Udp(addr) => {
+            let clock = MonotonicClock::new(spin);
+            let target = udp::resolve(addr)
+                .map_err(|e| InvalidInput(format!("--stage udp://{addr}: {e}")))?;
+            let transport = UdpTransport::connect(target, clock)
+                .with_context(|| format!("cannot open a UDP socket to {target}"))?;
+            let mut link = HostLink::connect(
+                transport,
+                clock,
+                LinkConfig::new(period, s.plant.current_limit),
+            )
+            .with_context(|| format!("no drive at udp://{target}"))?;
+            // Starting a run is the operator's explicit reset: clear latched drive faults
+            // with both axes disabled, then enable.
+            xytune_core::hw::Stage::reset(&mut link)
+                .with_context(|| format!("the drive at {target} refused the reset"))?;
+            enable(&mut lp)?;
+            let r = runner::run(&mut lp, &mut link, clock, &opts);
+            (r, Some(link.link_stats()))
+        }
+    };
+    let m = report::metrics(&s, &report.trace)?;
+    let log_dir = match &args.log {
+        Some(root) => {
+            let summary = RunSummary::new(&args.stage, &s, &m, &report, link, None);
+            let json = serde_json::to_string_pretty(&summary)?;
+            let dir =
+                runlog::write_run_log(root, &s.to_token(), &report.trace, &report.events, &json)
+                    .with_context(|| {
+                        format!("cannot write the run log under {}", root.display())
+                    })?;
+            Some(dir.display().to_string())
+        }
+        None => None,
+    };
+    let summary = RunSummary::new(&args.stage, &s, &m, &report, link, log_dir);
+    if args.json {
+        report::print_json(&summary)?;
+    } else {
+        report::print_run(&s, &m, &report, &summary);
+    }
+    let _ = std::io::stdout().flush();
+    match report.stop {
+        Some(e) => {
+            eprintln!("xytune: safety stop: {e}");
+            Ok(ExitCode::from(EXIT_SAFETY_STOP))
+        }
+        None => Ok(ExitCode::SUCCESS),
+    }
+}

@@ -1,0 +1,34 @@
+//! `xytune sim`: run one scenario and print its metrics.
+
+use std::path::Path;
+use std::process::ExitCode;
+
+use anyhow::{Context as _, Result};
+use xytune_core::sim::{self, Trace};
+
+use crate::input::load_scenario;
+use crate::report::{self, MetricsReport};
+
+/// `xytune sim`: run `scenario`, write its trace to `csv` if given, print its metrics (as
+/// JSON with `json`).
+pub fn sim(scenario: &str, csv: Option<&Path>, json: bool) -> Result<ExitCode> {
+    let s = load_scenario(scenario)?;
+    let trace = sim::run(&s)?;
+    let m = report::metrics(&s, &trace)?;
+    if let Some(path) = csv {
+        write_csv(path, &trace)?;
+    }
+    if json {
+        report::print_json(&MetricsReport::new(&s, &m))?;
+    } else {
+        report::print_metrics(&s, &m);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn write_csv(path: &Path, trace: &Trace) -> Result<()> {
+    let bytes = xytune_rig::runlog::trace_csv(trace)?;
+    xytune_rig::runlog::write_atomic(path, &bytes)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
+}

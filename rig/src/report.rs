@@ -1,0 +1,253 @@
+//! What the commands print: the metrics of a run as text or as JSON (in the paper's units),
+//! the reproduction table, and the summary of a stage run.
+
+use anyhow::Result;
+use serde::Serialize;
+use xytune_core::hw::StageStats;
+use xytune_core::metrics::Metrics;
+use xytune_core::nurbs::ContourPreset;
+use xytune_core::safety::StopEvent;
+use xytune_core::scenario::{Scenario, ScenarioError};
+use xytune_core::sim::Trace;
+use xytune_rig::link::LinkStats;
+use xytune_rig::realtime::JitterStats;
+use xytune_rig::runner::RunReport;
+
+/// Print `value` as pretty JSON on a line of its own.
+pub fn print_json<T: Serialize + ?Sized>(value: &T) -> Result<()> {
+    println!("{}", serde_json::to_string_pretty(value)?);
+    Ok(())
+}
+
+/// The metrics of `trace` against the scenario's contour.
+pub fn metrics(s: &Scenario, trace: &Trace) -> Result<Metrics> {
+    let curve = s.contour.build().map_err(|e| ScenarioError {
+        field: "contour".into(),
+        message: e.to_string(),
+    })?;
+    Ok(Metrics::of(trace, &curve))
+}
+
+/// Metrics in the units of the paper (µm), for JSON output.
+#[derive(Debug, Serialize)]
+pub struct MetricsReport {
+    contour: String,
+    controller: &'static str,
+    ate_um: f64,
+    tesd_um: f64,
+    max_um: f64,
+    rms_um: f64,
+    contour_mean_um: f64,
+    contour_max_um: f64,
+    effort_a: f64,
+    chattering_a_per_s: f64,
+    samples: usize,
+}
+
+impl MetricsReport {
+    /// The report of `m` for scenario `s`.
+    pub fn new(s: &Scenario, m: &Metrics) -> Self {
+        MetricsReport {
+            contour: contour_name(s),
+            controller: s.controller.id(),
+            ate_um: m.ate * 1e6,
+            tesd_um: m.tesd * 1e6,
+            max_um: m.max * 1e6,
+            rms_um: m.rms * 1e6,
+            contour_mean_um: m.contour_mean * 1e6,
+            contour_max_um: m.contour_max * 1e6,
+            effort_a: m.effort,
+            chattering_a_per_s: m.chattering,
+            samples: m.samples,
+        }
+    }
+}
+
+fn contour_name(s: &Scenario) -> String {
+    ContourPreset::ALL
+        .into_iter()
+        .find(|p| p.spec() == s.contour)
+        .map(|p| p.name().to_string())
+        .unwrap_or_else(|| "custom".to_string())
+}
+
+/// Print the metrics as `xytune sim` does.
+pub fn print_metrics(s: &Scenario, m: &Metrics) {
+    println!("scenario    {}", s.name);
+    println!("controller  {}", s.controller.label());
+    println!("ATE         {:10.3} µm", m.ate * 1e6);
+    println!("TESD        {:10.3} µm", m.tesd * 1e6);
+    println!("max         {:10.3} µm", m.max * 1e6);
+    println!("RMS         {:10.3} µm", m.rms * 1e6);
+    println!(
+        "contour     {:10.3} µm mean, {:.3} µm max",
+        m.contour_mean * 1e6,
+        m.contour_max * 1e6
+    );
+    println!("effort      {:10.4} A rms", m.effort);
+    println!("chattering  {:10.2} A/s", m.chattering);
+    println!("samples     {:10}", m.samples);
+}
+
+/// The paper's Table 2 (ATE, TESD in µm): conventional CMAC, DFCMACSMC.
+const PAPER_TABLE2: [(&str, [f64; 2], [f64; 2]); 4] = [
+    ("circle", [50.04, 17.53], [22.51, 7.92]),
+    ("bowknot", [32.89, 11.48], [21.79, 7.62]),
+    ("heart", [48.67, 17.04], [27.22, 9.52]),
+    ("star", [32.79, 11.48], [21.88, 7.66]),
+];
+
+/// Print the reproduction of the paper's Table 2 from `base`'s conditions and `rows`: for
+/// each contour of [`ContourPreset::ALL`] in order, conventional CMAC SMC, DFCMACSMC and
+/// PID+FF (twelve rows).
+pub fn print_reproduction(base: &Scenario, rows: &[MetricsReport]) {
+    println!("Reproduction of Mao et al. 2021, Table 2 (ATE / TESD in µm; paper in brackets)");
+    println!(
+        "conditions: Ts = {} ms, u = t/T with T = {} s, sub-step {} ms, encoder {} µm, seed {}",
+        base.control_period * 1e3,
+        base.duration,
+        base.substep * 1e3,
+        base.sensing.resolution * 1e6,
+        base.seed
+    );
+    let m = &base.plant.mismatch;
+    let d = &base.disturbance;
+    println!(
+        "plant: paper parameters × (mass {}, friction {}, K_t {}), backlash {}/{} A, coupling {}, \
+         load {}/{} N; disturbance: sine {:?} N at {} Hz, noise {:?} N rms ({} Hz), step {:?} N",
+        m.mass,
+        m.friction,
+        m.kt,
+        base.plant.x.backlash,
+        base.plant.y.backlash,
+        base.plant.coupling,
+        base.plant.x.load,
+        base.plant.y.load,
+        d.sine_amplitude,
+        d.sine_frequency,
+        d.noise_std,
+        d.noise_bandwidth,
+        d.step_force,
+    );
+    println!();
+    println!(
+        "{:<9} {:>26} {:>26} {:>17} {:>8}",
+        "contour", "conventional CMAC SMC", "DFCMACSMC", "PID+FF", "DFCMAC gain"
+    );
+    let mut sums = [[0.0; 2]; 3];
+    for (i, (name, conv, dfc)) in PAPER_TABLE2.iter().enumerate() {
+        let r = &rows[i * 3..i * 3 + 3];
+        for (k, row) in r.iter().enumerate() {
+            sums[k][0] += row.ate_um / 4.0;
+            sums[k][1] += row.tesd_um / 4.0;
+        }
+        println!(
+            "{:<9} {:>7.2} / {:>5.2} ({:>5.2}/{:>5.2}) {:>7.2} / {:>5.2} ({:>5.2}/{:>5.2}) {:>7.2} / {:>6.2} {:>7.1} %",
+            name,
+            r[0].ate_um,
+            r[0].tesd_um,
+            conv[0],
+            conv[1],
+            r[1].ate_um,
+            r[1].tesd_um,
+            dfc[0],
+            dfc[1],
+            r[2].ate_um,
+            r[2].tesd_um,
+            100.0 * (1.0 - r[1].ate_um / r[0].ate_um),
+        );
+    }
+    println!(
+        "{:<9} {:>7.2} / {:>5.2} ({:>5.2}/{:>5.2}) {:>7.2} / {:>5.2} ({:>5.2}/{:>5.2}) {:>7.2} / {:>6.2} {:>7.1} %",
+        "average",
+        sums[0][0],
+        sums[0][1],
+        41.09,
+        14.38,
+        sums[1][0],
+        sums[1][1],
+        23.35,
+        8.18,
+        sums[2][0],
+        sums[2][1],
+        100.0 * (1.0 - sums[1][0] / sums[0][0]),
+    );
+}
+
+/// The summary of `xytune run`, as printed with `--json` and written into the run log.
+#[derive(Debug, Serialize)]
+pub struct RunSummary<'a> {
+    stage: &'a str,
+    completed: bool,
+    cycles: u64,
+    metrics: MetricsReport,
+    jitter: JitterStats,
+    stop: Option<StopEvent>,
+    stop_message: Option<String>,
+    stage_stats: StageCounters,
+    link: Option<LinkStats>,
+    log: Option<String>,
+}
+
+#[derive(Debug, Serialize)]
+struct StageCounters {
+    commands: u64,
+    feedbacks: u64,
+    errors: u64,
+}
+
+impl From<StageStats> for StageCounters {
+    fn from(s: StageStats) -> Self {
+        StageCounters {
+            commands: s.commands,
+            feedbacks: s.feedbacks,
+            errors: s.errors,
+        }
+    }
+}
+
+impl<'a> RunSummary<'a> {
+    /// The summary of a run on `stage` (the `--stage` argument) of scenario `s` with
+    /// metrics `m`; `link` for a drive over UDP, `log` the run log's directory.
+    pub fn new(
+        stage: &'a str,
+        s: &Scenario,
+        m: &Metrics,
+        report: &RunReport,
+        link: Option<LinkStats>,
+        log: Option<String>,
+    ) -> Self {
+        RunSummary {
+            stage,
+            completed: report.stop.is_none(),
+            cycles: report.cycles,
+            metrics: MetricsReport::new(s, m),
+            jitter: report.jitter,
+            stop: report.stop,
+            stop_message: report.stop.map(|e| e.to_string()),
+            stage_stats: report.stage.into(),
+            link,
+            log,
+        }
+    }
+}
+
+/// Print a stage run as text: the metrics as `xytune sim` does, the loop's jitter, the
+/// link's counters (over UDP) and the run log's directory.
+pub fn print_run(s: &Scenario, m: &Metrics, report: &RunReport, summary: &RunSummary<'_>) {
+    print_metrics(s, m);
+    let j = &report.jitter;
+    println!(
+        "jitter      {:10.1} µs median, {:.1} µs p99, {:.1} µs worst period error ({} cycles, {} overruns)",
+        j.median_us, j.p99_us, j.worst_us, j.cycles, j.overruns
+    );
+    if let Some(l) = summary.link {
+        println!(
+            "link        {:10} bad of {} cycles: {} timeouts, {} corrupt, {} stale, {} duplicate; error counter max {}",
+            l.bad, l.good + l.bad, l.timeouts, l.corrupt, l.stale, l.duplicates, l.max_error_counter
+        );
+    }
+    if let Some(d) = &summary.log {
+        println!("log         {d}");
+    }
+}
