@@ -1,6 +1,6 @@
 //! xytune-rig: the native stage driver and headless runs.
 //!
-//! The generic driver ([`runner::run`]) cycles the core's supervised control loop on any
+//! The generic driver ([`stage_run::run`]) cycles the core's supervised control loop on any
 //! [`xytune_core::hw::Stage`] at absolute deadlines of any [`clock::Clock`]. Two stages: the
 //! core's simulated stage, and [`link::HostLink`], the host side of a cyclic UDP drive
 //! protocol ([`wire`], docs/wire-protocol.md) whose drive side, [`emulator::Drive`], puts
@@ -14,7 +14,7 @@ pub mod link;
 pub mod loopback;
 pub mod realtime;
 pub mod runlog;
-pub mod runner;
+pub mod stage_run;
 pub mod udp;
 pub mod wire;
 

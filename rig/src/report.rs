@@ -11,7 +11,7 @@ use xytune_core::scenario::{Scenario, ScenarioError};
 use xytune_core::sim::Trace;
 use xytune_rig::link::LinkStats;
 use xytune_rig::realtime::JitterStats;
-use xytune_rig::runner::RunReport;
+use xytune_rig::stage_run::RunReport;
 
 /// Print `value` as pretty JSON on a line of its own.
 pub fn print_json<T: Serialize + ?Sized>(value: &T) -> Result<()> {

@@ -10,7 +10,7 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 use xytune_core::sim::Trace;
 
-use crate::runner::RunEvent;
+use crate::stage_run::RunEvent;
 
 /// Write `bytes` to `path` atomically: a hidden temporary file beside it, `fsync`, rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {

@@ -18,7 +18,7 @@ use xytune_core::metrics::Metrics;
 use xytune_core::safety::{SafetyState, StopReason};
 use xytune_core::sim::Trace;
 use xytune_rig::faults::{DirectionFaults, FaultPlan};
-use xytune_rig::runner::{self, RunOptions};
+use xytune_rig::stage_run::{self, RunOptions};
 use xytune_rig::wire;
 
 /// Cycle of the test's fault: 1 s in, at speed on the circle traced in 3 s.
@@ -45,7 +45,7 @@ fn clean_link_matches_the_in_process_simulation() {
     let s = scenario(3.0, 3.0);
     let plain = xytune_core::sim::run(&s).unwrap();
     let mut rig = Rig::new(s.clone(), FaultPlan::default());
-    let report = runner::run(
+    let report = stage_run::run(
         &mut rig.lp,
         &mut rig.stage,
         rig.clock.clone(),
@@ -547,7 +547,7 @@ fn three_overruns_in_a_row_stop_the_stage_two_do_not() {
             slow: slow.clone(),
             extra: Duration::from_micros(1100),
         };
-        let report = runner::run(&mut rig.lp, &mut stage, clock, &RunOptions::new(s.steps()));
+        let report = stage_run::run(&mut rig.lp, &mut stage, clock, &RunOptions::new(s.steps()));
         // The cycle after the slow ones may still start late and overrun once more.
         assert!(report.jitter.max_overrun_run as u64 >= slow.end - slow.start);
         match report.stop {
@@ -572,7 +572,7 @@ fn operator_stop_is_category_1_and_brakes_to_rest() {
     let presses = Arc::new(AtomicU32::new(1));
     let mut opts = RunOptions::new(s.steps());
     opts.operator = Some(presses);
-    let report = runner::run(&mut rig.lp, &mut rig.stage, rig.clock.clone(), &opts);
+    let report = stage_run::run(&mut rig.lp, &mut rig.stage, rig.clock.clone(), &opts);
     let e = report.stop.unwrap();
     assert_eq!(e.reason, StopReason::Operator);
     assert_eq!(e.category, StopCategory::Cat1);

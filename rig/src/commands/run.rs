@@ -13,7 +13,7 @@ use xytune_core::scenario::Scenario;
 use xytune_core::supervised::{SetupError, SupervisedLoop};
 use xytune_rig::clock::{MockClock, MonotonicClock};
 use xytune_rig::link::{HostLink, LinkConfig, LinkStats};
-use xytune_rig::runner::{self, RunOptions, RunReport};
+use xytune_rig::stage_run::{self, RunOptions, RunReport};
 use xytune_rig::udp::{self, UdpTransport};
 use xytune_rig::{runlog, simulated_stage};
 
@@ -115,9 +115,9 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
             let mut st = simulated_stage(&s)?;
             enable(&mut lp)?;
             let r = if args.lockstep {
-                runner::run(&mut lp, &mut st, MockClock::new(), &opts)
+                stage_run::run(&mut lp, &mut st, MockClock::new(), &opts)
             } else {
-                runner::run(&mut lp, &mut st, MonotonicClock::new(spin), &opts)
+                stage_run::run(&mut lp, &mut st, MonotonicClock::new(spin), &opts)
             };
             (r, None)
         }
@@ -138,7 +138,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
             xytune_core::hw::Stage::reset(&mut link)
                 .with_context(|| format!("the drive at {target} refused the reset"))?;
             enable(&mut lp)?;
-            let r = runner::run(&mut lp, &mut link, clock, &opts);
+            let r = stage_run::run(&mut lp, &mut link, clock, &opts);
             (r, Some(link.link_stats()))
         }
     };

@@ -1,7 +1,7 @@
-//! The generic stage driver: a [`SupervisedLoop`] cycled on any [`Stage`] at absolute
-//! deadlines of any [`Clock`] — the monotonic clock for real runs, a mock clock for
-//! lockstep tests — with overrun and operator-stop handling, collecting the trace and the
-//! events.
+//! A stage run: the generic stage driver, a [`SupervisedLoop`] cycled on any [`Stage`] at
+//! absolute deadlines of any [`Clock`] — the monotonic clock for real runs, a mock clock
+//! for lockstep tests — with overrun and operator-stop handling, collecting the trace and
+//! the events.
 
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::Arc;
