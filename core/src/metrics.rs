@@ -63,8 +63,18 @@ impl ScoringWindow {
         let Some(&t0) = t.first() else {
             return 0;
         };
-        let from = self.skip - Self::TIME_TOLERANCE;
-        t.partition_point(|&ti| ti - t0 < from)
+        t.partition_point(|&ti| !self.admits(ti - t0))
+    }
+
+    /// Whether a sample `elapsed` seconds after the first one is scored.
+    ///
+    /// ```
+    /// use xytune_core::metrics::ScoringWindow;
+    /// assert!(ScoringWindow::skipping(1.0).admits(1.0));
+    /// assert!(!ScoringWindow::skipping(1.0).admits(0.999));
+    /// ```
+    pub fn admits(&self, elapsed: f64) -> bool {
+        elapsed >= self.skip - Self::TIME_TOLERANCE
     }
 }
 

@@ -25,6 +25,10 @@ pub enum Command {
         /// Reproduction scenario to start from (default: the built-in preset).
         #[arg(long)]
         scenario: Option<String>,
+        /// Score each run from SECONDS on: the first SECONDS (finite, ≥ 0, shorter than
+        /// the run) are left out of every index, and `samples` counts the scored ones.
+        #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+        skip: Option<f64>,
     },
     /// Run one scenario and print its metrics.
     Sim {
@@ -37,6 +41,10 @@ pub enum Command {
         /// Print metrics as JSON.
         #[arg(long)]
         json: bool,
+        /// Score the run from SECONDS on: the first SECONDS (finite, ≥ 0, shorter than
+        /// the run) are left out of every index, and `samples` counts the scored ones.
+        #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+        skip: Option<f64>,
     },
     /// Print a preset scenario as JSON: reproduction, robustness, paper-switching, circle, bowknot, heart or star.
     Preset {

@@ -16,12 +16,17 @@ use crate::cli::{Cli, Command};
 /// Run a parsed command line.
 pub fn dispatch(cli: Cli) -> Result<ExitCode> {
     match cli.command {
-        Command::Reproduce { json, scenario } => reproduce::reproduce(scenario.as_deref(), json),
+        Command::Reproduce {
+            json,
+            scenario,
+            skip,
+        } => reproduce::reproduce(scenario.as_deref(), json, skip),
         Command::Sim {
             scenario,
             csv,
             json,
-        } => sim::sim(&scenario, csv.as_deref(), json),
+            skip,
+        } => sim::sim(&scenario, csv.as_deref(), json, skip),
         Command::Preset { name } => preset::print_preset(&name),
         Command::Token { scenario } => token::token(&scenario),
         Command::Emulate {

@@ -4,6 +4,7 @@
 use std::path::Path;
 
 use anyhow::{Context as _, Result};
+use xytune_core::metrics::ScoringWindow;
 use xytune_core::scenario::{Scenario, ScenarioError};
 
 /// Invalid input (a scenario, a token, a file) exits with this status.
@@ -37,4 +38,32 @@ pub fn load_scenario(arg: &str) -> Result<Scenario> {
     } else {
         Err(InvalidInput(format!("{arg}: no such file, and not a share token")).into())
     }
+}
+
+/// The scoring window of `--skip SECONDS` for runs of `s`, `None` without the flag. The
+/// skip must be finite, not negative, and leave at least the run's last sample scored.
+pub fn scoring_window(skip: Option<f64>, s: &Scenario) -> Result<Option<ScoringWindow>> {
+    let Some(skip) = skip else {
+        return Ok(None);
+    };
+    if !skip.is_finite() {
+        return Err(
+            InvalidInput(format!("--skip {skip}: must be a finite number of seconds")).into(),
+        );
+    }
+    if skip < 0.0 {
+        return Err(InvalidInput(format!("--skip {skip}: must not be negative")).into());
+    }
+    // −0 is 0: print it so.
+    let window = ScoringWindow::skipping(skip + 0.0);
+    let steps = s.steps();
+    let last = steps.saturating_sub(1) as f64 * s.control_period;
+    if steps == 0 || !window.admits(last) {
+        return Err(InvalidInput(format!(
+            "--skip {skip}: must be shorter than the run ({} s, last sample at {last} s)",
+            s.duration
+        ))
+        .into());
+    }
+    Ok(Some(window))
 }

@@ -4,7 +4,7 @@
 use anyhow::Result;
 use serde::Serialize;
 use xytune_core::hw::StageStats;
-use xytune_core::metrics::Metrics;
+use xytune_core::metrics::{Metrics, ScoringWindow};
 use xytune_core::nurbs::ContourPreset;
 use xytune_core::safety::StopEvent;
 use xytune_core::scenario::{Scenario, ScenarioError};
@@ -19,13 +19,13 @@ pub fn print_json<T: Serialize + ?Sized>(value: &T) -> Result<()> {
     Ok(())
 }
 
-/// The metrics of `trace` against the scenario's contour.
-pub fn metrics(s: &Scenario, trace: &Trace) -> Result<Metrics> {
+/// The metrics of `trace` against the scenario's contour, over the samples in `window`.
+pub fn metrics(s: &Scenario, trace: &Trace, window: ScoringWindow) -> Result<Metrics> {
     let curve = s.contour.build().map_err(|e| ScenarioError {
         field: "contour".into(),
         message: e.to_string(),
     })?;
-    Ok(Metrics::of(trace, &curve))
+    Ok(Metrics::of_window(trace, &curve, window))
 }
 
 /// Metrics in the units of the paper (µm), for JSON output.
@@ -41,12 +41,15 @@ pub struct MetricsReport {
     contour_max_um: f64,
     effort_a: f64,
     chattering_a_per_s: f64,
+    /// Seconds skipped at the start (only with `--skip`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    skip_s: Option<f64>,
     samples: usize,
 }
 
 impl MetricsReport {
-    /// The report of `m` for scenario `s`.
-    pub fn new(s: &Scenario, m: &Metrics) -> Self {
+    /// The report of `m` for scenario `s`, scored in `window` when one was asked for.
+    pub fn new(s: &Scenario, m: &Metrics, window: Option<ScoringWindow>) -> Self {
         MetricsReport {
             contour: contour_name(s),
             controller: s.controller.id(),
@@ -58,6 +61,7 @@ impl MetricsReport {
             contour_max_um: m.contour_max * 1e6,
             effort_a: m.effort,
             chattering_a_per_s: m.chattering,
+            skip_s: window.map(|w| w.skip),
             samples: m.samples,
         }
     }
@@ -71,8 +75,8 @@ fn contour_name(s: &Scenario) -> String {
         .unwrap_or_else(|| "custom".to_string())
 }
 
-/// Print the metrics as `xytune sim` does.
-pub fn print_metrics(s: &Scenario, m: &Metrics) {
+/// Print the metrics as `xytune sim` does; `window` when one was asked for.
+pub fn print_metrics(s: &Scenario, m: &Metrics, window: Option<ScoringWindow>) {
     println!("scenario    {}", s.name);
     println!("controller  {}", s.controller.label());
     println!("ATE         {:10.3} µm", m.ate * 1e6);
@@ -86,6 +90,9 @@ pub fn print_metrics(s: &Scenario, m: &Metrics) {
     );
     println!("effort      {:10.4} A rms", m.effort);
     println!("chattering  {:10.2} A/s", m.chattering);
+    if let Some(w) = window {
+        println!("skipped     {:10.3} s at the start", w.skip);
+    }
     println!("samples     {:10}", m.samples);
 }
 
@@ -99,8 +106,8 @@ const PAPER_TABLE2: [(&str, [f64; 2], [f64; 2]); 4] = [
 
 /// Print the reproduction of the paper's Table 2 from `base`'s conditions and `rows`: for
 /// each contour of [`ContourPreset::ALL`] in order, conventional CMAC SMC, DFCMACSMC and
-/// PID+FF (twelve rows).
-pub fn print_reproduction(base: &Scenario, rows: &[MetricsReport]) {
+/// PID+FF (twelve rows), scored in `window` when one was asked for.
+pub fn print_reproduction(base: &Scenario, rows: &[MetricsReport], window: Option<ScoringWindow>) {
     println!("Reproduction of Mao et al. 2021, Table 2 (ATE / TESD in µm; paper in brackets)");
     println!(
         "conditions: Ts = {} ms, u = t/T with T = {} s, sub-step {} ms, encoder {} µm, seed {}",
@@ -129,6 +136,9 @@ pub fn print_reproduction(base: &Scenario, rows: &[MetricsReport]) {
         d.noise_bandwidth,
         d.step_force,
     );
+    if let Some(w) = window {
+        println!("scored: the first {} s of each run skipped", w.skip);
+    }
     println!();
     println!(
         "{:<9} {:>26} {:>26} {:>17} {:>8}",
@@ -221,7 +231,7 @@ impl<'a> RunSummary<'a> {
             stage,
             completed: report.stop.is_none(),
             cycles: report.cycles,
-            metrics: MetricsReport::new(s, m),
+            metrics: MetricsReport::new(s, m, None),
             jitter: report.jitter,
             stop: report.stop,
             stop_message: report.stop.map(|e| e.to_string()),
@@ -235,7 +245,7 @@ impl<'a> RunSummary<'a> {
 /// Print a stage run as text: the metrics as `xytune sim` does, the loop's jitter, the
 /// link's counters (over UDP) and the run log's directory.
 pub fn print_run(s: &Scenario, m: &Metrics, report: &RunReport, summary: &RunSummary<'_>) {
-    print_metrics(s, m);
+    print_metrics(s, m, None);
     let j = &report.jitter;
     println!(
         "jitter      {:10.1} µs median, {:.1} µs p99, {:.1} µs worst period error ({} cycles, {} overruns)",

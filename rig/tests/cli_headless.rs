@@ -102,3 +102,112 @@ fn invalid_input_exits_2_naming_the_field() {
     let (code, _, _) = xytune(&["preset", "nonesuch"]);
     assert_eq!(code, 2);
 }
+
+/// A 0.3 s run of the circle preset (300 samples at 1 ms), written to a file.
+fn short_circle(name: &str) -> String {
+    let (_, json, _) = xytune(&["preset", "circle"]);
+    let mut v: serde_json::Value = serde_json::from_str(&json).expect("json");
+    v["duration"] = serde_json::json!(0.3);
+    let file = tmp(name);
+    std::fs::write(&file, v.to_string()).expect("write");
+    file.to_str().expect("utf8").to_string()
+}
+
+#[test]
+fn skip_scores_from_the_given_time_on_as_computed_by_hand() {
+    let f = short_circle("skip.json");
+    let csv = tmp("skip.csv");
+    let csv_arg = csv.to_str().expect("utf8");
+    let (code, all, err) = xytune(&["sim", "--scenario", &f, "--json", "--csv", csv_arg]);
+    assert_eq!(code, 0, "{err}");
+    let (code, skipped, err) = xytune(&["sim", "--scenario", &f, "--json", "--skip", "0.1"]);
+    assert_eq!(code, 0, "{err}");
+    let all: serde_json::Value = serde_json::from_str(&all).expect("json");
+    let skipped: serde_json::Value = serde_json::from_str(&skipped).expect("json");
+    assert!(
+        all.get("skip_s").is_none(),
+        "no window without --skip: {all}"
+    );
+    assert_eq!(skipped["skip_s"], 0.1);
+    assert_eq!(all["samples"], 300);
+    assert_eq!(skipped["samples"], 200);
+    assert_ne!(skipped["tesd_um"], all["tesd_um"]);
+
+    // By hand from the trace: the rows from t = 0.1 s on.
+    let text = std::fs::read_to_string(&csv).expect("csv");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).expect("column");
+    let (t, ex, ey, ux, uy) = (col("t"), col("ex"), col("ey"), col("ux"), col("uy"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
+        .filter(|r: &Vec<f64>| r[t] >= 0.1 - 1e-9)
+        .collect();
+    assert_eq!(rows.len(), 200);
+    let k = rows.len() as f64;
+    let e: Vec<f64> = rows.iter().map(|r| r[ex].hypot(r[ey])).collect();
+    let ate = e.iter().sum::<f64>() / k;
+    let tesd = (e.iter().map(|v| (v - ate).powi(2)).sum::<f64>() / k).sqrt();
+    let max = e.iter().copied().fold(0.0, f64::max);
+    let rms = (e.iter().map(|v| v * v).sum::<f64>() / k).sqrt();
+    let effort = (rows
+        .iter()
+        .map(|r| r[ux] * r[ux] + r[uy] * r[uy])
+        .sum::<f64>()
+        / k)
+        .sqrt();
+    let tv: f64 = rows
+        .windows(2)
+        .map(|w| (w[1][ux] - w[0][ux]).abs() + (w[1][uy] - w[0][uy]).abs())
+        .sum();
+    let chattering = tv / (rows[rows.len() - 1][t] - rows[0][t]);
+    let close = |key: &str, want: f64| {
+        let got = skipped[key].as_f64().expect("number");
+        assert!(
+            (got - want).abs() <= 1e-9 * want.abs(),
+            "{key}: {got} vs {want} by hand"
+        );
+    };
+    close("ate_um", ate * 1e6);
+    close("tesd_um", tesd * 1e6);
+    close("max_um", max * 1e6);
+    close("rms_um", rms * 1e6);
+    close("effort_a", effort);
+    close("chattering_a_per_s", chattering);
+
+    // The text output says the window.
+    let (code, text, _) = xytune(&["sim", "--scenario", &f, "--skip", "0.1"]);
+    assert_eq!(code, 0);
+    assert!(
+        text.contains("skipped          0.100 s at the start"),
+        "{text}"
+    );
+    assert!(text.contains("samples            200"), "{text}");
+}
+
+#[test]
+fn a_bad_skip_exits_2_naming_the_problem() {
+    let f = short_circle("bad-skip.json");
+    for (value, problem) in [
+        ("-0.5", "must not be negative"),
+        ("NaN", "must be a finite number of seconds"),
+        ("inf", "must be a finite number of seconds"),
+        (
+            "0.3",
+            "must be shorter than the run (0.3 s, last sample at 0.299 s)",
+        ),
+        ("7", "must be shorter than the run"),
+    ] {
+        for command in ["sim", "reproduce"] {
+            let (code, out, err) = xytune(&[command, "--scenario", &f, "--skip", value]);
+            assert_eq!(code, 2, "{command} --skip {value}: {err}");
+            assert!(out.is_empty(), "{command} --skip {value}: {out}");
+            assert!(
+                err.contains("--skip") && err.contains(problem),
+                "{command} --skip {value}: {err}"
+            );
+        }
+    }
+    let (code, _, err) = xytune(&["sim", "--scenario", &f, "--skip", "soon"]);
+    assert_eq!(code, 2, "{err}");
+}

@@ -4,33 +4,36 @@
 use std::process::ExitCode;
 
 use anyhow::Result;
+use xytune_core::metrics::ScoringWindow;
 use xytune_core::nurbs::ContourPreset;
 use xytune_core::presets;
 use xytune_core::scenario::{ControllerKind, Scenario};
 use xytune_core::sim;
 
-use crate::input::load_scenario;
+use crate::input::{load_scenario, scoring_window};
 use crate::report::{self, MetricsReport};
 
 /// `xytune reproduce`: run the twelve scenarios from `scenario` (default: the reproduction
-/// preset) and print the table (a JSON array with `json`).
-pub fn reproduce(scenario: Option<&str>, json: bool) -> Result<ExitCode> {
+/// preset) and print the table (a JSON array with `json`), scored from `skip` seconds on if
+/// given.
+pub fn reproduce(scenario: Option<&str>, json: bool, skip: Option<f64>) -> Result<ExitCode> {
     let base = match scenario {
         Some(s) => load_scenario(s)?,
         None => presets::reproduction(),
     };
-    let rows = table_rows(&base)?;
+    let window = scoring_window(skip, &base)?;
+    let rows = table_rows(&base, window)?;
     if json {
         report::print_json(&rows)?;
     } else {
-        report::print_reproduction(&base, &rows);
+        report::print_reproduction(&base, &rows, window);
     }
     Ok(ExitCode::SUCCESS)
 }
 
 /// The metrics of `base` with each contour of [`ContourPreset::ALL`] and, for each, the
-/// conventional CMAC SMC, DFCMACSMC and PID+FF, in that order.
-fn table_rows(base: &Scenario) -> Result<Vec<MetricsReport>> {
+/// conventional CMAC SMC, DFCMACSMC and PID+FF, in that order, scored in `window`.
+fn table_rows(base: &Scenario, window: Option<ScoringWindow>) -> Result<Vec<MetricsReport>> {
     let kinds = [
         ControllerKind::CmacSmc,
         ControllerKind::Dfcmacsmc,
@@ -50,7 +53,10 @@ fn table_rows(base: &Scenario) -> Result<Vec<MetricsReport>> {
             .map(|part| {
                 scope.spawn(move || {
                     part.iter()
-                        .map(|s| Ok(MetricsReport::new(s, &report::metrics(s, &sim::run(s)?)?)))
+                        .map(|s| {
+                            let m = report::metrics(s, &sim::run(s)?, window.unwrap_or_default())?;
+                            Ok(MetricsReport::new(s, &m, window))
+                        })
                         .collect::<Vec<_>>()
                 })
             })

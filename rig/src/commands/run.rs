@@ -8,6 +8,7 @@ use std::time::Duration;
 
 use anyhow::{Context as _, Result};
 use xytune_core::control_loop::ControlLoop;
+use xytune_core::metrics::ScoringWindow;
 use xytune_core::safety::SafetyLimits;
 use xytune_core::scenario::Scenario;
 use xytune_core::supervised::{SetupError, SupervisedLoop};
@@ -142,7 +143,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
             (r, Some(link.link_stats()))
         }
     };
-    let m = report::metrics(&s, &report.trace)?;
+    let m = report::metrics(&s, &report.trace, ScoringWindow::default())?;
     let log_dir = match &args.log {
         Some(root) => {
             let summary = RunSummary::new(&args.stage, &s, &m, &report, link, None);

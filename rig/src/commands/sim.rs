@@ -6,22 +6,23 @@ use std::process::ExitCode;
 use anyhow::{Context as _, Result};
 use xytune_core::sim::{self, Trace};
 
-use crate::input::load_scenario;
+use crate::input::{load_scenario, scoring_window};
 use crate::report::{self, MetricsReport};
 
 /// `xytune sim`: run `scenario`, write its trace to `csv` if given, print its metrics (as
-/// JSON with `json`).
-pub fn sim(scenario: &str, csv: Option<&Path>, json: bool) -> Result<ExitCode> {
+/// JSON with `json`), scored from `skip` seconds on if given.
+pub fn sim(scenario: &str, csv: Option<&Path>, json: bool, skip: Option<f64>) -> Result<ExitCode> {
     let s = load_scenario(scenario)?;
+    let window = scoring_window(skip, &s)?;
     let trace = sim::run(&s)?;
-    let m = report::metrics(&s, &trace)?;
+    let m = report::metrics(&s, &trace, window.unwrap_or_default())?;
     if let Some(path) = csv {
         write_csv(path, &trace)?;
     }
     if json {
-        report::print_json(&MetricsReport::new(&s, &m))?;
+        report::print_json(&MetricsReport::new(&s, &m, window))?;
     } else {
-        report::print_metrics(&s, &m);
+        report::print_metrics(&s, &m, window);
     }
     Ok(ExitCode::SUCCESS)
 }
