@@ -1,0 +1,69 @@
+//! What the commands read — scenarios from a file or a share token — and the invalid-input
+//! error, which exits with status 2.
+
+use std::path::Path;
+
+use anyhow::{Context as _, Result};
+use xytune_core::metrics::ScoringWindow;
+use xytune_core::scenario::{Scenario, ScenarioError};
+
+/// Invalid input (a scenario, a token, a file) exits with this status.
+pub const EXIT_INVALID: u8 = 2;
+
+/// Exit status for an error: 2 for invalid input, 1 otherwise.
+pub fn exit_code(e: &anyhow::Error) -> u8 {
+    if e.chain()
+        .any(|c| c.is::<ScenarioError>() || c.is::<InvalidInput>())
+    {
+        EXIT_INVALID
+    } else {
+        1
+    }
+}
+
+/// A bad argument or file that is not a scenario error.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct InvalidInput(pub String);
+
+/// A scenario from a file path or a share token.
+pub fn load_scenario(arg: &str) -> Result<Scenario> {
+    let path = Path::new(arg);
+    if path.exists() {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| InvalidInput(format!("cannot read {arg}: {e}")))?;
+        Scenario::from_token_or_json(&text).with_context(|| format!("invalid scenario in {arg}"))
+    } else if arg.trim_start().starts_with('{') || arg.starts_with("xy") {
+        Scenario::from_token_or_json(arg).context("invalid scenario token")
+    } else {
+        Err(InvalidInput(format!("{arg}: no such file, and not a share token")).into())
+    }
+}
+
+/// The scoring window of `--skip SECONDS` for runs of `s`, `None` without the flag. The
+/// skip must be finite, not negative, and leave at least the run's last sample scored.
+pub fn scoring_window(skip: Option<f64>, s: &Scenario) -> Result<Option<ScoringWindow>> {
+    let Some(skip) = skip else {
+        return Ok(None);
+    };
+    if !skip.is_finite() {
+        return Err(
+            InvalidInput(format!("--skip {skip}: must be a finite number of seconds")).into(),
+        );
+    }
+    if skip < 0.0 {
+        return Err(InvalidInput(format!("--skip {skip}: must not be negative")).into());
+    }
+    // −0 is 0: print it so.
+    let window = ScoringWindow::skipping(skip + 0.0);
+    let steps = s.steps();
+    let last = steps.saturating_sub(1) as f64 * s.control_period;
+    if steps == 0 || !window.admits(last) {
+        return Err(InvalidInput(format!(
+            "--skip {skip}: must be shorter than the run ({} s, last sample at {last} s)",
+            s.duration
+        ))
+        .into());
+    }
+    Ok(Some(window))
+}
