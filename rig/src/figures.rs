@@ -25,21 +25,12 @@ use std::fmt::Write as _;
 use serde::Deserialize;
 use thiserror::Error;
 
+use crate::paper::{TABLE2 as PAPER_TABLE2, TABLE2_AVERAGE as PAPER_TABLE2_AVERAGE};
+
 /// Opening marker prefix of a generated block.
 const OPEN: &str = "<!-- figures: ";
 /// Closing marker of a generated block.
 const CLOSE: &str = "<!-- figures: end -->";
-
-/// The paper's Table 2 (simulation), ATE and TESD in µm: conventional CMAC, DFCMACSMC.
-pub const PAPER_TABLE2: [(&str, [f64; 2], [f64; 2]); 4] = [
-    ("circle", [50.04, 17.53], [22.51, 7.92]),
-    ("bowknot", [32.89, 11.48], [21.79, 7.62]),
-    ("heart", [48.67, 17.04], [27.22, 9.52]),
-    ("star", [32.79, 11.48], [21.88, 7.66]),
-];
-
-/// The paper's Table 2 average row, ATE and TESD in µm: conventional CMAC, DFCMACSMC.
-pub const PAPER_TABLE2_AVERAGE: ([f64; 2], [f64; 2]) = ([41.09, 14.38], [23.35, 8.18]);
 
 /// The controllers of a reproduction, in table order: JSON id and column heading.
 const CONTROLLERS: [(&str, &str); 3] = [

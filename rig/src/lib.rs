@@ -13,6 +13,7 @@ pub mod faults;
 pub mod figures;
 pub mod link;
 pub mod loopback;
+pub mod paper;
 pub mod realtime;
 pub mod runlog;
 pub mod stage_run;

@@ -10,6 +10,7 @@ use xytune_core::safety::StopEvent;
 use xytune_core::scenario::{Scenario, ScenarioError};
 use xytune_core::sim::Trace;
 use xytune_rig::link::LinkStats;
+use xytune_rig::paper;
 use xytune_rig::realtime::JitterStats;
 use xytune_rig::stage_run::RunReport;
 
@@ -96,14 +97,6 @@ pub fn print_metrics(s: &Scenario, m: &Metrics, window: Option<ScoringWindow>) {
     println!("samples     {:10}", m.samples);
 }
 
-/// The paper's Table 2 (ATE, TESD in µm): conventional CMAC, DFCMACSMC.
-const PAPER_TABLE2: [(&str, [f64; 2], [f64; 2]); 4] = [
-    ("circle", [50.04, 17.53], [22.51, 7.92]),
-    ("bowknot", [32.89, 11.48], [21.79, 7.62]),
-    ("heart", [48.67, 17.04], [27.22, 9.52]),
-    ("star", [32.79, 11.48], [21.88, 7.66]),
-];
-
 /// Print the reproduction of the paper's Table 2 from `base`'s conditions and `rows`: for
 /// each contour of [`ContourPreset::ALL`] in order, conventional CMAC SMC, DFCMACSMC and
 /// PID+FF (twelve rows), scored in `window` when one was asked for.
@@ -145,7 +138,7 @@ pub fn print_reproduction(base: &Scenario, rows: &[MetricsReport], window: Optio
         "contour", "conventional CMAC SMC", "DFCMACSMC", "PID+FF", "DFCMAC gain"
     );
     let mut sums = [[0.0; 2]; 3];
-    for (i, (name, conv, dfc)) in PAPER_TABLE2.iter().enumerate() {
+    for (i, (name, conv, dfc)) in paper::TABLE2.iter().enumerate() {
         let r = &rows[i * 3..i * 3 + 3];
         for (k, row) in r.iter().enumerate() {
             sums[k][0] += row.ate_um / 4.0;
@@ -167,17 +160,18 @@ pub fn print_reproduction(base: &Scenario, rows: &[MetricsReport], window: Optio
             100.0 * (1.0 - r[1].ate_um / r[0].ate_um),
         );
     }
+    let paper_avg = paper::TABLE2_AVERAGE;
     println!(
         "{:<9} {:>7.2} / {:>5.2} ({:>5.2}/{:>5.2}) {:>7.2} / {:>5.2} ({:>5.2}/{:>5.2}) {:>7.2} / {:>6.2} {:>7.1} %",
         "average",
         sums[0][0],
         sums[0][1],
-        41.09,
-        14.38,
+        paper_avg.0[0],
+        paper_avg.0[1],
         sums[1][0],
         sums[1][1],
-        23.35,
-        8.18,
+        paper_avg.1[0],
+        paper_avg.1[1],
         sums[2][0],
         sums[2][1],
         100.0 * (1.0 - sums[1][0] / sums[0][0]),
