@@ -41,7 +41,7 @@ pub const METRICS_TIMINGS_GLOBAL: &str = "__xytuneMetricsTimings";
 /// plots: the worker scores a run while the page draws it), ms.
 pub const SCORED_TIMINGS_GLOBAL: &str = "__xytuneScoredTimings";
 /// Global array of how many periods each of the last runs took unchanged from the run
-/// before it (`xytune_core::rerun`).
+/// before it (`xytune_core::resume`).
 pub const REUSED_GLOBAL: &str = "__xytuneReusedPeriods";
 /// Global array of the last redraw durations (from a run handed to the plots to their last
 /// draw, on the main thread), ms.

@@ -15,7 +15,7 @@ mod native {
     use xytune_core::metrics::Metrics;
     use xytune_core::nurbs::ContourPreset;
     use xytune_core::presets;
-    use xytune_core::rerun::Rerun;
+    use xytune_core::resume::Rerun;
     use xytune_core::scenario::ControllerKind;
     use xytune_core::sim;
 

@@ -17,7 +17,7 @@ pub mod noise;
 pub mod nurbs;
 pub mod plant;
 pub mod presets;
-pub mod rerun;
+pub mod resume;
 pub mod safety;
 pub mod scenario;
 pub mod sensor;

@@ -285,7 +285,7 @@ impl Simulation {
         trace
     }
 
-    /// This simulation's state with the reference plan of `other` (see [`crate::rerun`]:
+    /// This simulation's state with the reference plan of `other` (see [`crate::resume`]:
     /// valid when both come from scenarios that differ only in the reference, and the
     /// references agree on every period this one has run).
     pub(crate) fn with_plan_of(mut self, other: Simulation) -> Self {

@@ -19,7 +19,7 @@ use std::cell::RefCell;
 use js_sys::{Array, Float64Array, Object, Reflect};
 use wasm_bindgen::{JsCast as _, JsValue};
 use xytune_core::metrics::Metrics;
-use xytune_core::rerun::Rerun;
+use xytune_core::resume::Rerun;
 use xytune_core::scenario::Scenario;
 use xytune_core::sim::Trace;
 
@@ -69,7 +69,7 @@ pub enum Message {
 
 thread_local! {
     /// The last run of this thread, which the next one continues where it can (an edit of
-    /// the contour late in the path re-simulates only from there; see `xytune_core::rerun`).
+    /// the contour late in the path re-simulates only from there; see `xytune_core::resume`).
     static RERUN: RefCell<Rerun> = RefCell::new(Rerun::new());
 }
 

@@ -1,4 +1,4 @@
-//! Re-running an edited scenario from where the edit starts to matter.
+//! Resuming an edited scenario from the last checkpoint before its reference changes.
 //!
 //! A NURBS contour has local support: dragging one control point changes the reference
 //! only over a few knot spans, and until the reference first changes, the run of the
