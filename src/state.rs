@@ -309,9 +309,7 @@ pub fn improvement(base: f64, new: f64) -> Option<f64> {
 
 /// The preset whose contour `s` uses, if it is unedited.
 pub fn preset_of(s: &Scenario) -> Option<ContourPreset> {
-    ContourPreset::ALL
-        .into_iter()
-        .find(|p| p.spec() == s.contour)
+    ContourPreset::of(&s.contour)
 }
 
 /// `performance.now()` in ms (0 where there is none).

@@ -17,6 +17,7 @@ pub mod noise;
 pub mod nurbs;
 pub mod plant;
 pub mod presets;
+pub mod ranges;
 pub mod resume;
 pub mod safety;
 pub mod scenario;

@@ -84,6 +84,32 @@ pub fn reproduction() -> Scenario {
     }
 }
 
+/// Every preset name [`by_name`] knows, in the order `xytune preset` lists them: the four
+/// scenario presets (each shipped as `assets/scenarios/<name>.json`), then the contour
+/// presets, [`ContourPreset::name`] in [`ContourPreset::ALL`] order (each the reproduction
+/// conditions on that contour, [`for_contour`]).
+pub const NAMES: [&str; 8] = [
+    "reproduction",
+    "robustness",
+    "robustness-ccc",
+    "paper-switching",
+    "circle",
+    "bowknot",
+    "heart",
+    "star",
+];
+
+/// The preset scenario called `name` (one of [`NAMES`], exact match), or `None`.
+pub fn by_name(name: &str) -> Option<Scenario> {
+    match name {
+        "reproduction" => Some(reproduction()),
+        "robustness" => Some(robustness()),
+        "robustness-ccc" => Some(robustness_ccc()),
+        "paper-switching" => Some(paper_switching()),
+        _ => ContourPreset::from_name(name).map(for_contour),
+    }
+}
+
 /// The dashboard's starting scenario for a contour preset (reproduction conditions).
 pub fn for_contour(preset: ContourPreset) -> Scenario {
     reproduction().with_contour(preset)
@@ -130,4 +156,28 @@ pub fn paper_switching() -> Scenario {
     s.gains.cmac.switching = Switching::Sign;
     s.gains.cmac.eta = 1.0;
     s
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_and_lookup_agree() {
+        assert_eq!(by_name("reproduction"), Some(reproduction()));
+        assert_eq!(by_name("robustness"), Some(robustness()));
+        assert_eq!(by_name("robustness-ccc"), Some(robustness_ccc()));
+        assert_eq!(by_name("paper-switching"), Some(paper_switching()));
+        let contours: Vec<&str> = ContourPreset::ALL.iter().map(|p| p.name()).collect();
+        assert_eq!(&NAMES[4..], &contours[..]);
+        for p in ContourPreset::ALL {
+            assert_eq!(by_name(p.name()), Some(for_contour(p)));
+        }
+        for name in NAMES {
+            assert!(by_name(name).is_some(), "{name}");
+        }
+        assert_eq!(by_name("Circle"), None);
+        assert_eq!(by_name("nonesuch"), None);
+    }
 }

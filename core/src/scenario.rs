@@ -7,12 +7,13 @@
 use base64::Engine as _;
 use serde::{Deserialize, Serialize};
 
-use crate::cmac::{CmacLayout, MAX_BLOCKS, MAX_LAYERS};
+use crate::cmac::CmacLayout;
 use crate::control::{CmacSmcGains, PidGains, SmcGains, Switching};
 use crate::cross_coupling::CrossCoupling;
 use crate::disturbance::DisturbanceSpec;
 use crate::nurbs::{ContourPreset, NurbsSpec};
 use crate::plant::AxisParams;
+use crate::ranges::{self, AxisRanges, FieldRange, PidRanges};
 use crate::sensor::SensingSpec;
 use crate::sim_stage::PlantSpec;
 use crate::timelaw::TimeLaw;
@@ -25,8 +26,7 @@ pub const TOKEN_PREFIX: &str = "xy1.";
 pub const MAX_TOKEN_LEN: usize = 16 * 1024;
 /// Largest decompressed scenario accepted, bytes.
 pub const MAX_JSON_LEN: usize = 256 * 1024;
-/// Longest run accepted, control periods (keeps a hostile link from freezing a page).
-pub const MAX_STEPS: f64 = 200_000.0;
+pub use crate::ranges::MAX_STEPS;
 
 /// Which controller runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -163,20 +163,10 @@ impl Check {
             false
         }
     }
-    fn range(&mut self, field: &str, v: f64, lo: f64, hi: f64, unit: &str) {
-        if self.finite(field, v) && !(lo..=hi).contains(&v) {
-            self.fail(
-                field,
-                format!("{v} {unit} is outside the valid range [{lo}, {hi}] {unit}"),
-            );
-        }
-    }
-    fn positive(&mut self, field: &str, v: f64, hi: f64, unit: &str) {
-        if self.finite(field, v) && (v <= 0.0 || v > hi) {
-            self.fail(
-                field,
-                format!("{v} {unit} must be positive and at most {hi} {unit}"),
-            );
+    /// `v` is inside the field's entry of the range table.
+    fn range(&mut self, r: &FieldRange, v: f64) {
+        if let Err(msg) = r.check(v) {
+            self.fail(r.path, msg);
         }
     }
 }
@@ -201,91 +191,45 @@ impl Scenario {
             .map_err(|e| ScenarioError::new("contour", e.to_string()))?;
         let mut c = Check { first: None };
         match self.time_law {
-            TimeLaw::Paper { period } => c.positive("time_law.period", period, 3600.0, "s"),
+            TimeLaw::Paper { period } => c.range(&ranges::TIME_LAW_PERIOD, period),
             TimeLaw::Feedrate { feed, accel, jerk } => {
-                c.positive("time_law.feed", feed, 10.0, "m/s");
-                c.positive("time_law.accel", accel, 1e4, "m/s²");
-                c.positive("time_law.jerk", jerk, 1e7, "m/s³");
+                c.range(&ranges::TIME_LAW_FEED, feed);
+                c.range(&ranges::TIME_LAW_ACCEL, accel);
+                c.range(&ranges::TIME_LAW_JERK, jerk);
             }
         }
-        for (name, a) in [("plant.x", &self.plant.x), ("plant.y", &self.plant.y)] {
-            check_axis(&mut c, name, a);
-        }
+        check_axis(&mut c, &ranges::PLANT_X, &self.plant.x);
+        check_axis(&mut c, &ranges::PLANT_Y, &self.plant.y);
         let m = &self.plant.mismatch;
-        c.range("plant.mismatch.mass", m.mass, 0.1, 10.0, "×");
-        c.range("plant.mismatch.friction", m.friction, 0.0, 10.0, "×");
-        c.range("plant.mismatch.kt", m.kt, 0.1, 10.0, "×");
-        c.range("plant.coupling", self.plant.coupling, -0.5, 0.5, "");
-        c.positive("plant.current_limit", self.plant.current_limit, 100.0, "A");
+        c.range(&ranges::MISMATCH_MASS, m.mass);
+        c.range(&ranges::MISMATCH_FRICTION, m.friction);
+        c.range(&ranges::MISMATCH_KT, m.kt);
+        c.range(&ranges::COUPLING, self.plant.coupling);
+        c.range(&ranges::CURRENT_LIMIT, self.plant.current_limit);
         let d = &self.disturbance;
         for i in 0..2 {
-            let ax = ["x", "y"][i];
-            c.range(
-                &format!("disturbance.step_force.{ax}"),
-                d.step_force[i],
-                -10.0,
-                10.0,
-                "N",
-            );
-            c.range(
-                &format!("disturbance.sine_amplitude.{ax}"),
-                d.sine_amplitude[i],
-                -10.0,
-                10.0,
-                "N",
-            );
-            c.range(
-                &format!("disturbance.noise_std.{ax}"),
-                d.noise_std[i],
-                0.0,
-                10.0,
-                "N",
-            );
+            c.range(&ranges::STEP_FORCE[i], d.step_force[i]);
+            c.range(&ranges::SINE_AMPLITUDE[i], d.sine_amplitude[i]);
+            c.range(&ranges::NOISE_STD[i], d.noise_std[i]);
         }
-        c.range("disturbance.step_time", d.step_time, 0.0, 1e6, "s");
-        c.range(
-            "disturbance.sine_frequency",
-            d.sine_frequency,
-            0.0,
-            1e4,
-            "Hz",
-        );
-        c.range(
-            "disturbance.noise_bandwidth",
-            d.noise_bandwidth,
-            0.0,
-            1e4,
-            "Hz",
-        );
-        c.range(
-            "sensing.resolution",
-            self.sensing.resolution,
-            0.0,
-            1e-3,
-            "m",
-        );
-        c.range("sensing.noise", self.sensing.noise, 0.0, 1e-3, "m");
-        c.range(
-            "sensing.velocity_cutoff",
-            self.sensing.velocity_cutoff,
-            0.0,
-            1e5,
-            "Hz",
-        );
+        c.range(&ranges::STEP_TIME, d.step_time);
+        c.range(&ranges::SINE_FREQUENCY, d.sine_frequency);
+        c.range(&ranges::NOISE_BANDWIDTH, d.noise_bandwidth);
+        c.range(&ranges::SENSING_RESOLUTION, self.sensing.resolution);
+        c.range(&ranges::SENSING_NOISE, self.sensing.noise);
+        c.range(&ranges::VELOCITY_CUTOFF, self.sensing.velocity_cutoff);
         check_cmac(&mut c, &self.gains.cmac);
-        for (name, p) in [
-            ("gains.pid_x", &self.gains.pid_x),
-            ("gains.pid_y", &self.gains.pid_y),
-        ] {
-            check_pid(&mut c, name, p);
-        }
+        check_pid(&mut c, &ranges::PID_X, &self.gains.pid_x);
+        check_pid(&mut c, &ranges::PID_Y, &self.gains.pid_y);
         let s = &self.gains.smc;
-        c.range("gains.smc.c1", s.c1, 0.0, 1e5, "1/s");
-        c.range("gains.smc.eta", s.eta, 0.0, 1e6, "m/s²");
-        c.positive("gains.smc.phi", s.phi, 1e3, "m/s");
-        c.range("gains.ccc.kp", self.gains.ccc.kp, 0.0, 1e7, "1/s²");
-        c.range("gains.ccc.kd", self.gains.ccc.kd, 0.0, 1e4, "1/s");
-        c.range("control_period", self.control_period, 1e-5, 0.1, "s");
+        c.range(&ranges::SMC_C1, s.c1);
+        c.range(&ranges::SMC_ETA, s.eta);
+        c.range(&ranges::SMC_PHI, s.phi);
+        c.range(&ranges::CCC_KP, self.gains.ccc.kp);
+        c.range(&ranges::CCC_KD, self.gains.ccc.kd);
+        c.range(&ranges::CONTROL_PERIOD, self.control_period);
+        // The limits that depend on control_period first, with their own messages; the
+        // table's bound after them is implied by them once control_period is valid.
         if c.finite("substep", self.substep) {
             if self.substep <= 0.0 || self.substep > self.control_period {
                 c.fail(
@@ -302,6 +246,7 @@ impl Scenario {
                 );
             }
         }
+        c.range(&ranges::SUBSTEP, self.substep);
         if c.finite("duration", self.duration) {
             if self.duration <= 0.0 {
                 c.fail("duration", format!("{} s must be positive", self.duration));
@@ -312,6 +257,9 @@ impl Scenario {
                 );
             }
         }
+        c.range(&ranges::DURATION, self.duration);
+        // Every u64 is a valid seed; checked for the table's completeness.
+        c.range(&ranges::SEED, self.seed as f64);
         match c.first {
             Some(e) => Err(e),
             None => Ok(()),
@@ -435,23 +383,18 @@ fn json_error(e: &serde_path_to_error::Error<serde_json::Error>) -> ScenarioErro
     ScenarioError::new(field, message)
 }
 
-fn check_axis(c: &mut Check, name: &str, a: &AxisParams) {
-    c.positive(&format!("{name}.kt"), a.kt, 1e3, "N/A");
-    c.positive(&format!("{name}.mass"), a.mass, 1e4, "kg");
-    c.range(&format!("{name}.viscous"), a.viscous, 0.0, 1e4, "N·s/m");
-    c.range(&format!("{name}.load"), a.load, -1e3, 1e3, "N");
-    c.range(&format!("{name}.coulomb"), a.coulomb, 0.0, 1e3, "N");
-    c.range(&format!("{name}.stiction"), a.stiction, 0.0, 1e3, "N");
-    c.positive(
-        &format!("{name}.stribeck_velocity"),
-        a.stribeck_velocity,
-        1e3,
-        "m/s",
-    );
-    c.range(&format!("{name}.backlash"), a.backlash, 0.0, 10.0, "A");
+fn check_axis(c: &mut Check, r: &AxisRanges, a: &AxisParams) {
+    c.range(&r.kt, a.kt);
+    c.range(&r.mass, a.mass);
+    c.range(&r.viscous, a.viscous);
+    c.range(&r.load, a.load);
+    c.range(&r.coulomb, a.coulomb);
+    c.range(&r.stiction, a.stiction);
+    c.range(&r.stribeck_velocity, a.stribeck_velocity);
+    c.range(&r.backlash, a.backlash);
     if a.stiction.is_finite() && a.coulomb.is_finite() && a.stiction < a.coulomb {
         c.fail(
-            &format!("{name}.stiction"),
+            r.stiction.path,
             format!(
                 "{} N is below the Coulomb friction {} N",
                 a.stiction, a.coulomb
@@ -461,54 +404,37 @@ fn check_axis(c: &mut Check, name: &str, a: &AxisParams) {
 }
 
 fn check_cmac(c: &mut Check, g: &CmacSmcGains) {
-    c.range("gains.cmac.c1", g.c1, 0.0, 1e5, "1/s");
-    c.range("gains.cmac.eta", g.eta, 0.0, 1e6, "m/s²");
-    c.range("gains.cmac.r1", g.r1, 0.0, 1e6, "");
-    c.positive("gains.cmac.e_range", g.e_range, 1.0, "m");
-    c.positive("gains.cmac.edot_range", g.edot_range, 10.0, "m/s");
+    c.range(&ranges::CMAC_C1, g.c1);
+    c.range(&ranges::CMAC_ETA, g.eta);
+    c.range(&ranges::CMAC_R1, g.r1);
+    c.range(&ranges::CMAC_E_RANGE, g.e_range);
+    c.range(&ranges::CMAC_EDOT_RANGE, g.edot_range);
     check_layout(c, &g.layout);
     if let Switching::Boundary { phi } = g.switching {
-        c.positive("gains.cmac.switching.phi", phi, 1e3, "m/s");
+        c.range(&ranges::CMAC_PHI, phi);
     }
-    if g.weight_bound.is_nan() || g.weight_bound <= 0.0 {
-        c.fail(
-            "gains.cmac.weight_bound",
-            format!("{} A must be positive", g.weight_bound),
-        );
-    }
-    c.range("gains.cmac.leakage", g.leakage, 0.0, 0.5, "per update");
+    c.range(&ranges::CMAC_WEIGHT_BOUND, g.weight_bound);
+    c.range(&ranges::CMAC_LEAKAGE, g.leakage);
 }
 
 fn check_layout(c: &mut Check, l: &CmacLayout) {
-    if !(1..=MAX_LAYERS).contains(&l.layers) {
-        c.fail(
-            "gains.cmac.layout.layers",
-            format!("{} is outside [1, {MAX_LAYERS}]", l.layers),
-        );
-    }
-    if !(2..=MAX_BLOCKS).contains(&l.blocks) {
-        c.fail(
-            "gains.cmac.layout.blocks",
-            format!("{} is outside [2, {MAX_BLOCKS}]", l.blocks),
-        );
-    }
-    c.range("gains.cmac.layout.mean", l.mean, 0.0, 1.0, "block");
-    c.positive("gains.cmac.layout.sigma", l.sigma, 10.0, "block");
+    c.range(&ranges::CMAC_LAYERS, l.layers as f64);
+    c.range(&ranges::CMAC_BLOCKS, l.blocks as f64);
+    c.range(&ranges::CMAC_MEAN, l.mean);
+    c.range(&ranges::CMAC_SIGMA, l.sigma);
 }
 
-fn check_pid(c: &mut Check, name: &str, p: &PidGains) {
-    c.range(&format!("{name}.kp"), p.kp, 0.0, 1e7, "A/m");
-    c.range(&format!("{name}.ki"), p.ki, 0.0, 1e9, "A/(m·s)");
-    c.range(&format!("{name}.kd"), p.kd, 0.0, 1e5, "A·s/m");
-    c.range(&format!("{name}.ff1"), p.ff1, -1e3, 1e3, "A·s/m");
-    c.range(&format!("{name}.ff2"), p.ff2, -1e3, 1e3, "A·s²/m");
-    c.range(
-        &format!("{name}.ff_friction"),
+fn check_pid(c: &mut Check, r: &PidRanges, p: &PidGains) {
+    for (range, v) in r.all().iter().zip([
+        p.kp,
+        p.ki,
+        p.kd,
+        p.ff1,
+        p.ff2,
         p.ff_friction,
-        -100.0,
-        100.0,
-        "A",
-    );
-    c.range(&format!("{name}.bias"), p.bias, -100.0, 100.0, "A");
-    c.range(&format!("{name}.i_limit"), p.i_limit, 0.0, 100.0, "A");
+        p.bias,
+        p.i_limit,
+    ]) {
+        c.range(range, v);
+    }
 }

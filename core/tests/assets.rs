@@ -3,7 +3,6 @@
 #![cfg(not(target_arch = "wasm32"))]
 #![allow(clippy::expect_used, clippy::unwrap_used)]
 
-use xytune_core::nurbs::ContourPreset;
 use xytune_core::presets;
 use xytune_core::scenario::Scenario;
 
@@ -18,11 +17,18 @@ fn load(name: &str) -> Scenario {
 
 #[test]
 fn shipped_presets_match_the_code() {
-    assert_eq!(load("reproduction"), presets::reproduction());
-    assert_eq!(load("robustness"), presets::robustness());
-    assert_eq!(load("robustness-ccc"), presets::robustness_ccc());
-    assert_eq!(load("paper-switching"), presets::paper_switching());
-    for p in ContourPreset::ALL {
-        assert_eq!(load(p.name()), presets::for_contour(p), "{}", p.name());
+    for name in presets::NAMES {
+        assert_eq!(Some(load(name)), presets::by_name(name), "{name}");
     }
+    // And nothing else is shipped.
+    let dir = format!("{}/../assets/scenarios", env!("CARGO_MANIFEST_DIR"));
+    let mut shipped: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter_map(|f| f.strip_suffix(".json").map(str::to_string))
+        .collect();
+    shipped.sort();
+    let mut names = presets::NAMES.map(str::to_string).to_vec();
+    names.sort();
+    assert_eq!(shipped, names);
 }

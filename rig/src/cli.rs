@@ -38,7 +38,7 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Print a preset scenario as JSON: reproduction, robustness, paper-switching, circle, bowknot, heart or star.
+    /// Print a preset scenario as JSON: reproduction, robustness, robustness-ccc, paper-switching, circle, bowknot, heart or star.
     Preset {
         /// Preset name.
         name: String,

@@ -112,21 +112,14 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
 
 /// A preset scenario by name.
 pub fn preset(name: &str) -> Result<Scenario> {
-    match name {
-        "reproduction" => return Ok(presets::reproduction()),
-        "robustness" => return Ok(presets::robustness()),
-        "robustness-ccc" => return Ok(presets::robustness_ccc()),
-        "paper-switching" => return Ok(presets::paper_switching()),
-        _ => {}
-    }
-    ContourPreset::from_name(name)
-        .map(presets::for_contour)
-        .ok_or_else(|| {
-            InvalidInput(format!(
-                "unknown preset {name:?} (expected reproduction, robustness, robustness-ccc, paper-switching, circle, bowknot, heart or star)"
-            ))
-            .into()
-        })
+    presets::by_name(name).ok_or_else(|| {
+        let (last, rest) = presets::NAMES.split_last().unwrap_or((&"", &[]));
+        InvalidInput(format!(
+            "unknown preset {name:?} (expected {} or {last})",
+            rest.join(", ")
+        ))
+        .into()
+    })
 }
 
 /// A scenario from a file path or a share token.
@@ -188,9 +181,7 @@ impl MetricsReport {
 }
 
 fn contour_name(s: &Scenario) -> String {
-    ContourPreset::ALL
-        .into_iter()
-        .find(|p| p.spec() == s.contour)
+    ContourPreset::of(&s.contour)
         .map(|p| p.name().to_string())
         .unwrap_or_else(|| "custom".to_string())
 }

@@ -102,3 +102,17 @@ fn invalid_input_exits_2_naming_the_field() {
     let (code, _, _) = xytune(&["preset", "nonesuch"]);
     assert_eq!(code, 2);
 }
+
+#[test]
+fn preset_help_and_errors_name_every_preset() {
+    let (_, help, _) = xytune(&["help", "preset"]);
+    let (code, _, err) = xytune(&["preset", "nonesuch"]);
+    assert_eq!(code, 2);
+    for name in xytune_core::presets::NAMES {
+        assert!(help.contains(name), "{name} missing from: {help}");
+        assert!(err.contains(name), "{name} missing from: {err}");
+        let (code, json, _) = xytune(&["preset", name]);
+        assert_eq!(code, 0, "{name}");
+        assert!(json.contains("\"version\""), "{name}");
+    }
+}
