@@ -1,8 +1,10 @@
 //! Every numeric scenario field the dashboard edits: its label, display unit, scale to SI,
-//! valid range (taken from `Scenario::validate`), an optional slider range, and how to read
-//! and write it. Pure data and parsing, so it is unit-tested without a browser.
+//! valid range (from the core's range table, `xytune_core::ranges`, which
+//! `Scenario::validate` checks), an optional slider range, and how to read and write it.
+//! Pure data and parsing, so it is unit-tested without a browser.
 
 use xytune_core::control::Switching;
+use xytune_core::ranges::{self, FieldRange};
 use xytune_core::scenario::Scenario;
 use xytune_core::timelaw::TimeLaw;
 
@@ -102,8 +104,9 @@ impl Committed {
 }
 
 impl Field {
+    /// A field with its key and valid range from the core's range table.
     const fn new(
-        key: &'static str,
+        range: FieldRange,
         label: &'static str,
         unit: &'static str,
         scale: f64,
@@ -111,33 +114,24 @@ impl Field {
         set: fn(&mut Scenario, f64),
     ) -> Field {
         Field {
-            key,
+            key: range.path,
             label,
             unit,
             scale,
-            min: 0.0,
-            max: f64::MAX,
-            min_exclusive: false,
-            integer: false,
+            min: range.min.value,
+            // No field has a finite open upper bound (a test checks); an unbounded side is
+            // the largest finite number, which committing clamps to.
+            max: if range.max.value < f64::MAX {
+                range.max.value
+            } else {
+                f64::MAX
+            },
+            min_exclusive: range.min.open,
+            integer: range.integer,
             slider: None,
             get,
             set,
         }
-    }
-
-    /// Valid range `[min, max]` (SI).
-    const fn range(mut self, min: f64, max: f64) -> Field {
-        self.min = min;
-        self.max = max;
-        self
-    }
-
-    /// Valid range `(0, max]` (SI).
-    const fn positive(mut self, max: f64) -> Field {
-        self.min = 0.0;
-        self.max = max;
-        self.min_exclusive = true;
-        self
     }
 
     const fn slider(mut self, lo: f64, hi: f64) -> Field {
@@ -147,11 +141,6 @@ impl Field {
 
     const fn log_slider(mut self, lo: f64, hi: f64) -> Field {
         self.slider = Some(Slider { lo, hi, log: true });
-        self
-    }
-
-    const fn integer(mut self) -> Field {
-        self.integer = true;
         self
     }
 
@@ -267,7 +256,7 @@ fn trim_zeros(s: &str) -> String {
 
 /// Time law: the paper's period.
 pub const PERIOD: Field = Field::new(
-    "time_law.period",
+    ranges::TIME_LAW_PERIOD,
     "Contour period T",
     "s",
     1.0,
@@ -281,13 +270,12 @@ pub const PERIOD: Field = Field::new(
         }
     },
 )
-.positive(3600.0)
 .log_slider(0.5, 100.0);
 
 /// Time law: feed-rate scheduled.
 pub const FEEDRATE: [Field; 3] = [
     Field::new(
-        "time_law.feed",
+        ranges::TIME_LAW_FEED,
         "Feed",
         "mm/s",
         1e-3,
@@ -301,10 +289,9 @@ pub const FEEDRATE: [Field; 3] = [
             }
         },
     )
-    .positive(10.0)
     .log_slider(0.5, 500.0),
     Field::new(
-        "time_law.accel",
+        ranges::TIME_LAW_ACCEL,
         "Acceleration limit",
         "m/s²",
         1.0,
@@ -318,10 +305,9 @@ pub const FEEDRATE: [Field; 3] = [
             }
         },
     )
-    .positive(1e4)
     .log_slider(0.01, 10.0),
     Field::new(
-        "time_law.jerk",
+        ranges::TIME_LAW_JERK,
         "Jerk limit",
         "m/s³",
         1.0,
@@ -335,127 +321,113 @@ pub const FEEDRATE: [Field; 3] = [
             }
         },
     )
-    .positive(1e7)
     .log_slider(0.1, 1000.0),
 ];
 
 /// CMAC sliding-mode gains (DFCMACSMC and conventional CMAC SMC).
 pub const CMAC: [Field; 11] = [
     Field::new(
-        "gains.cmac.c1",
+        ranges::CMAC_C1,
         "Surface slope c₁",
         "1/s",
         1.0,
         |s| s.gains.cmac.c1,
         |s, v| s.gains.cmac.c1 = v,
     )
-    .range(0.0, 1e5)
     .log_slider(1.0, 3000.0),
     Field::new(
-        "gains.cmac.eta",
+        ranges::CMAC_ETA,
         "Reaching gain η",
         "m/s²",
         1.0,
         |s| s.gains.cmac.eta,
         |s, v| s.gains.cmac.eta = v,
     )
-    .range(0.0, 1e6)
     .log_slider(0.1, 10_000.0),
     Field::new(
-        "gains.cmac.r1",
+        ranges::CMAC_R1,
         "Learning rate r₁",
         "",
         1.0,
         |s| s.gains.cmac.r1,
         |s, v| s.gains.cmac.r1 = v,
     )
-    .range(0.0, 1e6)
     .log_slider(0.01, 1000.0),
     Field::new(
-        "gains.cmac.e_range",
+        ranges::CMAC_E_RANGE,
         "Error input range",
         "µm",
         1e-6,
         |s| s.gains.cmac.e_range,
         |s, v| s.gains.cmac.e_range = v,
     )
-    .positive(1.0)
     .log_slider(1.0, 100_000.0),
     Field::new(
-        "gains.cmac.edot_range",
+        ranges::CMAC_EDOT_RANGE,
         "Error-rate input range",
         "mm/s",
         1e-3,
         |s| s.gains.cmac.edot_range,
         |s, v| s.gains.cmac.edot_range = v,
     )
-    .positive(10.0)
     .log_slider(0.1, 10_000.0),
     Field::new(
-        "gains.cmac.layout.layers",
+        ranges::CMAC_LAYERS,
         "Layers",
         "",
         1.0,
         |s| s.gains.cmac.layout.layers as f64,
         |s, v| s.gains.cmac.layout.layers = v as usize,
     )
-    .range(1.0, 16.0)
-    .integer()
     .slider(1.0, 16.0),
     Field::new(
-        "gains.cmac.layout.blocks",
+        ranges::CMAC_BLOCKS,
         "Blocks per input",
         "",
         1.0,
         |s| s.gains.cmac.layout.blocks as f64,
         |s, v| s.gains.cmac.layout.blocks = v as usize,
     )
-    .range(2.0, 64.0)
-    .integer()
     .slider(2.0, 64.0),
     Field::new(
-        "gains.cmac.layout.mean",
+        ranges::CMAC_MEAN,
         "Gaussian centre m",
         "block",
         1.0,
         |s| s.gains.cmac.layout.mean,
         |s, v| s.gains.cmac.layout.mean = v,
     )
-    .range(0.0, 1.0)
     .slider(0.0, 1.0),
     Field::new(
-        "gains.cmac.layout.sigma",
+        ranges::CMAC_SIGMA,
         "Gaussian width σ",
         "block",
         1.0,
         |s| s.gains.cmac.layout.sigma,
         |s, v| s.gains.cmac.layout.sigma = v,
     )
-    .positive(10.0)
     .log_slider(0.1, 10.0),
     Field::new(
-        "gains.cmac.weight_bound",
+        ranges::CMAC_WEIGHT_BOUND,
         "Weight bound",
         "A",
         1.0,
         |s| s.gains.cmac.weight_bound,
         |s, v| s.gains.cmac.weight_bound = v,
-    )
-    .positive(1e6),
+    ),
     Field::new(
-        "gains.cmac.leakage",
+        ranges::CMAC_LEAKAGE,
         "Leakage σ-mod",
         "/update",
         1.0,
         |s| s.gains.cmac.leakage,
         |s, v| s.gains.cmac.leakage = v,
-    )
-    .range(0.0, 0.5),
+    ),
 ];
 
 /// Boundary-layer width of the CMAC controllers' switching term (when not `sgn`).
 pub const CMAC_PHI: Field = Field::new(
-    "gains.cmac.switching.phi",
+    ranges::CMAC_PHI,
     "Boundary layer Φ",
     "mm/s",
     1e-3,
@@ -469,455 +441,411 @@ pub const CMAC_PHI: Field = Field::new(
         }
     },
 )
-.positive(1e3)
 .log_slider(0.1, 1000.0);
 
 /// Classic SMC gains.
 pub const SMC: [Field; 3] = [
     Field::new(
-        "gains.smc.c1",
+        ranges::SMC_C1,
         "Surface slope c₁",
         "1/s",
         1.0,
         |s| s.gains.smc.c1,
         |s, v| s.gains.smc.c1 = v,
     )
-    .range(0.0, 1e5)
     .log_slider(1.0, 3000.0),
     Field::new(
-        "gains.smc.eta",
+        ranges::SMC_ETA,
         "Reaching gain η",
         "m/s²",
         1.0,
         |s| s.gains.smc.eta,
         |s, v| s.gains.smc.eta = v,
     )
-    .range(0.0, 1e6)
     .log_slider(0.1, 10_000.0),
     Field::new(
-        "gains.smc.phi",
+        ranges::SMC_PHI,
         "Boundary layer Φ",
         "mm/s",
         1e-3,
         |s| s.gains.smc.phi,
         |s, v| s.gains.smc.phi = v,
     )
-    .positive(1e3)
     .log_slider(0.1, 1000.0),
 ];
 
 macro_rules! pid_fields {
-    ($axis:ident, $p:literal) => {
+    ($axis:ident, $r:expr) => {
         [
             Field::new(
-                concat!("gains.", $p, ".kp"),
+                $r.kp,
                 "Kp",
                 "A/m",
                 1.0,
                 |s| s.gains.$axis.kp,
                 |s, v| s.gains.$axis.kp = v,
             )
-            .range(0.0, 1e7)
             .log_slider(1.0, 100_000.0),
             Field::new(
-                concat!("gains.", $p, ".ki"),
+                $r.ki,
                 "Ki",
                 "A/(m·s)",
                 1.0,
                 |s| s.gains.$axis.ki,
                 |s, v| s.gains.$axis.ki = v,
             )
-            .range(0.0, 1e9)
             .log_slider(1.0, 10_000_000.0),
             Field::new(
-                concat!("gains.", $p, ".kd"),
+                $r.kd,
                 "Kd",
                 "A·s/m",
                 1.0,
                 |s| s.gains.$axis.kd,
                 |s, v| s.gains.$axis.kd = v,
             )
-            .range(0.0, 1e5)
             .log_slider(0.01, 100.0),
             Field::new(
-                concat!("gains.", $p, ".ff1"),
+                $r.ff1,
                 "Velocity FF1",
                 "A·s/m",
                 1.0,
                 |s| s.gains.$axis.ff1,
                 |s, v| s.gains.$axis.ff1 = v,
-            )
-            .range(-1e3, 1e3),
+            ),
             Field::new(
-                concat!("gains.", $p, ".ff2"),
+                $r.ff2,
                 "Acceleration FF2",
                 "A·s²/m",
                 1.0,
                 |s| s.gains.$axis.ff2,
                 |s, v| s.gains.$axis.ff2 = v,
-            )
-            .range(-1e3, 1e3),
+            ),
             Field::new(
-                concat!("gains.", $p, ".ff_friction"),
+                $r.ff_friction,
                 "Friction FF",
                 "A",
                 1.0,
                 |s| s.gains.$axis.ff_friction,
                 |s, v| s.gains.$axis.ff_friction = v,
-            )
-            .range(-100.0, 100.0),
+            ),
             Field::new(
-                concat!("gains.", $p, ".bias"),
+                $r.bias,
                 "Bias",
                 "A",
                 1.0,
                 |s| s.gains.$axis.bias,
                 |s, v| s.gains.$axis.bias = v,
-            )
-            .range(-100.0, 100.0),
+            ),
             Field::new(
-                concat!("gains.", $p, ".i_limit"),
+                $r.i_limit,
                 "Integrator clamp",
                 "A",
                 1.0,
                 |s| s.gains.$axis.i_limit,
                 |s, v| s.gains.$axis.i_limit = v,
-            )
-            .range(0.0, 100.0),
+            ),
         ]
     };
 }
 
 /// PID + FF gains of the X axis.
-pub const PID_X: [Field; 8] = pid_fields!(pid_x, "pid_x");
+pub const PID_X: [Field; 8] = pid_fields!(pid_x, ranges::PID_X);
 /// PID + FF gains of the Y axis.
-pub const PID_Y: [Field; 8] = pid_fields!(pid_y, "pid_y");
+pub const PID_Y: [Field; 8] = pid_fields!(pid_y, ranges::PID_Y);
 
 macro_rules! axis_fields {
-    ($axis:ident, $p:literal) => {
+    ($axis:ident, $r:expr) => {
         [
             Field::new(
-                concat!("plant.", $p, ".kt"),
+                $r.kt,
                 "Force constant Kt",
                 "N/A",
                 1.0,
                 |s| s.plant.$axis.kt,
                 |s, v| s.plant.$axis.kt = v,
-            )
-            .positive(1e3),
+            ),
             Field::new(
-                concat!("plant.", $p, ".mass"),
+                $r.mass,
                 "Moving mass M",
                 "g",
                 1e-3,
                 |s| s.plant.$axis.mass,
                 |s, v| s.plant.$axis.mass = v,
-            )
-            .positive(1e4),
+            ),
             Field::new(
-                concat!("plant.", $p, ".viscous"),
+                $r.viscous,
                 "Viscous friction B",
                 "N·s/m",
                 1.0,
                 |s| s.plant.$axis.viscous,
                 |s, v| s.plant.$axis.viscous = v,
-            )
-            .range(0.0, 1e4),
+            ),
             Field::new(
-                concat!("plant.", $p, ".load"),
+                $r.load,
                 "Constant load F_L",
                 "N",
                 1.0,
                 |s| s.plant.$axis.load,
                 |s, v| s.plant.$axis.load = v,
-            )
-            .range(-1e3, 1e3),
+            ),
             Field::new(
-                concat!("plant.", $p, ".coulomb"),
+                $r.coulomb,
                 "Coulomb friction F_c",
                 "N",
                 1.0,
                 |s| s.plant.$axis.coulomb,
                 |s, v| s.plant.$axis.coulomb = v,
-            )
-            .range(0.0, 1e3),
+            ),
             Field::new(
-                concat!("plant.", $p, ".stiction"),
+                $r.stiction,
                 "Static friction F_s",
                 "N",
                 1.0,
                 |s| s.plant.$axis.stiction,
                 |s, v| s.plant.$axis.stiction = v,
-            )
-            .range(0.0, 1e3),
+            ),
             Field::new(
-                concat!("plant.", $p, ".stribeck_velocity"),
+                $r.stribeck_velocity,
                 "Stribeck velocity V_s",
                 "mm/s",
                 1e-3,
                 |s| s.plant.$axis.stribeck_velocity,
                 |s, v| s.plant.$axis.stribeck_velocity = v,
-            )
-            .positive(1e3),
+            ),
             Field::new(
-                concat!("plant.", $p, ".backlash"),
+                $r.backlash,
                 "Backlash width",
                 "A",
                 1.0,
                 |s| s.plant.$axis.backlash,
                 |s, v| s.plant.$axis.backlash = v,
-            )
-            .range(0.0, 10.0),
+            ),
         ]
     };
 }
 
 /// Nominal parameters of the X axis.
-pub const AXIS_X: [Field; 8] = axis_fields!(x, "x");
+pub const AXIS_X: [Field; 8] = axis_fields!(x, ranges::PLANT_X);
 /// Nominal parameters of the Y axis.
-pub const AXIS_Y: [Field; 8] = axis_fields!(y, "y");
+pub const AXIS_Y: [Field; 8] = axis_fields!(y, ranges::PLANT_Y);
 
 /// Model mismatch, coupling and drive limit.
 pub const PLANT_OTHER: [Field; 5] = [
     Field::new(
-        "plant.mismatch.mass",
+        ranges::MISMATCH_MASS,
         "Mass mismatch",
         "×",
         1.0,
         |s| s.plant.mismatch.mass,
         |s, v| s.plant.mismatch.mass = v,
     )
-    .range(0.1, 10.0)
     .slider(0.5, 2.0),
     Field::new(
-        "plant.mismatch.friction",
+        ranges::MISMATCH_FRICTION,
         "Friction mismatch",
         "×",
         1.0,
         |s| s.plant.mismatch.friction,
         |s, v| s.plant.mismatch.friction = v,
     )
-    .range(0.0, 10.0)
     .slider(0.0, 3.0),
     Field::new(
-        "plant.mismatch.kt",
+        ranges::MISMATCH_KT,
         "Kt mismatch",
         "×",
         1.0,
         |s| s.plant.mismatch.kt,
         |s, v| s.plant.mismatch.kt = v,
     )
-    .range(0.1, 10.0)
     .slider(0.5, 2.0),
     Field::new(
-        "plant.coupling",
+        ranges::COUPLING,
         "Cross-axis coupling",
         "",
         1.0,
         |s| s.plant.coupling,
         |s, v| s.plant.coupling = v,
     )
-    .range(-0.5, 0.5)
     .slider(-0.5, 0.5),
     Field::new(
-        "plant.current_limit",
+        ranges::CURRENT_LIMIT,
         "Drive current limit",
         "A",
         1.0,
         |s| s.plant.current_limit,
         |s, v| s.plant.current_limit = v,
     )
-    .positive(100.0)
     .log_slider(0.1, 100.0),
 ];
 
 /// Encoder and velocity estimation.
 pub const SENSING: [Field; 3] = [
     Field::new(
-        "sensing.resolution",
+        ranges::SENSING_RESOLUTION,
         "Encoder resolution",
         "µm",
         1e-6,
         |s| s.sensing.resolution,
         |s, v| s.sensing.resolution = v,
     )
-    .range(0.0, 1e-3)
     .slider(0.0, 10.0),
     Field::new(
-        "sensing.noise",
+        ranges::SENSING_NOISE,
         "Position noise σ",
         "µm",
         1e-6,
         |s| s.sensing.noise,
         |s, v| s.sensing.noise = v,
     )
-    .range(0.0, 1e-3)
     .slider(0.0, 5.0),
     Field::new(
-        "sensing.velocity_cutoff",
+        ranges::VELOCITY_CUTOFF,
         "Velocity filter corner",
         "Hz",
         1.0,
         |s| s.sensing.velocity_cutoff,
         |s, v| s.sensing.velocity_cutoff = v,
-    )
-    .range(0.0, 1e5),
+    ),
 ];
 
 /// External disturbances.
 pub const DISTURBANCE: [Field; 9] = [
     Field::new(
-        "disturbance.step_force.x",
+        ranges::STEP_FORCE[0],
         "Step force X",
         "N",
         1.0,
         |s| s.disturbance.step_force[0],
         |s, v| s.disturbance.step_force[0] = v,
     )
-    .range(-10.0, 10.0)
     .slider(-2.0, 2.0),
     Field::new(
-        "disturbance.step_force.y",
+        ranges::STEP_FORCE[1],
         "Step force Y",
         "N",
         1.0,
         |s| s.disturbance.step_force[1],
         |s, v| s.disturbance.step_force[1] = v,
     )
-    .range(-10.0, 10.0)
     .slider(-2.0, 2.0),
     Field::new(
-        "disturbance.step_time",
+        ranges::STEP_TIME,
         "Step time",
         "s",
         1.0,
         |s| s.disturbance.step_time,
         |s, v| s.disturbance.step_time = v,
-    )
-    .range(0.0, 1e6),
+    ),
     Field::new(
-        "disturbance.sine_amplitude.x",
+        ranges::SINE_AMPLITUDE[0],
         "Sine amplitude X",
         "N",
         1.0,
         |s| s.disturbance.sine_amplitude[0],
         |s, v| s.disturbance.sine_amplitude[0] = v,
     )
-    .range(-10.0, 10.0)
     .slider(-2.0, 2.0),
     Field::new(
-        "disturbance.sine_amplitude.y",
+        ranges::SINE_AMPLITUDE[1],
         "Sine amplitude Y",
         "N",
         1.0,
         |s| s.disturbance.sine_amplitude[1],
         |s, v| s.disturbance.sine_amplitude[1] = v,
     )
-    .range(-10.0, 10.0)
     .slider(-2.0, 2.0),
     Field::new(
-        "disturbance.sine_frequency",
+        ranges::SINE_FREQUENCY,
         "Sine frequency",
         "Hz",
         1.0,
         |s| s.disturbance.sine_frequency,
         |s, v| s.disturbance.sine_frequency = v,
     )
-    .range(0.0, 1e4)
     .slider(0.0, 50.0),
     Field::new(
-        "disturbance.noise_std.x",
+        ranges::NOISE_STD[0],
         "Noise force σ X",
         "N",
         1.0,
         |s| s.disturbance.noise_std[0],
         |s, v| s.disturbance.noise_std[0] = v,
     )
-    .range(0.0, 10.0)
     .slider(0.0, 1.0),
     Field::new(
-        "disturbance.noise_std.y",
+        ranges::NOISE_STD[1],
         "Noise force σ Y",
         "N",
         1.0,
         |s| s.disturbance.noise_std[1],
         |s, v| s.disturbance.noise_std[1] = v,
     )
-    .range(0.0, 10.0)
     .slider(0.0, 1.0),
     Field::new(
-        "disturbance.noise_bandwidth",
+        ranges::NOISE_BANDWIDTH,
         "Noise bandwidth",
         "Hz",
         1.0,
         |s| s.disturbance.noise_bandwidth,
         |s, v| s.disturbance.noise_bandwidth = v,
-    )
-    .range(0.0, 1e4),
+    ),
 ];
 
 /// Run timing and seed.
 pub const RUN: [Field; 4] = [
     Field::new(
-        "control_period",
+        ranges::CONTROL_PERIOD,
         "Control period Ts",
         "ms",
         1e-3,
         |s| s.control_period,
         |s, v| s.control_period = v,
-    )
-    .range(1e-5, 0.1),
+    ),
     Field::new(
-        "substep",
+        ranges::SUBSTEP,
         "Plant sub-step",
         "ms",
         1e-3,
         |s| s.substep,
         |s, v| s.substep = v,
-    )
-    .positive(0.1),
+    ),
     Field::new(
-        "duration",
+        ranges::DURATION,
         "Run length",
         "s",
         1.0,
         |s| s.duration,
         |s, v| s.duration = v,
     )
-    .positive(3600.0)
     .log_slider(0.5, 200.0),
     Field::new(
-        "seed",
+        ranges::SEED,
         "Random seed",
         "",
         1.0,
         |s| s.seed as f64,
         |s, v| s.seed = v as u64,
-    )
-    .range(0.0, 9.007_199_254_740_991e15)
-    .integer(),
+    ),
 ];
 
 /// Cross-coupled contour control, added to whichever controller runs (0 and 0 = off).
 pub const CCC: [Field; 2] = [
     Field::new(
-        "gains.ccc.kp",
+        ranges::CCC_KP,
         "Contour gain k_p",
         "1/s²",
         1.0,
         |s| s.gains.ccc.kp,
         |s, v| s.gains.ccc.kp = v,
-    )
-    .range(0.0, 1e7),
+    ),
     Field::new(
-        "gains.ccc.kd",
+        ranges::CCC_KD,
         "Contour gain k_d",
         "1/s",
         1.0,
         |s| s.gains.ccc.kd,
         |s, v| s.gains.ccc.kd = v,
-    )
-    .range(0.0, 1e4),
+    ),
 ];
 
 /// Every field (for tests and lookups).

@@ -87,3 +87,24 @@ fn every_field_reads_writes_and_its_range_is_valid() {
         }
     }
 }
+
+#[test]
+fn every_field_takes_its_range_from_the_core_table() {
+    let fields = all();
+    assert_eq!(fields.len(), xytune_core::ranges::ALL.len());
+    for r in xytune_core::ranges::ALL {
+        let f = fields
+            .iter()
+            .find(|f| f.key == r.path)
+            .unwrap_or_else(|| panic!("no field for {}", r.path));
+        assert_eq!(f.min, r.min.value, "{}", r.path);
+        assert_eq!(f.min_exclusive, r.min.open, "{}", r.path);
+        assert_eq!(f.integer, r.integer, "{}", r.path);
+        if r.max.value.is_finite() {
+            assert!(!r.max.open, "{}: a finite open upper bound", r.path);
+            assert_eq!(f.max, r.max.value, "{}", r.path);
+        } else {
+            assert_eq!(f.max, f64::MAX, "{}", r.path);
+        }
+    }
+}
