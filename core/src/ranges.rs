@@ -115,7 +115,10 @@ impl FieldRange {
             return Ok(());
         }
         let unbounded_above = self.max.value == f64::INFINITY;
-        if !v.is_finite() && !(unbounded_above && !self.max.open) {
+        // A range closed at infinity (the weight bound) says "positive" to NaN and -∞, as
+        // validate always has; every other field must be finite.
+        let infinity_allowed = unbounded_above && !self.max.open;
+        if !v.is_finite() && !infinity_allowed {
             return Err(format!("{v} is not a finite number"));
         }
         let (lo, hi, unit) = (self.min.value, self.max.value, self.unit);
