@@ -69,9 +69,7 @@ impl MetricsReport {
 }
 
 fn contour_name(s: &Scenario) -> String {
-    ContourPreset::ALL
-        .into_iter()
-        .find(|p| p.spec() == s.contour)
+    ContourPreset::of(&s.contour)
         .map(|p| p.name().to_string())
         .unwrap_or_else(|| "custom".to_string())
 }

@@ -3,7 +3,6 @@
 use std::process::ExitCode;
 
 use anyhow::Result;
-use xytune_core::nurbs::ContourPreset;
 use xytune_core::presets;
 use xytune_core::scenario::Scenario;
 
@@ -18,19 +17,12 @@ pub fn print_preset(name: &str) -> Result<ExitCode> {
 
 /// A preset scenario by name.
 pub fn preset(name: &str) -> Result<Scenario> {
-    match name {
-        "reproduction" => return Ok(presets::reproduction()),
-        "robustness" => return Ok(presets::robustness()),
-        "robustness-ccc" => return Ok(presets::robustness_ccc()),
-        "paper-switching" => return Ok(presets::paper_switching()),
-        _ => {}
-    }
-    ContourPreset::from_name(name)
-        .map(presets::for_contour)
-        .ok_or_else(|| {
-            InvalidInput(format!(
-                "unknown preset {name:?} (expected reproduction, robustness, robustness-ccc, paper-switching, circle, bowknot, heart or star)"
-            ))
-            .into()
-        })
+    presets::by_name(name).ok_or_else(|| {
+        let (last, rest) = presets::NAMES.split_last().unwrap_or((&"", &[]));
+        InvalidInput(format!(
+            "unknown preset {name:?} (expected {} or {last})",
+            rest.join(", ")
+        ))
+        .into()
+    })
 }
