@@ -11,7 +11,8 @@ bench:   ## criterion benchmarks (native)
 reproduce: ## the paper's Table 2 reproduction
 	cargo run --release -p xytune-rig -- reproduce
 presets: ## regenerate assets/scenarios/*.json from the code's presets
-	for n in reproduction robustness robustness-ccc paper-switching circle bowknot heart star; do \
-	  cargo run -q --release -p xytune-rig -- preset $$n > assets/scenarios/$$n.json; done
+	cargo build -q --release -p xytune-rig
+	for n in $$(target/release/xytune preset --list); do \
+	  target/release/xytune preset $$n > assets/scenarios/$$n.json; done
 figures: ## regenerate the comparison tables in README.md and docs/reproduction.md
 	bash scripts/figures.sh

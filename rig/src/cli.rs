@@ -49,7 +49,11 @@ pub enum Command {
     /// Print a preset scenario as JSON: reproduction, robustness, robustness-ccc, paper-switching, circle, bowknot, heart or star.
     Preset {
         /// Preset name.
-        name: String,
+        #[arg(required_unless_present = "list")]
+        name: Option<String>,
+        /// Print the preset names, one a line, instead.
+        #[arg(long, conflicts_with = "name")]
+        list: bool,
     },
     /// Print the share token of a scenario file (or re-encode a token).
     Token {

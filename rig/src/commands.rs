@@ -27,7 +27,10 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
             json,
             skip,
         } => sim::sim(&scenario, csv.as_deref(), json, skip),
-        Command::Preset { name } => preset::print_preset(&name),
+        Command::Preset { name, list } => match name {
+            Some(name) if !list => preset::print_preset(&name),
+            _ => preset::print_names(),
+        },
         Command::Token { scenario } => token::token(&scenario),
         Command::Emulate {
             listen,

@@ -217,6 +217,12 @@ fn preset_help_and_errors_name_every_preset() {
     let (_, help, _) = xytune(&["help", "preset"]);
     let (code, _, err) = xytune(&["preset", "nonesuch"]);
     assert_eq!(code, 2);
+    let (code, list, _) = xytune(&["preset", "--list"]);
+    assert_eq!(code, 0);
+    assert_eq!(
+        list.lines().collect::<Vec<_>>(),
+        xytune_core::presets::NAMES
+    );
     for name in xytune_core::presets::NAMES {
         assert!(help.contains(name), "{name} missing from: {help}");
         assert!(err.contains(name), "{name} missing from: {err}");

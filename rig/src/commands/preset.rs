@@ -15,6 +15,14 @@ pub fn print_preset(name: &str) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// `xytune preset --list`: the preset names, one a line.
+pub fn print_names() -> Result<ExitCode> {
+    for name in presets::NAMES {
+        println!("{name}");
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 /// A preset scenario by name.
 pub fn preset(name: &str) -> Result<Scenario> {
     presets::by_name(name).ok_or_else(|| {
