@@ -1,5 +1,5 @@
 //! The dashboard's state: one `Scenario` signal is the single source of truth; the run
-//! (trace, then metrics) follows it, computed off the main thread by [`crate::runner`] with
+//! (trace, then metrics) follows it, computed off the main thread by [`crate::worker_client`] with
 //! edits that arrive during a run coalesced into one next run; editors go through [`AppState::edit`],
 //! which validates and never replaces the last good scenario with a bad one. Effects push
 //! the scenario outward only: to `localStorage` at once and, debounced, to the URL.
@@ -18,11 +18,11 @@ use xytune_core::presets;
 use xytune_core::scenario::{ControllerKind, Scenario};
 use xytune_core::sim::Trace;
 
-use crate::diagnose;
 use crate::history::{Change, History, Step};
 use crate::plots::transform::{TimeWindow, View};
-use crate::runner::{self, Outcome, Scores};
+use crate::scenario_parse;
 use crate::url;
+use crate::worker_client::{self, Outcome, Scores};
 
 /// `localStorage` key of the working scenario (JSON).
 pub const STORAGE_KEY: &str = "xytune.scenario.v1";
@@ -50,7 +50,7 @@ pub const DRAW_TIMINGS_GLOBAL: &str = "__xytuneDrawTimings";
 pub const SLOW_RUN: Duration = Duration::from_millis(250);
 /// Edit to the end of the frame that shows its redraw, ms.
 pub const PAINT_TIMINGS_GLOBAL: &str = "__xytunePaintTimings";
-/// Where a run in the worker spent its time ([`runner::Trip`]: to the worker, in it, back,
+/// Where a run in the worker spent its time ([`worker_client::Trip`]: to the worker, in it, back,
 /// unpacking), ms, in four global arrays.
 pub const TRIP_GLOBALS: [&str; 4] = [
     "__xytuneToWorkerTimings",
@@ -121,13 +121,14 @@ pub fn default_scenario() -> Scenario {
 /// Decide the opening scenario: a valid link wins, then the saved scenario, then the
 /// default. A rejected link or saved scenario is explained, naming the problem.
 pub fn resolve_startup(link_token: Option<&str>, stored_json: Option<&str>) -> Startup {
-    let (fallback, fallback_name, stored_err) = match stored_json.map(diagnose::parse_scenario) {
-        Some(Ok(s)) => (s, "your last saved scenario", None),
-        Some(Err(e)) => (default_scenario(), "the default scenario", Some(e)),
-        None => (default_scenario(), "the default scenario", None),
-    };
+    let (fallback, fallback_name, stored_err) =
+        match stored_json.map(scenario_parse::parse_scenario) {
+            Some(Ok(s)) => (s, "your last saved scenario", None),
+            Some(Err(e)) => (default_scenario(), "the default scenario", Some(e)),
+            None => (default_scenario(), "the default scenario", None),
+        };
     match link_token {
-        Some(tok) => match diagnose::parse_scenario(tok) {
+        Some(tok) => match scenario_parse::parse_scenario(tok) {
             Ok(scenario) => Startup {
                 scenario,
                 notice: None,
@@ -184,13 +185,13 @@ impl Run {
 
 /// Run `s` and score it, here and now.
 pub fn simulate(s: &Scenario) -> Result<Run, String> {
-    let (outcome, scores) = runner::compute(s)?;
+    let (outcome, scores) = worker_client::compute(s)?;
     let run = run_of(s.clone(), Ok(outcome), ArcRwSignal::new(None))?;
     record_scores(&run.scores, Ok(scores))?;
     Ok(run)
 }
 
-/// The [`Run`] of `s` from a runner's outcome, its scores to come in `scores`; records
+/// The [`Run`] of `s` from a worker client's outcome, its scores to come in `scores`; records
 /// its timings.
 pub fn run_of(
     s: Scenario,
@@ -231,14 +232,14 @@ fn record_scores(
     Ok(())
 }
 
-/// Run `s` through [`runner::request`] and hand the run to `done` once it is scored.
+/// Run `s` through [`worker_client::request`] and hand the run to `done` once it is scored.
 fn run_scored(s: Scenario, done: impl FnOnce(Result<Run, String>) + 'static) {
     type Done = Box<dyn FnOnce(Result<Run, String>)>;
     let done: Rc<RefCell<Option<Done>>> = Rc::new(RefCell::new(Some(Box::new(done))));
     let run: Rc<RefCell<Option<Run>>> = Rc::default();
     let cell = ArcRwSignal::new(None);
     let (done2, run2, cell2) = (done.clone(), run.clone(), cell.clone());
-    runner::request(
+    worker_client::request(
         &s.clone(),
         move |o| match run_of(s, o, cell) {
             Ok(r) => *run.borrow_mut() = Some(r),
@@ -280,7 +281,7 @@ pub struct PaperComparison {
     pub dfc: Arc<Run>,
 }
 
-/// Run the paper comparison on `s` (both runs through [`runner::request`], one after the
+/// Run the paper comparison on `s` (both runs through [`worker_client::request`], one after the
 /// other) and hand it to `done` once both are scored.
 pub fn paper_comparison(
     s: &Scenario,
@@ -316,7 +317,7 @@ pub fn preset_of(s: &Scenario) -> Option<ContourPreset> {
 
 /// `performance.now()` in ms (0 where there is none).
 pub fn now_ms() -> f64 {
-    runner::now_ms()
+    worker_client::now_ms()
 }
 
 /// Append `ms` to the global array `name` (created on first use), keeping the last
@@ -791,7 +792,7 @@ impl AppState {
         let st = *self;
         let cell = ArcRwSignal::new(None);
         let scores = cell.clone();
-        runner::request(
+        worker_client::request(
             &s.clone(),
             move |outcome| st.finish_run(generation, run_of(s, outcome, cell)),
             move |r| st.finish_scores(generation, record_scores(&scores, r)),
@@ -906,7 +907,7 @@ impl AppState {
     /// Load a scenario from a share token or JSON text (link or file); on failure the
     /// banner explains and the current scenario stays.
     pub fn load_text(&self, input: &str, kind: NoticeKind, what: &str) -> bool {
-        match diagnose::parse_scenario(input).and_then(|s| self.replace(s)) {
+        match scenario_parse::parse_scenario(input).and_then(|s| self.replace(s)) {
             Ok(()) => {
                 if self
                     .notice
@@ -955,7 +956,7 @@ impl AppState {
         let st = *self;
         init_timing_globals();
         st.timer.listen_for_input();
-        runner::start();
+        worker_client::start();
 
         // Saved at once on every change: nothing is lost on reload.
         Effect::new(move |_| {
@@ -1021,7 +1022,7 @@ impl AppState {
             }
         });
         // A canvas that changes size (layout, not only the window) redraws.
-        crate::plots::surface::on_resize(move || {
+        crate::plots::canvas_size::on_resize(move || {
             st.layout_tick.update(|n| *n = n.wrapping_add(1));
         });
         let resize = window_event_listener(leptos::ev::resize, move |_| {

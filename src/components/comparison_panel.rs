@@ -9,10 +9,10 @@ use leptos::prelude::*;
 use xytune_core::scenario::ControllerKind;
 
 use crate::components::plot_card::save_png;
-use crate::indices::{format_percent, INDICES};
+use crate::metric_display::{format_percent, INDICES};
+use crate::plots::canvas_size;
 use crate::plots::decimate;
 use crate::plots::palette::{css, Palette};
-use crate::plots::surface;
 use crate::plots::timeseries::{self, Series};
 use crate::plots::transform::TimeWindow;
 use crate::state::{improvement, paper_comparison, AppState, NoticeKind, PaperComparison};
@@ -229,7 +229,7 @@ fn draw_paper(canvas: NodeRef<html::Canvas>, c: &PaperComparison, pal: &Palette)
     let Some(el) = canvas.get_untracked() else {
         return;
     };
-    let Some(surf) = surface::fit(&el) else {
+    let Some(surf) = canvas_size::fit(&el) else {
         return;
     };
     let tr = [&c.cmac.trace, &c.dfc.trace];

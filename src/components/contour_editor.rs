@@ -11,10 +11,10 @@ use xytune_core::Vec2;
 use crate::components::point_editor::PointEditor;
 use crate::components::time_law::TimeLawEditor;
 use crate::fields::format_sig;
+use crate::plots::canvas_size::pointer_in;
+use crate::plots::canvas_size::{self, Surface};
 use crate::plots::contour::{self, ContourScene};
 use crate::plots::palette::{error_gradient_css, error_scale, Palette};
-use crate::plots::surface::pointer_in;
-use crate::plots::surface::{self, Surface};
 use crate::plots::transform::{
     fit_equal_aspect, midpoint, pan_view, pinch_view, zoom_view, PlotTransform, View, ViewLimits,
 };
@@ -178,7 +178,9 @@ pub fn ContourEditor() -> impl IntoView {
         let Some(el) = canvas.get() else { return };
         st.layout_tick.track();
         let pal = Palette::of(st.theme.get());
-        let Some(s) = surface::fit(&el) else { return };
+        let Some(s) = canvas_size::fit(&el) else {
+            return;
+        };
         let run = st.run.get();
         let baseline = st.baseline.get();
         let log = st.imported.get();

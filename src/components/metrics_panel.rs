@@ -3,7 +3,7 @@
 use leptos::prelude::*;
 
 use crate::fields::format_sig;
-use crate::indices::{format_percent, INDICES};
+use crate::metric_display::{format_percent, INDICES};
 use crate::state::{improvement, AppState};
 
 /// The metrics card.

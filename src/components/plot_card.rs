@@ -7,10 +7,10 @@ use leptos::prelude::*;
 
 use crate::fields::format_sig;
 use crate::io;
-use crate::plots::defs::{self, is_hidden, PlotKind, Source, Sources};
+use crate::plots::canvas_size::pointer_in;
+use crate::plots::canvas_size::{self, Surface};
 use crate::plots::palette::{css, Palette};
-use crate::plots::surface::pointer_in;
-use crate::plots::surface::{self, Surface};
+use crate::plots::plot_lines::{self, is_hidden, PlotKind, Source, Sources};
 use crate::plots::timeseries;
 use crate::plots::transform::{PlotTransform, TimeWindow};
 use crate::state::{AppState, NoticeKind};
@@ -61,7 +61,9 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
         let Some(el) = canvas.get() else { return };
         st.layout_tick.track();
         let pal = Palette::of(st.theme.get());
-        let Some(s) = surface::fit(&el) else { return };
+        let Some(s) = canvas_size::fit(&el) else {
+            return;
+        };
         let run = st.run.get();
         let base = st.baseline.get();
         let log = st.imported.get();
@@ -73,7 +75,7 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
             log: log.as_deref().map(|l| &l.trace),
         };
         let cols = timeseries::area(&s).width.round().max(1.0) as usize;
-        let series = defs::series(kind, &sources, hid, window, cols, &pal);
+        let series = plot_lines::series(kind, &sources, hid, window, cols, &pal);
         match timeseries::draw(&el, &s, window, &series, &pal) {
             Ok(t) => {
                 transform.set_value(Some(t));
@@ -219,7 +221,7 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
                         baseline: base.as_deref().map(|b| &b.trace),
                         log: log.as_deref().map(|l| &l.trace),
                     };
-                    let v = defs::value_at(l, sources.get(l.source)?, t)?;
+                    let v = plot_lines::value_at(l, sources.get(l.source)?, t)?;
                     let text = if v.abs() < 1e-6 {
                         "0".to_string()
                     } else {

@@ -4,7 +4,7 @@ use leptos::prelude::*;
 
 use crate::components::plot_card::{save_png, PlotCard};
 use crate::fields::format_sig;
-use crate::plots::defs::PlotKind;
+use crate::plots::plot_lines::PlotKind;
 use crate::state::AppState;
 
 /// The plots section.

@@ -13,9 +13,9 @@ use plotters::coord::{CoordTranslate as _, Shift};
 use plotters::prelude::*;
 use web_sys::CanvasRenderingContext2d;
 
+use super::canvas_size::Surface;
 use super::palette::{css, Palette};
 use super::strokes::{self, Pen};
-use super::surface::Surface;
 
 /// A chart's data → pixel mapping.
 pub type Coords = Cartesian2d<RangedCoordf64, RangedCoordf64>;

@@ -9,9 +9,9 @@ use xytune_core::nurbs::Nurbs;
 use xytune_core::sim::Trace;
 
 use super::axes::Axis;
+use super::canvas_size::Surface;
 use super::palette::{css, error_color, Palette};
 use super::strokes::{self, Pen};
-use super::surface::Surface;
 use super::transform::{fit_equal_aspect, Margins, PixelRect, PlotTransform, Span, View};
 
 /// Margins of the contour plot, CSS px.
@@ -310,8 +310,8 @@ pub fn draw(
     let dec = super::timeseries::tick_decimals(xr.len());
     let fmt = move |v: f64| format!("{v:.dec$}");
 
-    let ctx =
-        super::surface::context(canvas).ok_or_else(|| "canvas has no 2d context".to_string())?;
+    let ctx = super::canvas_size::context(canvas)
+        .ok_or_else(|| "canvas has no 2d context".to_string())?;
     super::axes::draw(
         &ctx,
         chart.as_coord_spec(),
@@ -474,7 +474,7 @@ pub fn draw_cursor(
     marks: Option<((f64, f64), (f64, f64))>,
     palette: &Palette,
 ) {
-    let Some(ctx) = super::surface::clear_overlay(overlay, surface) else {
+    let Some(ctx) = super::canvas_size::clear_overlay(overlay, surface) else {
         return;
     };
     let Some((reference, actual)) = marks else {

@@ -6,10 +6,10 @@ use plotters_canvas::CanvasBackend;
 use web_sys::HtmlCanvasElement;
 
 use super::axes::Axis;
+use super::canvas_size::Surface;
 use super::palette::css;
 use super::palette::Palette;
 use super::strokes::{self, Pen};
-use super::surface::Surface;
 use super::transform::{Margins, PixelRect, PlotTransform, Span, TimeWindow};
 
 /// One line of a time plot (already decimated).
@@ -83,8 +83,8 @@ pub fn draw(
     let mut chart = super::axes::chart(&root, surface, MARGINS, window.t0..window.t1, y.lo..y.hi)?;
     let xd = tick_decimals(window.span());
     let yd = tick_decimals(y.len());
-    let ctx =
-        super::surface::context(canvas).ok_or_else(|| "canvas has no 2d context".to_string())?;
+    let ctx = super::canvas_size::context(canvas)
+        .ok_or_else(|| "canvas has no 2d context".to_string())?;
     super::axes::draw(
         &ctx,
         chart.as_coord_spec(),
@@ -136,7 +136,7 @@ pub fn draw_cursor(
     t: Option<f64>,
     palette: &Palette,
 ) {
-    let Some(ctx) = super::surface::clear_overlay(overlay, surface) else {
+    let Some(ctx) = super::canvas_size::clear_overlay(overlay, surface) else {
         return;
     };
     let Some(t) = t else { return };
