@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Release build of the dashboard into dist-prof/ with wasm function names kept (wasm-opt -g),
-# for CPU profiles that name Rust functions (tests/e2e/profile-edits.mjs). Same optimisation
+# for CPU profiles that name Rust functions (bench/profile-edits.mjs). Same optimisation
 # levels as scripts/build-page.sh; the names only make the .wasm larger.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -26,7 +26,7 @@ pub struct Series {
 /// Stroke width of every time-plot line, CSS px. One device pixel on a 1× display, where
 /// Skia strokes a line no wider than a pixel as a hairline: rasterising in software (no
 /// GPU), that is about 3.5 times cheaper than a 2 px stroke of the same path
-/// (`node tests/e2e/bench-strokes.mjs`), and a run's seven plots hold about 25 000
+/// (`node bench/bench-strokes.mjs`), and a run's seven plots hold about 25 000
 /// segments. Lines are told apart by colour, dashes and the legend, not by width.
 pub const LINE_WIDTH: f64 = 1.0;
 

@@ -7,8 +7,8 @@
 // median over 30 drawings per width. This is why the time plots' lines are one pixel wide
 // (src/plots/timeseries.rs, LINE_WIDTH).
 //
-//   node tests/e2e/bench-strokes.mjs
-import { launch } from './browser.mjs';
+//   node bench/bench-strokes.mjs
+import { launch } from '../tests/e2e/browser.mjs';
 
 const CANVASES = 8;
 const LINES = 5;

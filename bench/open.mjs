@@ -1,7 +1,7 @@
 // Open the release page for a measurement script (bench-redraw.mjs, profile-edits.mjs).
 import path from 'node:path';
-import { serveDist } from './serve.mjs';
-import { launch } from './browser.mjs';
+import { serveDist } from '../tests/e2e/serve.mjs';
+import { launch } from '../tests/e2e/browser.mjs';
 
 /**
  * Serve the build directory `dir` (relative to the working directory), open the dashboard

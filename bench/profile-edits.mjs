@@ -3,7 +3,7 @@
 // `v8.cpu_profiler` category, which samples every thread). Prints each thread's functions by
 // self time and by inclusive time. Use a build that keeps wasm function names:
 //
-//   bash scripts/build-profiling-page.sh && node tests/e2e/profile-edits.mjs dist-prof
+//   bash scripts/build-profiling-page.sh && node bench/profile-edits.mjs dist-prof
 //
 // XY_EDITS=drag (default: 24 drag steps of control point 1, as in bench-redraw.mjs) or
 // XY_EDITS=gains (12 gain edits); XY_TOP=n rows per table (default 25).

@@ -4,7 +4,7 @@
 // that dominate it, the software compositor's drawing of the frame, and the renderer's
 // main-frame work (style, layout, paint). Use it on a release build:
 //
-//   bash scripts/build-page.sh && node tests/e2e/profile-frames.mjs [dist]
+//   bash scripts/build-page.sh && node bench/profile-frames.mjs [dist]
 //
 // XY_EDITS=gains (default: 12 gain edits, as in bench-redraw.mjs) or XY_EDITS=drag (24 drag
 // steps of control point 1). The trace's own overhead makes every figure larger than in

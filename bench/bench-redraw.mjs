@@ -12,8 +12,8 @@
 // at u = 0, so no run of the default script can continue an earlier one: see
 // xytune_core::rerun).
 //
-//   bash scripts/build-page.sh && node tests/e2e/bench-redraw.mjs
-import { prepareHeavyEdit } from './browser.mjs';
+//   bash scripts/build-page.sh && node bench/bench-redraw.mjs
+import { prepareHeavyEdit } from '../tests/e2e/browser.mjs';
 import { openDashboard } from './open.mjs';
 
 const DRAG_STEPS = 24;
