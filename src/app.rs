@@ -10,7 +10,8 @@ use crate::components::header::{import_file, Header};
 use crate::components::metrics_panel::MetricsPanel;
 use crate::components::plots_panel::PlotsPanel;
 use crate::components::settings_tabs::SettingsTabs;
-use crate::state::{startup_from_environment, AppState, Startup};
+use crate::startup::{startup_from_environment, Startup};
+use crate::state::AppState;
 
 /// The dashboard, opening with the scenario of the page's URL or storage.
 #[component]

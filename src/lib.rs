@@ -6,15 +6,22 @@
 //! fragment).
 
 pub mod app;
+pub mod bench_timing;
 pub mod components;
 pub mod csv;
 pub mod fields;
 pub mod history;
 pub mod io;
 pub mod metric_display;
+pub mod notice;
 pub mod plots;
+pub mod run;
+pub mod run_queue;
 pub mod scenario_parse;
+pub mod startup;
 pub mod state;
+pub mod storage;
+pub mod theme;
 pub mod url;
 pub mod worker_client;
 

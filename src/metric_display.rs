@@ -140,3 +140,9 @@ pub fn format_percent(p: f64) -> String {
     };
     format!("{sign}{:.1} %", p.abs())
 }
+
+/// Improvement of `new` over `base` in percent (positive = `new` is lower, i.e. better).
+pub fn improvement(base: f64, new: f64) -> Option<f64> {
+    (base.abs() > f64::MIN_POSITIVE && base.is_finite() && new.is_finite())
+        .then(|| (base - new) / base * 100.0)
+}

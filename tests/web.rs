@@ -11,8 +11,10 @@ use wasm_bindgen::JsCast as _;
 use wasm_bindgen_test::*;
 use xytune_core::nurbs::ContourPreset;
 use xytune_core::presets;
+use xytune_web::notice::NoticeKind;
 use xytune_web::plots::transform::{PixelRect, PlotTransform, Span, TimeWindow};
-use xytune_web::state::{self, NoticeKind, Startup};
+use xytune_web::startup::{self, Startup};
+use xytune_web::{bench_timing, run, state, storage};
 
 wasm_bindgen_test_configure!(run_in_browser);
 
@@ -157,7 +159,7 @@ fn is_micrometres(text: &str) -> bool {
 }
 
 fn timings_len() -> u32 {
-    js_sys::Reflect::get(&window(), &state::TIMINGS_GLOBAL.into())
+    js_sys::Reflect::get(&window(), &bench_timing::TIMINGS_GLOBAL.into())
         .ok()
         .and_then(|v| v.dyn_into::<js_sys::Array>().ok())
         .map(|a| a.length())
@@ -207,11 +209,11 @@ fn startup_prefers_a_valid_link_then_storage_then_default() {
     let linked = presets::for_contour(ContourPreset::Star);
     let json = stored.to_json();
 
-    let s = state::resolve_startup(Some(&linked.to_token()), Some(&json));
+    let s = startup::resolve_startup(Some(&linked.to_token()), Some(&json));
     assert_eq!(s.scenario, linked);
     assert!(s.notice.is_none());
 
-    let s = state::resolve_startup(Some("xy1.%%%not-base64"), Some(&json));
+    let s = startup::resolve_startup(Some("xy1.%%%not-base64"), Some(&json));
     assert_eq!(
         s.scenario, stored,
         "a bad link falls back to the saved scenario"
@@ -221,16 +223,16 @@ fn startup_prefers_a_valid_link_then_storage_then_default() {
     assert!(n.text.contains("base64"), "{}", n.text);
     assert!(n.text.contains("last saved"), "{}", n.text);
 
-    let s = state::resolve_startup(Some("xy9.AAAA"), None);
-    assert_eq!(s.scenario, state::default_scenario());
+    let s = startup::resolve_startup(Some("xy9.AAAA"), None);
+    assert_eq!(s.scenario, startup::default_scenario());
     assert!(s.notice.expect("reported").text.contains("version"));
 
-    let s = state::resolve_startup(None, Some("{ not json"));
-    assert_eq!(s.scenario, state::default_scenario());
+    let s = startup::resolve_startup(None, Some("{ not json"));
+    assert_eq!(s.scenario, startup::default_scenario());
     assert_eq!(s.notice.expect("reported").kind, NoticeKind::Storage);
 
-    let s = state::resolve_startup(None, None);
-    assert_eq!(s.scenario, state::default_scenario());
+    let s = startup::resolve_startup(None, None);
+    assert_eq!(s.scenario, startup::default_scenario());
     assert!(s.notice.is_none());
 }
 
@@ -250,8 +252,8 @@ fn hostile_tokens_name_their_problem() {
         ("xy1.".to_string() + "A".repeat(20).as_str(), "token"),
     ];
     for (token, needle) in cases {
-        let s = state::resolve_startup(Some(&token), None);
-        assert_eq!(s.scenario, state::default_scenario());
+        let s = startup::resolve_startup(Some(&token), None);
+        assert_eq!(s.scenario, startup::default_scenario());
         let text = s.notice.expect("reported").text;
         assert!(text.contains(needle), "{needle:?} in {text:?}");
     }
@@ -424,7 +426,7 @@ async fn the_metrics_panel_keeps_the_last_indices_until_a_run_is_scored() {
     let shared: std::rc::Rc<std::cell::Cell<Option<state::AppState>>> = Default::default();
     let out = shared.clone();
     let handle = leptos::mount::mount_to(host.clone(), move || {
-        let st = state::AppState::new(state::resolve_startup(None, None));
+        let st = state::AppState::new(startup::resolve_startup(None, None));
         provide_context(st);
         out.set(Some(st));
         view! { <xytune_web::components::metrics_panel::MetricsPanel /> }
@@ -440,9 +442,9 @@ async fn the_metrics_panel_keeps_the_last_indices_until_a_run_is_scored() {
 
     let mut s = presets::reproduction();
     s.duration = 2.0;
-    let scored = state::simulate(&s).expect("a run");
+    let scored = run::simulate(&s).expect("a run");
     let metrics = scored.metrics_untracked().expect("scored here");
-    let pending = state::Run {
+    let pending = run::Run {
         scenario: scored.scenario.clone(),
         trace: scored.trace.clone(),
         scores: ArcRwSignal::new(None),
@@ -505,7 +507,7 @@ async fn bad_token_shows_the_banner_and_keeps_the_default() {
     let token = xytune_web::url::token_from_fragment(&fragment).unwrap();
     assert_eq!(
         xytune_core::scenario::Scenario::from_token(&token).unwrap(),
-        state::default_scenario(),
+        startup::default_scenario(),
         "the URL now carries the scenario shown"
     );
     app.click("dismiss-error");
@@ -796,7 +798,7 @@ async fn a_given_startup_is_shown_and_saved() {
         .local_storage()
         .unwrap()
         .unwrap()
-        .get_item(state::STORAGE_KEY)
+        .get_item(storage::STORAGE_KEY)
         .unwrap()
         .expect("saved");
     assert_eq!(

@@ -9,13 +9,15 @@ use leptos::prelude::*;
 use xytune_core::scenario::ControllerKind;
 
 use crate::components::plot_card::save_png;
-use crate::metric_display::{format_percent, INDICES};
+use crate::metric_display::{format_percent, improvement, INDICES};
+use crate::notice::NoticeKind;
 use crate::plots::canvas_size;
 use crate::plots::decimate;
 use crate::plots::palette::{css, Palette};
 use crate::plots::timeseries::{self, Series};
 use crate::plots::transform::TimeWindow;
-use crate::state::{improvement, paper_comparison, AppState, NoticeKind, PaperComparison};
+use crate::run::{paper_comparison, PaperComparison};
+use crate::state::AppState;
 
 /// The comparison card.
 #[component]

@@ -5,7 +5,8 @@ use std::time::Duration;
 
 use leptos::prelude::*;
 
-use crate::state::{AppState, NoticeKind};
+use crate::notice::NoticeKind;
+use crate::state::AppState;
 
 fn kind_id(k: NoticeKind) -> &'static str {
     match k {

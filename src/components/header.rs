@@ -10,7 +10,10 @@ use xytune_core::sim::Trace;
 use crate::csv::trace_csv;
 use crate::history::Step;
 use crate::io;
-use crate::state::{self, AppState, ImportedLog, NoticeKind, Theme};
+use crate::notice::NoticeKind;
+use crate::run::ImportedLog;
+use crate::state::{self, AppState};
+use crate::theme::Theme;
 use crate::url;
 
 /// Load a dropped or picked file: `.csv` is a run log to overlay, anything else a scenario.

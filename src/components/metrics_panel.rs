@@ -3,8 +3,8 @@
 use leptos::prelude::*;
 
 use crate::fields::format_sig;
-use crate::metric_display::{format_percent, INDICES};
-use crate::state::{improvement, AppState};
+use crate::metric_display::{format_percent, improvement, INDICES};
+use crate::state::AppState;
 
 /// The metrics card.
 #[component]

@@ -6,7 +6,8 @@ use leptos::html;
 use leptos::prelude::*;
 
 use crate::fields::{format_number, Committed, Field, Slider};
-use crate::state::{AppState, NoticeKind};
+use crate::notice::NoticeKind;
+use crate::state::AppState;
 
 /// One step of ArrowUp/ArrowDown for `field` at display value `v`.
 fn step_of(field: &Field, v: f64) -> f64 {

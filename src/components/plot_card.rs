@@ -7,13 +7,14 @@ use leptos::prelude::*;
 
 use crate::fields::format_sig;
 use crate::io;
+use crate::notice::NoticeKind;
 use crate::plots::canvas_size::pointer_in;
 use crate::plots::canvas_size::{self, Surface};
 use crate::plots::palette::{css, Palette};
 use crate::plots::plot_lines::{self, is_hidden, PlotKind, Source, Sources};
 use crate::plots::timeseries;
 use crate::plots::transform::{PlotTransform, TimeWindow};
-use crate::state::{AppState, NoticeKind};
+use crate::state::AppState;
 
 #[derive(Debug, Clone, Copy)]
 struct Drag {

@@ -5,8 +5,9 @@ use leptos::prelude::*;
 
 use crate::components::contour_editor::{insert_after, move_point, remove_point, LIMIT, NUDGE};
 use crate::fields::{format_number, parse_number};
+use crate::notice::NoticeKind;
 use crate::plots::contour::{PER_METRE, UNIT};
-use crate::state::{AppState, NoticeKind};
+use crate::state::AppState;
 
 /// Largest weight the editor accepts.
 pub const MAX_WEIGHT: f64 = 100.0;

@@ -2,7 +2,7 @@
 
 use plotters::style::RGBColor;
 
-use crate::state::Theme;
+use crate::theme::Theme;
 
 /// Colours a chart is drawn with.
 #[derive(Debug, Clone, Copy, PartialEq)]

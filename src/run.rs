@@ -1,0 +1,164 @@
+//! Finished runs: one simulation of a scenario with its indices (scored after the trace
+//! arrives), the paper comparison of two controllers, and an imported run log.
+
+use std::cell::RefCell;
+use std::rc::Rc;
+use std::sync::Arc;
+
+use leptos::prelude::*;
+use xytune_core::metrics::Metrics;
+use xytune_core::nurbs::Nurbs;
+use xytune_core::scenario::{ControllerKind, Scenario};
+use xytune_core::sim::Trace;
+
+use crate::bench_timing::{
+    push_timing, METRICS_TIMINGS_GLOBAL, REUSED_GLOBAL, SIM_TIMINGS_GLOBAL, TRIP_GLOBALS,
+};
+use crate::worker_client::{self, Outcome, Scores};
+
+/// One finished simulation with its indices.
+#[derive(Debug)]
+pub struct Run {
+    /// The scenario that was run.
+    pub scenario: Scenario,
+    /// The samples.
+    pub trace: Trace,
+    /// Performance indices: `None` for the few ms between the run's trace and its scores
+    /// (the worker scores a run while the page draws it).
+    pub scores: ArcRwSignal<Option<Metrics>>,
+    /// The contour.
+    pub curve: Nurbs,
+    /// Whether the simulation worker computed it.
+    pub in_worker: bool,
+}
+
+impl Run {
+    /// The run's indices, once scored (tracked).
+    pub fn metrics(&self) -> Option<Metrics> {
+        self.scores.get()
+    }
+
+    /// [`Run::metrics`], untracked.
+    pub fn metrics_untracked(&self) -> Option<Metrics> {
+        self.scores.get_untracked()
+    }
+}
+
+/// Run `s` and score it, here and now.
+pub fn simulate(s: &Scenario) -> Result<Run, String> {
+    let (outcome, scores) = worker_client::compute(s)?;
+    let run = run_of(s.clone(), Ok(outcome), ArcRwSignal::new(None))?;
+    record_scores(&run.scores, Ok(scores))?;
+    Ok(run)
+}
+
+/// The [`Run`] of `s` from a worker client's outcome, its scores to come in `scores`; records
+/// its timings.
+pub fn run_of(
+    s: Scenario,
+    outcome: Result<Outcome, String>,
+    scores: ArcRwSignal<Option<Metrics>>,
+) -> Result<Run, String> {
+    let o = outcome?;
+    push_timing(SIM_TIMINGS_GLOBAL, o.sim_ms);
+    push_timing(REUSED_GLOBAL, o.reused as f64);
+    if o.in_worker {
+        let t = o.trip;
+        for (name, ms) in
+            TRIP_GLOBALS
+                .iter()
+                .zip([t.to_worker, t.in_worker, t.from_worker, t.unpack])
+        {
+            push_timing(name, ms);
+        }
+    }
+    let curve = s.contour.build().map_err(|e| format!("contour: {e}"))?;
+    Ok(Run {
+        scenario: s,
+        trace: o.trace,
+        scores,
+        curve,
+        in_worker: o.in_worker,
+    })
+}
+
+/// Put a run's arrived scores into its `cell`; records their timing.
+pub fn record_scores(
+    cell: &ArcRwSignal<Option<Metrics>>,
+    scores: Result<Scores, String>,
+) -> Result<(), String> {
+    let scores = scores?;
+    push_timing(METRICS_TIMINGS_GLOBAL, scores.metrics_ms);
+    cell.set(Some(scores.metrics));
+    Ok(())
+}
+
+/// Run `s` through [`worker_client::request`] and hand the run to `done` once it is scored.
+fn run_scored(s: Scenario, done: impl FnOnce(Result<Run, String>) + 'static) {
+    type Done = Box<dyn FnOnce(Result<Run, String>)>;
+    let done: Rc<RefCell<Option<Done>>> = Rc::new(RefCell::new(Some(Box::new(done))));
+    let run: Rc<RefCell<Option<Run>>> = Rc::default();
+    let cell = ArcRwSignal::new(None);
+    let (done2, run2, cell2) = (done.clone(), run.clone(), cell.clone());
+    worker_client::request(
+        &s.clone(),
+        move |o| match run_of(s, o, cell) {
+            Ok(r) => *run.borrow_mut() = Some(r),
+            Err(e) => {
+                if let Some(d) = done.take() {
+                    d(Err(e));
+                }
+            }
+        },
+        move |scores| {
+            let result = record_scores(&cell2, scores).and_then(|()| {
+                run2.take()
+                    .ok_or_else(|| "a run's scores came without the run".to_string())
+            });
+            if let Some(d) = done2.take() {
+                d(result);
+            }
+        },
+    );
+}
+
+/// A trace imported from a run-log CSV, shown over the plots.
+#[derive(Debug)]
+pub struct ImportedLog {
+    /// File name.
+    pub name: String,
+    /// The samples.
+    pub trace: Trace,
+}
+
+/// The paper's comparison on one scenario: conventional CMAC SMC versus DFCMACSMC.
+#[derive(Debug)]
+pub struct PaperComparison {
+    /// The scenario both ran on (controller aside).
+    pub scenario: Scenario,
+    /// Conventional CMAC SMC.
+    pub cmac: Arc<Run>,
+    /// DFCMACSMC.
+    pub dfc: Arc<Run>,
+}
+
+/// Run the paper comparison on `s` (both runs through [`worker_client::request`], one after the
+/// other) and hand it to `done` once both are scored.
+pub fn paper_comparison(
+    s: &Scenario,
+    done: impl FnOnce(Result<PaperComparison, String>) + 'static,
+) {
+    let scenario = s.clone();
+    let sc = s.clone().with_controller(ControllerKind::CmacSmc);
+    let sd = s.clone().with_controller(ControllerKind::Dfcmacsmc);
+    run_scored(sc, move |r| match r {
+        Ok(cmac) => run_scored(sd, move |r| {
+            done(r.map(|dfc| PaperComparison {
+                scenario,
+                cmac: Arc::new(cmac),
+                dfc: Arc::new(dfc),
+            }))
+        }),
+        Err(e) => done(Err(e)),
+    });
+}
