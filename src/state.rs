@@ -22,7 +22,7 @@ use crate::run_queue::{AfterRun, RunQueue};
 use crate::scenario_parse;
 use crate::startup::Startup;
 use crate::storage::{load_key, save_key, save_stored, session_storage, HISTORY_KEY, THEME_KEY};
-use crate::theme::Theme;
+use crate::theme::{Theme, ThemeState};
 use crate::url;
 use crate::worker_client;
 
@@ -38,19 +38,9 @@ pub fn preset_of(s: &Scenario) -> Option<ContourPreset> {
         .find(|p| p.spec() == s.contour)
 }
 
-/// Everything the components share. `Copy`: it holds only signal handles.
+/// Whether a run is on, and the queue of runs asked for.
 #[derive(Debug, Clone, Copy)]
-pub struct AppState {
-    /// The working scenario: always valid.
-    pub scenario: RwSignal<Scenario>,
-    /// The contour of the scenario.
-    pub curve: Memo<Nurbs>,
-    /// The latest run shown: of the scenario, or of an earlier one while [`AppState::running`].
-    pub run: RwSignal<Result<Arc<Run>, String>>,
-    /// The indices to show: the run shown's, or for the few ms between its trace and its
-    /// scores, those shown before (so that they do not blink on every drag step); `None`
-    /// when the run failed.
-    pub metrics: Memo<Option<Metrics>>,
+pub struct RunProgress {
     /// Whether the scenario has changed since the run shown was asked for (a run is on),
     /// or the run shown is not scored yet.
     pub running: RwSignal<bool>,
@@ -61,16 +51,31 @@ pub struct AppState {
     episode: StoredValue<u64>,
     /// Runs asked for, on, and waiting.
     queue: StoredValue<RunQueue<Scenario>>,
+}
+
+/// The messages the page shows.
+#[derive(Debug, Clone, Copy)]
+pub struct Messages {
     /// The error banner.
     pub notice: RwSignal<Option<Notice>>,
     /// A short status line (clamped values, copied links): polite, not an error.
     pub status: RwSignal<Option<String>>,
+}
+
+/// What is shown alongside the current run.
+#[derive(Debug, Clone, Copy)]
+pub struct Overlays {
     /// The pinned baseline run.
     pub baseline: RwSignal<Option<Arc<Run>>>,
     /// An imported run log.
     pub imported: RwSignal<Option<Arc<ImportedLog>>>,
     /// The last paper comparison.
     pub comparison: RwSignal<Option<Arc<PaperComparison>>>,
+}
+
+/// How the plots are looked at: settings of the views, not part of the scenario.
+#[derive(Debug, Clone, Copy)]
+pub struct ViewState {
     /// Visible time window of the time plots (`None` = the whole run).
     pub time_view: RwSignal<Option<TimeWindow>>,
     /// Time cursor, s.
@@ -84,14 +89,34 @@ pub struct AppState {
     pub contour_view: RwSignal<Option<View>>,
     /// Tracking-error exaggeration of the actual path on the contour plot.
     pub exaggeration: RwSignal<f64>,
-    /// Explicit theme choice (`None` = follow the system).
-    pub theme_choice: RwSignal<Option<Theme>>,
-    /// Whether the system prefers dark.
-    pub system_dark: RwSignal<bool>,
-    /// The theme in effect.
-    pub theme: Memo<Theme>,
     /// Bumped when the window is resized (canvases redraw).
     pub layout_tick: RwSignal<u32>,
+}
+
+/// Everything the components share. `Copy`: it holds only signal handles.
+#[derive(Debug, Clone, Copy)]
+pub struct AppState {
+    /// The working scenario: always valid.
+    pub scenario: RwSignal<Scenario>,
+    /// The contour of the scenario.
+    pub curve: Memo<Nurbs>,
+    /// The latest run shown: of the scenario, or of an earlier one while
+    /// [`RunProgress::running`].
+    pub run: RwSignal<Result<Arc<Run>, String>>,
+    /// The indices to show: the run shown's, or for the few ms between its trace and its
+    /// scores, those shown before (so that they do not blink on every drag step); `None`
+    /// when the run failed.
+    pub metrics: Memo<Option<Metrics>>,
+    /// Whether a run is on.
+    pub progress: RunProgress,
+    /// The error banner and the status line.
+    pub messages: Messages,
+    /// The baseline, the imported log and the paper comparison.
+    pub overlays: Overlays,
+    /// Time window, cursor, selected point and contour zoom.
+    pub view: ViewState,
+    /// Light or dark.
+    pub theme: ThemeState,
     /// The share token of the scenario as last written to the URL.
     pub share_token: RwSignal<String>,
     /// Edit-to-redraw timing.
@@ -120,39 +145,36 @@ impl AppState {
                 Err(_) => None,
             })
         });
-        let theme_choice = RwSignal::new(None);
-        let system_dark = RwSignal::new(false);
-        let theme = Memo::new(move |_| {
-            theme_choice.get().unwrap_or(if system_dark.get() {
-                Theme::Dark
-            } else {
-                Theme::Light
-            })
-        });
         AppState {
             scenario,
             curve,
             run,
             metrics,
-            running: RwSignal::new(false),
-            slow: RwSignal::new(false),
-            episode: StoredValue::new(0),
-            queue: StoredValue::new(RunQueue::default()),
-            notice: RwSignal::new(startup.notice),
-            status: RwSignal::new(None),
-            baseline: RwSignal::new(None),
-            imported: RwSignal::new(None),
-            comparison: RwSignal::new(None),
-            time_view: RwSignal::new(None),
-            cursor: RwSignal::new(None),
-            selected_point: RwSignal::new(None),
-            frozen_view: RwSignal::new(None),
-            contour_view: RwSignal::new(None),
-            exaggeration: RwSignal::new(1.0),
-            theme_choice,
-            system_dark,
-            theme,
-            layout_tick: RwSignal::new(0),
+            progress: RunProgress {
+                running: RwSignal::new(false),
+                slow: RwSignal::new(false),
+                episode: StoredValue::new(0),
+                queue: StoredValue::new(RunQueue::default()),
+            },
+            messages: Messages {
+                notice: RwSignal::new(startup.notice),
+                status: RwSignal::new(None),
+            },
+            overlays: Overlays {
+                baseline: RwSignal::new(None),
+                imported: RwSignal::new(None),
+                comparison: RwSignal::new(None),
+            },
+            view: ViewState {
+                time_view: RwSignal::new(None),
+                cursor: RwSignal::new(None),
+                selected_point: RwSignal::new(None),
+                frozen_view: RwSignal::new(None),
+                contour_view: RwSignal::new(None),
+                exaggeration: RwSignal::new(1.0),
+                layout_tick: RwSignal::new(0),
+            },
+            theme: ThemeState::new(),
             share_token: RwSignal::new(token),
             timer: RedrawTimer::new(),
             history: RwSignal::new(History::default()),
@@ -201,9 +223,9 @@ impl AppState {
     /// Replace the whole scenario (preset, reset, import, link), if it validates.
     pub fn replace(&self, next: Scenario) -> Result<(), String> {
         next.validate().map_err(|e| e.to_string())?;
-        self.selected_point.set(None);
-        self.frozen_view.set(None);
-        self.contour_view.set(None);
+        self.view.selected_point.set(None);
+        self.view.frozen_view.set(None);
+        self.view.contour_view.set(None);
         self.commit(next, Some(Change::Replacement));
         Ok(())
     }
@@ -221,7 +243,7 @@ impl AppState {
 
     /// Take one step through the history (see [`AppState::undo`], [`AppState::redo`]).
     pub fn step(&self, step: Step) -> bool {
-        if self.frozen_view.get_untracked().is_some() {
+        if self.view.frozen_view.get_untracked().is_some() {
             return false;
         }
         let current = self.scenario.get_untracked();
@@ -239,11 +261,12 @@ impl AppState {
         };
         let points = s.contour.points.len();
         if self
+            .view
             .selected_point
             .get_untracked()
             .is_some_and(|i| i >= points)
         {
-            self.selected_point.set(None);
+            self.view.selected_point.set(None);
         }
         self.say(format!("{done}: {}.", s.name));
         self.commit(s, None);
@@ -264,10 +287,11 @@ impl AppState {
     /// `record` (`None` for undo and redo themselves).
     fn commit(&self, next: Scenario, record: Option<Change>) {
         if self
+            .messages
             .notice
             .with_untracked(|n| n.as_ref().is_some_and(|n| n.kind == NoticeKind::Edit))
         {
-            self.notice.set(None);
+            self.messages.notice.set(None);
         }
         if self.scenario.with_untracked(|s| *s == next) {
             return;
@@ -280,7 +304,7 @@ impl AppState {
             });
         }
         let t0 = self.timer.edit_start();
-        let generation = self.queue.with_value(RunQueue::next_generation);
+        let generation = self.progress.queue.with_value(RunQueue::next_generation);
         self.timer.mark_edit(t0, generation);
         self.scenario.set(next.clone());
         self.start_run(generation, next);
@@ -290,22 +314,23 @@ impl AppState {
     /// (replacing any run still waiting: only the newest scenario matters).
     fn start_run(&self, generation: u64, s: Scenario) {
         let now = self
+            .progress
             .queue
             .try_update_value(|q| q.request(generation, s))
             .flatten();
-        if !self.running.get_untracked() {
-            self.running.set(true);
-            let episode = self.episode.try_update_value(|e| {
+        if !self.progress.running.get_untracked() {
+            self.progress.running.set(true);
+            let episode = self.progress.episode.try_update_value(|e| {
                 *e += 1;
                 *e
             });
             let st = *self;
             set_timeout(
                 move || {
-                    if st.running.try_get_untracked() == Some(true)
-                        && st.episode.try_get_value() == episode
+                    if st.progress.running.try_get_untracked() == Some(true)
+                        && st.progress.episode.try_get_value() == episode
                     {
-                        st.slow.set(true);
+                        st.progress.slow.set(true);
                     }
                 },
                 SLOW_RUN,
@@ -333,6 +358,7 @@ impl AppState {
             .as_ref()
             .map_or(true, |r| r.metrics_untracked().is_some());
         let Some(next) = self
+            .progress
             .queue
             .try_update_value(|q| q.finish_run(generation, scored))
         else {
@@ -351,7 +377,11 @@ impl AppState {
     /// The scores of run `generation` came (and are in its run) or could not be read.
     fn finish_scores(&self, generation: u64, scored: Result<(), String>) {
         self.timer.mark_scored(generation);
-        let Some(arrived) = self.queue.try_update_value(|q| q.finish_scores(generation)) else {
+        let Some(arrived) = self
+            .progress
+            .queue
+            .try_update_value(|q| q.finish_scores(generation))
+        else {
             return; // the app is gone
         };
         if let Err(e) = scored {
@@ -368,15 +398,15 @@ impl AppState {
 
     /// No run on and the one shown scored.
     fn idle(&self) {
-        self.running.set(false);
-        if self.slow.get_untracked() {
-            self.slow.set(false);
+        self.progress.running.set(false);
+        if self.progress.slow.get_untracked() {
+            self.progress.slow.set(false);
         }
     }
 
     /// Show `text` in the error banner.
     pub fn report(&self, kind: NoticeKind, text: String) {
-        self.notice.set(Some(Notice { kind, text }));
+        self.messages.notice.set(Some(Notice { kind, text }));
     }
 
     /// Restore the undo history that a reload of this tab kept ([`AppState::keep_history`]),
@@ -394,7 +424,7 @@ impl AppState {
             Ok(Some(h)) => self.history.set(h),
             Ok(None) => {}
             Err(e) => {
-                if self.notice.get_untracked().is_none() {
+                if self.messages.notice.get_untracked().is_none() {
                     self.report(
                         NoticeKind::Storage,
                         format!("The undo history could not be restored: {e}. Undo starts afresh."),
@@ -423,7 +453,7 @@ impl AppState {
 
     /// Show a non-error status line.
     pub fn say(&self, text: String) {
-        self.status.set(Some(text));
+        self.messages.status.set(Some(text));
     }
 
     /// Load a scenario from a share token or JSON text (link or file); on failure the
@@ -432,10 +462,11 @@ impl AppState {
         match scenario_parse::parse_scenario(input).and_then(|s| self.replace(s)) {
             Ok(()) => {
                 if self
+                    .messages
                     .notice
                     .with_untracked(|n| n.as_ref().is_some_and(|n| n.kind == kind))
                 {
-                    self.notice.set(None);
+                    self.messages.notice.set(None);
                 }
                 true
             }
@@ -452,7 +483,7 @@ impl AppState {
     /// Pin the current run as the baseline.
     pub fn pin_baseline(&self) {
         if let Ok(run) = self.run.get_untracked() {
-            self.baseline.set(Some(run));
+            self.overlays.baseline.set(Some(run));
         }
     }
 
@@ -470,7 +501,11 @@ impl AppState {
     /// The visible time window (the whole run unless zoomed).
     pub fn window(&self) -> TimeWindow {
         let full = self.full_window();
-        self.time_view.get().map(|w| w.within(full)).unwrap_or(full)
+        self.view
+            .time_view
+            .get()
+            .map(|w| w.within(full))
+            .unwrap_or(full)
     }
 
     /// Effects that push state outward: storage, URL, theme; and the window listeners.
@@ -508,7 +543,7 @@ impl AppState {
 
         // The theme on <html data-theme>.
         if let Some(saved) = load_key(THEME_KEY) {
-            st.theme_choice.set(match saved.as_str() {
+            st.theme.choice.set(match saved.as_str() {
                 "dark" => Some(Theme::Dark),
                 "light" => Some(Theme::Light),
                 _ => None,
@@ -518,15 +553,15 @@ impl AppState {
             .and_then(|w| w.match_media("(prefers-color-scheme: dark)").ok())
             .flatten()
         {
-            st.system_dark.set(mq.matches());
+            st.theme.system_dark.set(mq.matches());
             let cb = wasm_bindgen::closure::Closure::<dyn Fn(web_sys::MediaQueryListEvent)>::new(
-                move |e: web_sys::MediaQueryListEvent| st.system_dark.set(e.matches()),
+                move |e: web_sys::MediaQueryListEvent| st.theme.system_dark.set(e.matches()),
             );
             let _ = mq.add_event_listener_with_callback("change", cb.as_ref().unchecked_ref());
             cb.forget();
         }
         Effect::new(move |_| {
-            let theme = st.theme.get();
+            let theme = st.theme.current.get();
             if let Some(root) = web_sys::window()
                 .and_then(|w| w.document())
                 .and_then(|d| d.document_element())
@@ -545,10 +580,10 @@ impl AppState {
         });
         // A canvas that changes size (layout, not only the window) redraws.
         crate::plots::canvas_size::on_resize(move || {
-            st.layout_tick.update(|n| *n = n.wrapping_add(1));
+            st.view.layout_tick.update(|n| *n = n.wrapping_add(1));
         });
         let resize = window_event_listener(leptos::ev::resize, move |_| {
-            st.layout_tick.update(|n| *n = n.wrapping_add(1));
+            st.view.layout_tick.update(|n| *n = n.wrapping_add(1));
         });
         // Ctrl+Z (⌘Z) undoes, Ctrl+Shift+Z (⌘⇧Z) or Ctrl+Y redoes, except in a text field,
         // where they undo the typing as usual. (⌘Y is the browser's history on macOS.)
@@ -576,7 +611,7 @@ impl AppState {
 
     /// Choose light or dark explicitly (remembered).
     pub fn set_theme(&self, theme: Theme) {
-        self.theme_choice.set(Some(theme));
+        self.theme.choice.set(Some(theme));
         save_key(THEME_KEY, theme.id());
     }
 }

@@ -27,7 +27,7 @@ pub fn ComparisonPanel() -> impl IntoView {
 
     let run_paper = move |_| {
         paper_comparison(&st.scenario.get_untracked(), move |r| match r {
-            Ok(c) => st.comparison.set(Some(Arc::new(c))),
+            Ok(c) => st.overlays.comparison.set(Some(Arc::new(c))),
             Err(e) => st.report(
                 NoticeKind::Edit,
                 format!("The paper comparison failed: {e}."),
@@ -35,7 +35,7 @@ pub fn ComparisonPanel() -> impl IntoView {
         });
     };
     let outdated = move || {
-        let Some(c) = st.comparison.get() else {
+        let Some(c) = st.overlays.comparison.get() else {
             return false;
         };
         st.scenario.with(|s| {
@@ -45,14 +45,16 @@ pub fn ComparisonPanel() -> impl IntoView {
     };
 
     Effect::new(move |_| {
-        st.layout_tick.track();
-        let pal = Palette::of(st.theme.get());
-        let Some(c) = st.comparison.get() else { return };
+        st.view.layout_tick.track();
+        let pal = Palette::of(st.theme.current.get());
+        let Some(c) = st.overlays.comparison.get() else {
+            return;
+        };
         // One frame later: the card has un-hidden the canvas by then.
         request_animation_frame(move || draw_paper(canvas, &c, &pal));
     });
     let baseline_view = move || {
-        let base = st.baseline.get()?;
+        let base = st.overlays.baseline.get()?;
         // Built once per baseline; each row's cells follow the current run's indices.
         let rows = INDICES
             .iter()
@@ -101,8 +103,8 @@ pub fn ComparisonPanel() -> impl IntoView {
     };
 
     let paper_view = move || {
-        let c = st.comparison.get()?;
-        let pal = Palette::of(st.theme.get());
+        let c = st.overlays.comparison.get()?;
+        let pal = Palette::of(st.theme.current.get());
         let rows = INDICES
             .iter()
             .map(|ix| {
@@ -166,8 +168,8 @@ pub fn ComparisonPanel() -> impl IntoView {
                     <button
                         type="button"
                         data-testid="clear-baseline"
-                        disabled=move || st.baseline.get().is_none()
-                        on:click=move |_| st.baseline.set(None)
+                        disabled=move || st.overlays.baseline.get().is_none()
+                        on:click=move |_| st.overlays.baseline.set(None)
                     >
                         "Clear baseline"
                     </button>
@@ -180,7 +182,7 @@ pub fn ComparisonPanel() -> impl IntoView {
                 <div class="compare-col" data-testid="baseline-panel">
                     <h3>"Baseline"</h3>
                     {move || {
-                        if st.baseline.get().is_none() {
+                        if st.overlays.baseline.get().is_none() {
                             Some(view! {
                                 <p class="hint">"Pin a run to overlay it on the plots and compare every index."</p>
                             })
@@ -198,7 +200,7 @@ pub fn ComparisonPanel() -> impl IntoView {
                             class="ghost small"
                             data-testid="png-paper"
                             title="Download the comparison chart as PNG"
-                            hidden=move || st.comparison.get().is_none()
+                            hidden=move || st.overlays.comparison.get().is_none()
                             on:click=move |_| {
                                 if let Some(el) = canvas.get_untracked() {
                                     save_png(st, &el, "paper-comparison");
@@ -209,7 +211,7 @@ pub fn ComparisonPanel() -> impl IntoView {
                         </button>
                     </div>
                     {move || {
-                        if st.comparison.get().is_none() {
+                        if st.overlays.comparison.get().is_none() {
                             Some(view! {
                                 <p class="hint">"Runs both controllers on the current scenario and reports the improvement of DFCMACSMC."</p>
                             })
@@ -218,7 +220,7 @@ pub fn ComparisonPanel() -> impl IntoView {
                         }
                     }}
                     {paper_view}
-                    <div class="canvas-wrap plot" hidden=move || st.comparison.get().is_none()>
+                    <div class="canvas-wrap plot" hidden=move || st.overlays.comparison.get().is_none()>
                         <canvas node_ref=canvas data-testid="paper-canvas" role="img" aria-label="Tracking error of both controllers over time"></canvas>
                     </div>
                 </div>

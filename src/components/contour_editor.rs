@@ -102,7 +102,7 @@ pub fn move_point(st: AppState, i: usize, x: f64, y: f64) -> bool {
 pub fn insert_after(st: AppState, i: usize) -> bool {
     let ok = st.edit_curve(|c| c.with_point_inserted(i));
     if ok {
-        st.selected_point.set(Some(i + 1));
+        st.view.selected_point.set(Some(i + 1));
     }
     ok
 }
@@ -111,7 +111,7 @@ pub fn insert_after(st: AppState, i: usize) -> bool {
 pub fn remove_point(st: AppState, i: usize) -> bool {
     let ok = st.edit_curve(|c| c.with_point_removed(i));
     if ok {
-        st.selected_point.set(Some(i.saturating_sub(1)));
+        st.view.selected_point.set(Some(i.saturating_sub(1)));
     }
     ok
 }
@@ -152,9 +152,9 @@ pub fn ContourEditor() -> impl IntoView {
         ) else {
             return;
         };
-        let pal = Palette::of(st.theme.get_untracked());
-        let k = st.exaggeration.get_untracked();
-        let marks = st.cursor.get_untracked().and_then(|c| {
+        let pal = Palette::of(st.theme.current.get_untracked());
+        let k = st.view.exaggeration.get_untracked();
+        let marks = st.view.cursor.get_untracked().and_then(|c| {
             st.run.with_untracked(|r| {
                 let run = r.as_ref().ok()?;
                 let tr = &run.trace;
@@ -176,17 +176,17 @@ pub fn ContourEditor() -> impl IntoView {
 
     Effect::new(move |_| {
         let Some(el) = canvas.get() else { return };
-        st.layout_tick.track();
-        let pal = Palette::of(st.theme.get());
+        st.view.layout_tick.track();
+        let pal = Palette::of(st.theme.current.get());
         let Some(s) = canvas_size::fit(&el) else {
             return;
         };
         let run = st.run.get();
-        let baseline = st.baseline.get();
-        let log = st.imported.get();
-        let selected = st.selected_point.get();
-        let view = st.frozen_view.get().or(st.contour_view.get());
-        let k = st.exaggeration.get();
+        let baseline = st.overlays.baseline.get();
+        let log = st.overlays.imported.get();
+        let selected = st.view.selected_point.get();
+        let view = st.view.frozen_view.get().or(st.view.contour_view.get());
+        let k = st.view.exaggeration.get();
         st.curve.with(|curve| {
             let trace = run.as_ref().ok().map(|r| &r.trace);
             let error_max = scale.get().unwrap_or(1e-9);
@@ -226,7 +226,7 @@ pub fn ContourEditor() -> impl IntoView {
         st.timer.mark_drawn();
     });
     Effect::new(move |_| {
-        st.cursor.track();
+        st.view.cursor.track();
         draw_overlay();
     });
 
@@ -239,7 +239,7 @@ pub fn ContourEditor() -> impl IntoView {
     // since (wheel events can come faster than redraws).
     let current = move || -> Option<PlotTransform> {
         let t = transform.get_value()?;
-        Some(match st.contour_view.get_untracked() {
+        Some(match st.view.contour_view.get_untracked() {
             Some((x, y)) => {
                 let (x, y) = fit_equal_aspect(x, y, t.area);
                 PlotTransform { x, y, area: t.area }
@@ -257,7 +257,8 @@ pub fn ContourEditor() -> impl IntoView {
             return;
         }
         let about = about.unwrap_or((t.x.mid(), t.y.mid()));
-        st.contour_view
+        st.view
+            .contour_view
             .set(Some(zoom_view((t.x, t.y), factor, about, VIEW_LIMITS)));
     };
     let on_wheel = move |ev: leptos::ev::WheelEvent| {
@@ -323,12 +324,12 @@ pub fn ContourEditor() -> impl IntoView {
         if let Some(i) = hit(px, py, radius) {
             ev.prevent_default();
             let _ = el.focus();
-            st.selected_point.set(Some(i));
+            st.view.selected_point.set(Some(i));
             dragging.set_value(Some((ev.pointer_id(), i)));
             // The whole drag is one step of the history.
             st.begin_gesture();
             if let Some(t) = transform.get_value() {
-                st.frozen_view.set(Some((t.x, t.y)));
+                st.view.frozen_view.set(Some((t.x, t.y)));
             }
             let _ = el.set_pointer_capture(ev.pointer_id());
         } else if let Some(t) = current() {
@@ -362,7 +363,7 @@ pub fn ContourEditor() -> impl IntoView {
             if let (Some(a), Some(b)) = (touch_at(&fingers, p.ids[0]), touch_at(&fingers, p.ids[1]))
             {
                 let v = pinch_view(p.view, p.scale, p.anchor, p.from, [a, b], VIEW_LIMITS);
-                st.contour_view.set(Some(v));
+                st.view.contour_view.set(Some(v));
             }
             return;
         }
@@ -371,7 +372,7 @@ pub fn ContourEditor() -> impl IntoView {
             if p.moved || dx.hypot(dy) > 3.0 {
                 panning.set_value(Some(Pan { moved: true, ..p }));
                 let v = pan_view(p.view, -dx * p.scale, dy * p.scale, VIEW_LIMITS);
-                st.contour_view.set(Some(v));
+                st.view.contour_view.set(Some(v));
             }
             return;
         }
@@ -414,7 +415,7 @@ pub fn ContourEditor() -> impl IntoView {
         }
         if dragging.get_value().is_some_and(|(d, _)| d == id) {
             dragging.set_value(None);
-            st.frozen_view.set(None);
+            st.view.frozen_view.set(None);
             st.end_gesture();
             if let Some(el) = canvas.get_untracked() {
                 let _ = el.release_pointer_capture(id);
@@ -454,7 +455,7 @@ pub fn ContourEditor() -> impl IntoView {
         if n == 0 {
             return;
         }
-        let sel = st.selected_point.get_untracked();
+        let sel = st.view.selected_point.get_untracked();
         // Shift ×10, Alt ÷10.
         let step = if ev.shift_key() {
             NUDGE * 10.0
@@ -465,17 +466,19 @@ pub fn ContourEditor() -> impl IntoView {
         };
         let handled = match ev.key().as_str() {
             "]" | "PageDown" | "n" => {
-                st.selected_point
+                st.view
+                    .selected_point
                     .set(Some(sel.map(|i| (i + 1) % n).unwrap_or(0)));
                 true
             }
             "[" | "PageUp" | "p" => {
-                st.selected_point
+                st.view
+                    .selected_point
                     .set(Some(sel.map(|i| (i + n - 1) % n).unwrap_or(n - 1)));
                 true
             }
             "Escape" => {
-                st.selected_point.set(None);
+                st.view.selected_point.set(None);
                 true
             }
             // Not with Ctrl or Meta: Ctrl+0 and the like are the browser's.
@@ -489,7 +492,7 @@ pub fn ContourEditor() -> impl IntoView {
                 true
             }
             "0" => {
-                st.contour_view.set(None);
+                st.view.contour_view.set(None);
                 true
             }
             k @ ("ArrowLeft" | "ArrowRight" | "ArrowUp" | "ArrowDown") => match sel {
@@ -572,13 +575,13 @@ pub fn ContourEditor() -> impl IntoView {
                 <button
                     type="button"
                     data-testid="contour-fit"
-                    on:click=move |_| st.contour_view.set(None)
-                    prop:disabled=move || st.contour_view.with(Option::is_none)
+                    on:click=move |_| st.view.contour_view.set(None)
+                    prop:disabled=move || st.view.contour_view.with(Option::is_none)
                 >
                     "Fit"
                 </button>
                 <span class="muted" data-testid="contour-view">
-                    {move || st.contour_view.get().map(|v| view_width(&v)).unwrap_or_else(|| "whole contour".into())}
+                    {move || st.view.contour_view.get().map(|v| view_width(&v)).unwrap_or_else(|| "whole contour".into())}
                 </span>
             </div>
             <p id="contour-help" class="hint">
@@ -599,7 +602,7 @@ pub fn ContourEditor() -> impl IntoView {
                         data-testid="exaggeration"
                         on:change=move |ev| {
                             if let Ok(k) = event_target_value(&ev).parse::<f64>() {
-                                st.exaggeration.set(k);
+                                st.view.exaggeration.set(k);
                             }
                         }
                     >
@@ -609,7 +612,7 @@ pub fn ContourEditor() -> impl IntoView {
                                 view! {
                                     <option
                                         value=k.to_string()
-                                        prop:selected=move || st.exaggeration.get() == k
+                                        prop:selected=move || st.view.exaggeration.get() == k
                                     >
                                         {format!("{k}")}
                                     </option>

@@ -24,7 +24,7 @@ pub fn ErrorBanner() -> impl IntoView {
     view! {
         <div class="banner-slot">
             {move || {
-                st.notice
+                st.messages.notice
                     .get()
                     .map(|n| {
                         view! {
@@ -41,7 +41,7 @@ pub fn ErrorBanner() -> impl IntoView {
                                     class="ghost banner-close"
                                     data-testid="dismiss-error"
                                     aria-label="Dismiss the message"
-                                    on:click=move |_| st.notice.set(None)
+                                    on:click=move |_| st.messages.notice.set(None)
                                 >
                                     "✕"
                                 </button>
@@ -59,13 +59,13 @@ pub fn StatusLine() -> impl IntoView {
     let st = expect_context::<AppState>();
     let generation = StoredValue::new(0u64);
     Effect::new(move |_| {
-        if st.status.get().is_some() {
+        if st.messages.status.get().is_some() {
             let g = generation.get_value().wrapping_add(1);
             generation.set_value(g);
             set_timeout(
                 move || {
                     if generation.try_get_value() == Some(g) {
-                        st.status.try_set(None);
+                        st.messages.status.try_set(None);
                     }
                 },
                 Duration::from_secs(6),
@@ -74,7 +74,7 @@ pub fn StatusLine() -> impl IntoView {
     });
     view! {
         <div class="status-line" role="status" aria-live="polite" data-testid="status">
-            {move || st.status.get()}
+            {move || st.messages.status.get()}
         </div>
     }
 }

@@ -26,10 +26,12 @@ pub fn import_file(st: AppState, file: web_sys::File) {
                 if name.to_ascii_lowercase().ends_with(".csv") {
                     match Trace::from_csv(&text) {
                         Ok(trace) if !trace.is_empty() => {
-                            st.imported.set(Some(std::sync::Arc::new(ImportedLog {
-                                name: name.clone(),
-                                trace,
-                            })));
+                            st.overlays
+                                .imported
+                                .set(Some(std::sync::Arc::new(ImportedLog {
+                                    name: name.clone(),
+                                    trace,
+                                })));
                             st.say(format!("Run log {name} is shown over the plots."));
                         }
                         Ok(_) => st.report(
@@ -117,9 +119,9 @@ pub fn Header() -> impl IntoView {
 
     let on_preset = move |ev: leptos::ev::Event| {
         if let Some(p) = ContourPreset::from_name(&event_target_value(&ev)) {
-            st.selected_point.set(None);
-            st.frozen_view.set(None);
-            st.contour_view.set(None);
+            st.view.selected_point.set(None);
+            st.view.frozen_view.set(None);
+            st.view.contour_view.set(None);
             st.edit(|s| {
                 *s = s.clone().with_contour(p);
                 Ok(())
@@ -180,13 +182,13 @@ pub fn Header() -> impl IntoView {
     let reset = move |_| {
         let p = preset.get_untracked().unwrap_or(ContourPreset::Circle);
         if st.replace(presets::for_contour(p)).is_ok() {
-            st.notice.set(None);
-            st.time_view.set(None);
+            st.messages.notice.set(None);
+            st.view.time_view.set(None);
             st.say(format!("Reset to the {} preset.", p.name()));
         }
     };
     let toggle_theme = move |_| {
-        let next = match st.theme.get_untracked() {
+        let next = match st.theme.current.get_untracked() {
             Theme::Light => Theme::Dark,
             Theme::Dark => Theme::Light,
         };
@@ -239,11 +241,11 @@ pub fn Header() -> impl IntoView {
                     type="button"
                     class="ghost"
                     data-testid="theme-toggle"
-                    aria-pressed=move || (st.theme.get() == Theme::Dark).to_string()
+                    aria-pressed=move || (st.theme.current.get() == Theme::Dark).to_string()
                     title="Toggle light and dark theme"
                     on:click=toggle_theme
                 >
-                    {move || if st.theme.get() == Theme::Dark { "☀ Light" } else { "☾ Dark" }}
+                    {move || if st.theme.current.get() == Theme::Dark { "☀ Light" } else { "☾ Dark" }}
                 </button>
             </div>
         </header>
@@ -337,7 +339,7 @@ pub fn Header() -> impl IntoView {
                     />
                 </label>
                 {move || {
-                    st.imported
+                    st.overlays.imported
                         .get()
                         .map(|log| {
                             view! {
@@ -346,7 +348,7 @@ pub fn Header() -> impl IntoView {
                                     class="chip"
                                     data-testid="clear-log"
                                     title="Remove the imported log from the plots"
-                                    on:click=move |_| st.imported.set(None)
+                                    on:click=move |_| st.overlays.imported.set(None)
                                 >
                                     {format!("log: {} ✕", log.name)}
                                 </button>

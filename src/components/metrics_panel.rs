@@ -29,9 +29,9 @@ pub fn MetricsPanel() -> impl IntoView {
                 <span class="muted" data-testid="run-summary">{summary}</span>
                 <span
                     class="run-status"
-                    class:slow=move || st.slow.get()
+                    class:slow=move || st.progress.slow.get()
                     data-testid="run-status"
-                    data-running=move || st.running.get().to_string()
+                    data-running=move || st.progress.running.get().to_string()
                     data-runner=move || {
                         st.run.with(|r| match r {
                             Ok(run) if run.in_worker => "worker",
@@ -39,18 +39,18 @@ pub fn MetricsPanel() -> impl IntoView {
                         })
                     }
                 >
-                    {move || st.slow.get().then_some("updating…")}
+                    {move || st.progress.slow.get().then_some("updating…")}
                 </span>
             </div>
             // A description list: each index's name (dt) and its value with the difference
             // to the baseline (dd), which is how a screen reader pairs them.
-            <dl class="metrics-grid" class:updating=move || st.slow.get()>
+            <dl class="metrics-grid" class:updating=move || st.progress.slow.get()>
                 {INDICES
                     .iter()
                     .map(|ix| {
                         let value = move || shown.get().map_or_else(|| "—".into(), |m| ix.format(&m));
                         let delta = move || {
-                            let b = ix.value(&st.baseline.get()?.metrics()?);
+                            let b = ix.value(&st.overlays.baseline.get()?.metrics()?);
                             let c = ix.value(&shown.get()?);
                             let pct = improvement(b, c).map(|p| format!(" ({})", format_percent(-p))).unwrap_or_default();
                             let class = if c < b { "delta better" } else if c > b { "delta worse" } else { "delta" };

@@ -54,20 +54,20 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
         ) else {
             return;
         };
-        let pal = Palette::of(st.theme.get_untracked());
-        timeseries::draw_cursor(&el, &s, &t, st.cursor.get_untracked(), &pal);
+        let pal = Palette::of(st.theme.current.get_untracked());
+        timeseries::draw_cursor(&el, &s, &t, st.view.cursor.get_untracked(), &pal);
     };
 
     Effect::new(move |_| {
         let Some(el) = canvas.get() else { return };
-        st.layout_tick.track();
-        let pal = Palette::of(st.theme.get());
+        st.view.layout_tick.track();
+        let pal = Palette::of(st.theme.current.get());
         let Some(s) = canvas_size::fit(&el) else {
             return;
         };
         let run = st.run.get();
-        let base = st.baseline.get();
-        let log = st.imported.get();
+        let base = st.overlays.baseline.get();
+        let log = st.overlays.imported.get();
         let window = st.window();
         let hid = hidden.get();
         let sources = Sources {
@@ -88,7 +88,7 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
         st.timer.mark_drawn();
     });
     Effect::new(move |_| {
-        st.cursor.track();
+        st.view.cursor.track();
         draw_overlay();
     });
 
@@ -103,7 +103,7 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
         let factor = if ev.delta_y() > 0.0 { 1.25 } else { 0.8 };
         let full = st.full_window();
         let w = st.window().zoom(factor, about, full);
-        st.time_view.set((!w.covers(full)).then_some(w));
+        st.view.time_view.set((!w.covers(full)).then_some(w));
     };
     let on_down = move |ev: leptos::ev::PointerEvent| {
         let Some(el) = canvas.get_untracked() else {
@@ -134,14 +134,14 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
                         let full = st.full_window();
                         let dt = -dx * d.window.span() / t.area.width;
                         let w = d.window.pan(dt, full);
-                        st.time_view.set((!w.covers(full)).then_some(w));
+                        st.view.time_view.set((!w.covers(full)).then_some(w));
                     }
                 }
             }
             None => {
                 if let Some(t) = transform.get_value() {
                     if t.area.contains(px, py) {
-                        st.cursor.set(time_at(px));
+                        st.view.cursor.set(time_at(px));
                     }
                 }
             }
@@ -154,7 +154,7 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
         if let Some(d) = drag.get_value() {
             if !d.moved {
                 let (px, _) = pointer_in(&ev, &el);
-                st.cursor.set(time_at(px));
+                st.view.cursor.set(time_at(px));
             }
         }
         drag.set_value(None);
@@ -163,20 +163,24 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
     let on_key = move |ev: leptos::ev::KeyboardEvent| {
         let full = st.full_window();
         let w = st.window();
-        let c = st.cursor.get_untracked().unwrap_or(0.5 * (w.t0 + w.t1));
+        let c = st
+            .view
+            .cursor
+            .get_untracked()
+            .unwrap_or(0.5 * (w.t0 + w.t1));
         let step = w.span() / if ev.shift_key() { 10.0 } else { 100.0 };
         match ev.key().as_str() {
-            "ArrowLeft" => st.cursor.set(Some((c - step).max(full.t0))),
-            "ArrowRight" => st.cursor.set(Some((c + step).min(full.t1))),
+            "ArrowLeft" => st.view.cursor.set(Some((c - step).max(full.t0))),
+            "ArrowRight" => st.view.cursor.set(Some((c + step).min(full.t1))),
             "+" | "=" => {
                 let z = w.zoom(0.5, c, full);
-                st.time_view.set((!z.covers(full)).then_some(z));
+                st.view.time_view.set((!z.covers(full)).then_some(z));
             }
             "-" => {
                 let z = w.zoom(2.0, c, full);
-                st.time_view.set((!z.covers(full)).then_some(z));
+                st.view.time_view.set((!z.covers(full)).then_some(z));
             }
-            "0" | "Home" => st.time_view.set(None),
+            "0" | "Home" => st.view.time_view.set(None),
             _ => return,
         }
         ev.prevent_default();
@@ -192,12 +196,12 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
     let present = Memo::new(move |_| {
         (
             st.run.with(|r| r.is_ok()),
-            st.baseline.with(Option::is_some),
-            st.imported.with(Option::is_some),
+            st.overlays.baseline.with(Option::is_some),
+            st.overlays.imported.with(Option::is_some),
         )
     });
     let legend = move || {
-        let pal = Palette::of(st.theme.get());
+        let pal = Palette::of(st.theme.current.get());
         let (run_ok, base_ok, log_ok) = present.get();
         let hid = hidden.get();
         kind.lines()
@@ -213,10 +217,10 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
                 // The value at the time cursor: it reads the traces only while there is a
                 // cursor, so a new run without one changes nothing here.
                 let value = move || {
-                    let t = st.cursor.get()?;
+                    let t = st.view.cursor.get()?;
                     let run = st.run.get();
-                    let base = st.baseline.get();
-                    let log = st.imported.get();
+                    let base = st.overlays.baseline.get();
+                    let log = st.overlays.imported.get();
                     let sources = Sources {
                         run: run.as_ref().ok().map(|r| &r.trace),
                         baseline: base.as_deref().map(|b| &b.trace),
@@ -280,7 +284,7 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
                     on:pointermove=on_move
                     on:pointerup=on_up
                     on:pointercancel=move |_| drag.set_value(None)
-                    on:dblclick=move |_| st.time_view.set(None)
+                    on:dblclick=move |_| st.view.time_view.set(None)
                     on:keydown=on_key
                 ></canvas>
                 <canvas class="overlay" node_ref=overlay aria-hidden="true"></canvas>

@@ -14,9 +14,13 @@ pub fn PlotsPanel() -> impl IntoView {
     let zoom = move |factor: f64| {
         let full = st.full_window();
         let w = st.window();
-        let about = st.cursor.get_untracked().unwrap_or(0.5 * (w.t0 + w.t1));
+        let about = st
+            .view
+            .cursor
+            .get_untracked()
+            .unwrap_or(0.5 * (w.t0 + w.t1));
         let z = w.zoom(factor, about, full);
-        st.time_view.set((!z.covers(full)).then_some(z));
+        st.view.time_view.set((!z.covers(full)).then_some(z));
     };
     let window_text = move || {
         let w = st.window();
@@ -47,7 +51,7 @@ pub fn PlotsPanel() -> impl IntoView {
                     <button type="button" data-testid="zoom-out" on:click=move |_| zoom(2.0) aria-label="Zoom out on the time axis">
                         "Zoom out"
                     </button>
-                    <button type="button" data-testid="zoom-reset" on:click=move |_| st.time_view.set(None)>
+                    <button type="button" data-testid="zoom-reset" on:click=move |_| st.view.time_view.set(None)>
                         "Whole run"
                     </button>
                 </div>
@@ -60,13 +64,13 @@ pub fn PlotsPanel() -> impl IntoView {
                         min="0"
                         max=move || duration().to_string()
                         step=move || period().to_string()
-                        prop:value=move || st.cursor.get().unwrap_or(0.0).to_string()
+                        prop:value=move || st.view.cursor.get().unwrap_or(0.0).to_string()
                         on:input=move |ev| {
-                            st.cursor.set(event_target_value(&ev).parse::<f64>().ok());
+                            st.view.cursor.set(event_target_value(&ev).parse::<f64>().ok());
                         }
                     />
                     <output data-testid="cursor-readout">
-                        {move || st.cursor.get().map(|t| format!("{} s", format_sig(t, 4))).unwrap_or_else(|| "—".into())}
+                        {move || st.view.cursor.get().map(|t| format!("{} s", format_sig(t, 4))).unwrap_or_else(|| "—".into())}
                     </output>
                 </label>
                 <button type="button" class="ghost small" data-testid="png-contour" on:click=save_contour>

@@ -18,7 +18,7 @@ pub fn PointEditor() -> impl IntoView {
     let st = expect_context::<AppState>();
     let count = Memo::new(move |_| st.curve.with(|c| c.points().len()));
     let point = Memo::new(move |_| {
-        let i = st.selected_point.get()?;
+        let i = st.view.selected_point.get()?;
         st.curve.with(|c| {
             let p = c.points().get(i)?;
             Some((
@@ -80,7 +80,7 @@ pub fn PointEditor() -> impl IntoView {
                     <select
                         data-testid="point-index"
                         on:change=move |ev| {
-                            st.selected_point.set(event_target_value(&ev).parse::<usize>().ok());
+                            st.view.selected_point.set(event_target_value(&ev).parse::<usize>().ok());
                         }
                     >
                         <option value="" prop:selected=move || point.get().is_none()>
@@ -93,7 +93,7 @@ pub fn PointEditor() -> impl IntoView {
                                         <option
                                             value=i.to_string()
                                             prop:selected=move || {
-                                                st.selected_point.get() == Some(i)
+                                                st.view.selected_point.get() == Some(i)
                                             }
                                         >
                                             {format!("#{i}")}
