@@ -71,3 +71,13 @@ pub fn picked_file(ev: &web_sys::Event) -> Option<web_sys::File> {
     input.set_value("");
     file
 }
+
+/// Offer `canvas` as a PNG download named `xytune-<name>.png`; on failure, the message
+/// for the banner.
+pub fn save_png(canvas: &web_sys::HtmlCanvasElement, name: &str) -> Result<(), String> {
+    let url = canvas
+        .to_data_url()
+        .map_err(|e| format!("PNG export failed: {e:?}."))?;
+    download_url(&format!("xytune-{name}.png"), &url)
+        .map_err(|e| format!("PNG export failed: {e}."))
+}

@@ -23,6 +23,7 @@ pub mod state;
 pub mod storage;
 pub mod theme;
 pub mod url;
+pub mod widgets;
 pub mod worker_client;
 
 pub use app::{App, Dashboard};

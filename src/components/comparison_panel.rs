@@ -8,7 +8,7 @@ use leptos::html;
 use leptos::prelude::*;
 use xytune_core::scenario::ControllerKind;
 
-use crate::components::plot_card::save_png;
+use crate::io;
 use crate::metric_display::{format_percent, improvement, INDICES};
 use crate::notice::NoticeKind;
 use crate::plots::canvas_size;
@@ -203,7 +203,9 @@ pub fn ComparisonPanel() -> impl IntoView {
                             hidden=move || st.overlays.comparison.get().is_none()
                             on:click=move |_| {
                                 if let Some(el) = canvas.get_untracked() {
-                                    save_png(st, &el, "paper-comparison");
+                                    if let Err(e) = io::save_png(&el, "paper-comparison") {
+                                        st.report(NoticeKind::Import, e);
+                                    }
                                 }
                             }
                         >

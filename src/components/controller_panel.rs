@@ -5,51 +5,10 @@ use leptos::prelude::*;
 use xytune_core::control::{PidFf, Switching};
 use xytune_core::scenario::ControllerKind;
 
-use crate::components::number_field::NumberField;
-use crate::fields::{Field, CCC, CMAC, CMAC_PHI, PID_X, PID_Y, SMC};
+use crate::fields::{CCC, CMAC, CMAC_PHI, PID_X, PID_Y, SMC};
 use crate::state::AppState;
-
-/// A table of X/Y pairs: one row per parameter.
-#[component]
-pub fn PairTable(
-    x: &'static [Field],
-    y: &'static [Field],
-    #[prop(optional, into)] caption: Option<String>,
-) -> impl IntoView {
-    view! {
-        <div class="pair-table" role="group" aria-label=caption.clone().unwrap_or_default()>
-            <div class="pair-head" aria-hidden="true">
-                <span></span>
-                <span>"X axis"</span>
-                <span>"Y axis"</span>
-            </div>
-            {x.iter()
-                .zip(y)
-                .map(|(fx, fy)| {
-                    let unit = if fx.unit.is_empty() {
-                        String::new()
-                    } else {
-                        format!(" ({})", fx.unit)
-                    };
-                    let name = format!("{}{unit}", fx.label);
-                    view! {
-                        <div class="pair-row">
-                            <span
-                                class="pair-label"
-                                title=format!("valid {} {}", fx.range_text(), fx.unit)
-                            >
-                                {fx.label}
-                                <span class="unit">{unit.clone()}</span>
-                            </span>
-                            <NumberField field=*fx compact=true label=format!("X axis: {name}") />
-                            <NumberField field=*fy compact=true label=format!("Y axis: {name}") />
-                        </div>
-                    }
-                })
-                .collect_view()}
-        </div>
-    }
-}
+use crate::widgets::number_field::NumberField;
+use crate::widgets::pair_table::PairTable;
 
 /// The controller tab.
 #[component]

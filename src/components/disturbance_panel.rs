@@ -2,9 +2,9 @@
 
 use leptos::prelude::*;
 
-use crate::components::controller_panel::PairTable;
-use crate::components::number_field::NumberField;
 use crate::fields::{Field, DISTURBANCE};
+use crate::widgets::number_field::NumberField;
+use crate::widgets::pair_table::PairTable;
 
 const PAIR_X: [Field; 3] = [DISTURBANCE[0], DISTURBANCE[3], DISTURBANCE[6]];
 const PAIR_Y: [Field; 3] = [DISTURBANCE[1], DISTURBANCE[4], DISTURBANCE[7]];

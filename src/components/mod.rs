@@ -7,7 +7,6 @@ pub mod disturbance_panel;
 pub mod error_banner;
 pub mod header;
 pub mod metrics_panel;
-pub mod number_field;
 pub mod plant_panel;
 pub mod plot_card;
 pub mod plots_panel;

@@ -3,9 +3,9 @@
 
 use leptos::prelude::*;
 
-use crate::components::controller_panel::PairTable;
-use crate::components::number_field::NumberField;
 use crate::fields::{AXIS_X, AXIS_Y, PLANT_OTHER, SENSING};
+use crate::widgets::number_field::NumberField;
+use crate::widgets::pair_table::PairTable;
 
 /// The plant tab.
 #[component]

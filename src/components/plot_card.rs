@@ -23,18 +23,6 @@ struct Drag {
     moved: bool,
 }
 
-/// Save the canvas with `data-testid` `testid` as a PNG.
-pub fn save_png(st: AppState, canvas: &web_sys::HtmlCanvasElement, name: &str) {
-    match canvas.to_data_url() {
-        Ok(url) => {
-            if let Err(e) = io::download_url(&format!("xytune-{name}.png"), &url) {
-                st.report(NoticeKind::Import, format!("PNG export failed: {e}."));
-            }
-        }
-        Err(e) => st.report(NoticeKind::Import, format!("PNG export failed: {e:?}.")),
-    }
-}
-
 /// A time plot card.
 #[component]
 pub fn PlotCard(kind: PlotKind) -> impl IntoView {
@@ -187,7 +175,9 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
     };
     let save = move |_| {
         if let Some(el) = canvas.get_untracked() {
-            save_png(st, &el, kind.id());
+            if let Err(e) = io::save_png(&el, kind.id()) {
+                st.report(NoticeKind::Import, e);
+            }
         }
     };
 

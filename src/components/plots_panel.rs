@@ -2,8 +2,10 @@
 
 use leptos::prelude::*;
 
-use crate::components::plot_card::{save_png, PlotCard};
+use crate::components::plot_card::PlotCard;
 use crate::fields::format_sig;
+use crate::io;
+use crate::notice::NoticeKind;
 use crate::plots::plot_lines::PlotKind;
 use crate::state::AppState;
 
@@ -36,7 +38,9 @@ pub fn PlotsPanel() -> impl IntoView {
         }) {
             use wasm_bindgen::JsCast as _;
             if let Ok(c) = el.dyn_into::<web_sys::HtmlCanvasElement>() {
-                save_png(st, &c, "contour");
+                if let Err(e) = io::save_png(&c, "contour") {
+                    st.report(NoticeKind::Import, e);
+                }
             }
         }
     };

@@ -2,9 +2,9 @@
 
 use leptos::prelude::*;
 
-use crate::components::number_field::NumberField;
 use crate::fields::{format_sig, RUN};
 use crate::state::AppState;
+use crate::widgets::number_field::NumberField;
 
 /// The run tab.
 #[component]

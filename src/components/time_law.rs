@@ -3,9 +3,9 @@
 use leptos::prelude::*;
 use xytune_core::timelaw::{ReferencePlan, TimeLaw};
 
-use crate::components::number_field::NumberField;
 use crate::fields::{format_sig, FEEDRATE, PERIOD};
 use crate::state::AppState;
+use crate::widgets::number_field::NumberField;
 
 /// The time-law editor.
 #[component]
