@@ -8,6 +8,7 @@
 pub mod app;
 pub mod bench_timing;
 pub mod components;
+pub mod contour_edits;
 pub mod csv;
 pub mod fields;
 pub mod history;

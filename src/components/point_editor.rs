@@ -3,14 +3,11 @@
 
 use leptos::prelude::*;
 
-use crate::components::contour_editor::{insert_after, move_point, remove_point, LIMIT, NUDGE};
+use crate::contour_edits::{LIMIT, MAX_WEIGHT, NUDGE};
 use crate::fields::{format_number, parse_number};
 use crate::notice::NoticeKind;
 use crate::plots::contour::{PER_METRE, UNIT};
 use crate::state::AppState;
-
-/// Largest weight the editor accepts.
-pub const MAX_WEIGHT: f64 = 100.0;
 
 /// The point editor.
 #[component]
@@ -45,7 +42,7 @@ pub fn PointEditor() -> impl IntoView {
             Ok(v) if v.abs() > LIMIT => bad(&key, format!("{v} {UNIT} is beyond ±{LIMIT} {UNIT}")),
             Ok(v) => {
                 let (nx, ny) = if axis == 0 { (v, y) } else { (x, v) };
-                move_point(st, i, nx, ny);
+                st.move_point(i, nx, ny);
             }
         }
     };
@@ -61,13 +58,13 @@ pub fn PointEditor() -> impl IntoView {
                 format!("{w} must be positive and at most {MAX_WEIGHT}"),
             ),
             Ok(w) => {
-                st.edit_curve(|c| c.with_weight(i, w));
+                st.set_point_weight(i, w);
             }
         }
     };
     let nudge = move |dx: f64, dy: f64| {
         if let Some((i, x, y, _)) = point.get_untracked() {
-            move_point(st, i, x + dx, y + dy);
+            st.move_point(i, x + dx, y + dy);
         }
     };
 
@@ -148,7 +145,7 @@ pub fn PointEditor() -> impl IntoView {
                     title="Add a point midway to the next one"
                     on:click=move |_| {
                         if let Some((i, ..)) = point.get_untracked() {
-                            insert_after(st, i);
+                            st.insert_point_after(i);
                         }
                     }
                 >
@@ -160,7 +157,7 @@ pub fn PointEditor() -> impl IntoView {
                     disabled=move || point.get().is_none()
                     on:click=move |_| {
                         if let Some((i, ..)) = point.get_untracked() {
-                            remove_point(st, i);
+                            st.remove_point(i);
                         }
                     }
                 >
