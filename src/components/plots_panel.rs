@@ -2,9 +2,11 @@
 
 use leptos::prelude::*;
 
-use crate::components::plot_card::{save_png, PlotCard};
+use crate::components::plot_card::PlotCard;
 use crate::fields::format_sig;
-use crate::plots::defs::PlotKind;
+use crate::io;
+use crate::notice::NoticeKind;
+use crate::plots::plot_lines::PlotKind;
 use crate::state::AppState;
 
 /// The plots section.
@@ -14,9 +16,13 @@ pub fn PlotsPanel() -> impl IntoView {
     let zoom = move |factor: f64| {
         let full = st.full_window();
         let w = st.window();
-        let about = st.cursor.get_untracked().unwrap_or(0.5 * (w.t0 + w.t1));
+        let about = st
+            .view
+            .cursor
+            .get_untracked()
+            .unwrap_or(0.5 * (w.t0 + w.t1));
         let z = w.zoom(factor, about, full);
-        st.time_view.set((!z.covers(full)).then_some(z));
+        st.view.time_view.set((!z.covers(full)).then_some(z));
     };
     let window_text = move || {
         let w = st.window();
@@ -32,7 +38,9 @@ pub fn PlotsPanel() -> impl IntoView {
         }) {
             use wasm_bindgen::JsCast as _;
             if let Ok(c) = el.dyn_into::<web_sys::HtmlCanvasElement>() {
-                save_png(st, &c, "contour");
+                if let Err(e) = io::save_png(&c, "contour") {
+                    st.report(NoticeKind::Import, e);
+                }
             }
         }
     };
@@ -47,7 +55,7 @@ pub fn PlotsPanel() -> impl IntoView {
                     <button type="button" data-testid="zoom-out" on:click=move |_| zoom(2.0) aria-label="Zoom out on the time axis">
                         "Zoom out"
                     </button>
-                    <button type="button" data-testid="zoom-reset" on:click=move |_| st.time_view.set(None)>
+                    <button type="button" data-testid="zoom-reset" on:click=move |_| st.view.time_view.set(None)>
                         "Whole run"
                     </button>
                 </div>
@@ -60,13 +68,13 @@ pub fn PlotsPanel() -> impl IntoView {
                         min="0"
                         max=move || duration().to_string()
                         step=move || period().to_string()
-                        prop:value=move || st.cursor.get().unwrap_or(0.0).to_string()
+                        prop:value=move || st.view.cursor.get().unwrap_or(0.0).to_string()
                         on:input=move |ev| {
-                            st.cursor.set(event_target_value(&ev).parse::<f64>().ok());
+                            st.view.cursor.set(event_target_value(&ev).parse::<f64>().ok());
                         }
                     />
                     <output data-testid="cursor-readout">
-                        {move || st.cursor.get().map(|t| format!("{} s", format_sig(t, 4))).unwrap_or_else(|| "—".into())}
+                        {move || st.view.cursor.get().map(|t| format!("{} s", format_sig(t, 4))).unwrap_or_else(|| "—".into())}
                     </output>
                 </label>
                 <button type="button" class="ghost small" data-testid="png-contour" on:click=save_contour>
