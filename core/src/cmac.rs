@@ -721,7 +721,7 @@ mod tests {
         let binary = sum_sq(Basis::Binary);
         let gaussian = sum_sq(Basis::Gaussian);
         assert_eq!(binary, 4.0);
-        assert!((gaussian - 6.28).abs() < 0.005, "Σξ² = {gaussian}");
+        assert!((gaussian - 6.284).abs() < 0.001, "Σξ² = {gaussian}");
         assert!((gaussian / binary - 1.57).abs() < 0.005);
     }
 

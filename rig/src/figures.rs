@@ -288,6 +288,7 @@ fn contour_table(before: &[Row], after: &[Row], args: &str) -> Result<String, Fi
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

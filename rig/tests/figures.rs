@@ -2,6 +2,8 @@
 //! --json` prints now. Regenerate them with `make figures` (`scripts/figures.sh`, which runs
 //! this test with `UPDATE_FIGURES=1`, the way expect-test and insta update their snapshots).
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
