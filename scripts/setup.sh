@@ -21,20 +21,24 @@ have_version() { # tool, expected version
   command -v "$1" >/dev/null 2>&1 && "$1" --version 2>/dev/null | grep -q "$2"
 }
 
+# The three tools are compiled unoptimised (--debug): that takes about 630 CPU-seconds less
+# than optimising them, and costs about 25 s in the wasm tests (wasm-bindgen-test-runner) and
+# nothing measurable elsewhere, so a first run is shorter (docs/performance.md#first-run).
+# An already installed optimised build of the right version is kept.
 if ! have_version wasm-bindgen "$WASM_BINDGEN_VERSION"; then
-  log "installing wasm-bindgen-cli $WASM_BINDGEN_VERSION (compiles from source, ~6-10 min)"
+  log "installing wasm-bindgen-cli $WASM_BINDGEN_VERSION (compiles from source, ~3-5 min)"
   # Not --locked: its lockfile pins a crate version the registry lacks.
-  cargo install wasm-bindgen-cli --version "$WASM_BINDGEN_VERSION" --force
+  cargo install --debug wasm-bindgen-cli --version "$WASM_BINDGEN_VERSION" --force
 fi
 
 if ! have_version trunk "$TRUNK_VERSION"; then
-  log "installing trunk $TRUNK_VERSION (compiles from source, ~9-13 min)"
-  cargo install trunk --version "$TRUNK_VERSION" --locked --force
+  log "installing trunk $TRUNK_VERSION (compiles from source, ~4-7 min)"
+  cargo install --debug trunk --version "$TRUNK_VERSION" --locked --force
 fi
 
 if ! have_version wasm-pack "$WASM_PACK_VERSION"; then
-  log "installing wasm-pack $WASM_PACK_VERSION (compiles from source, ~2-5 min)"
-  cargo install wasm-pack --version "$WASM_PACK_VERSION" --locked --force
+  log "installing wasm-pack $WASM_PACK_VERSION (compiles from source, ~1-3 min)"
+  cargo install --debug wasm-pack --version "$WASM_PACK_VERSION" --locked --force
 fi
 
 if ! command -v chromium >/dev/null 2>&1 || ! command -v chromedriver >/dev/null 2>&1; then
