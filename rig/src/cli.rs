@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 
 /// Tune and validate XY-stage trajectory controllers: headless runs and the stage driver.
 #[derive(Debug, Parser)]
@@ -63,55 +63,64 @@ pub enum Command {
     /// Serve the simulated stage behind the UDP drive protocol (docs/wire-protocol.md),
     /// with the drive's 5 ms command watchdog and fault latches. Prints
     /// `listening on ADDR` once bound, then runs until killed or Ctrl-C.
-    Emulate {
-        /// Address to listen on, e.g. 127.0.0.1:5005 (port 0 picks a free one).
-        #[arg(long)]
-        listen: String,
-        /// Scenario whose plant, sensing and period to emulate (default: the reproduction
-        /// preset); the stage starts at rest at the start of its reference.
-        #[arg(long)]
-        scenario: Option<String>,
-        /// Override the servo period, ms.
-        #[arg(long)]
-        period_ms: Option<f64>,
-        /// Command watchdog, ms (default: 5 ms, or 5.5 periods when longer).
-        #[arg(long)]
-        watchdog_ms: Option<f64>,
-        /// Ask for SCHED_FIFO and locked memory (ignored with a warning where not permitted).
-        #[arg(long)]
-        realtime: bool,
-    },
+    Emulate(EmulateArgs),
     /// Run a scenario's contour on a stage in real time with its controller and the safety
     /// supervisor; print the metrics of `xytune sim` and the loop's jitter. Exit status 0
     /// when done, 3 on a safety stop (its reason and cycle are printed), 2 on invalid
     /// input. Ctrl-C performs a category 1 stop (a second Ctrl-C: category 0).
-    Run {
-        /// `sim` (the simulated stage in-process) or `udp://HOST:PORT` (a drive, or
-        /// `xytune emulate`).
-        #[arg(long)]
-        stage: String,
-        /// A scenario JSON file or a share token.
-        #[arg(long)]
-        scenario: String,
-        /// Write the run's log (scenario token, trace CSV, events, summary) into a new
-        /// directory under DIR.
-        #[arg(long)]
-        log: Option<PathBuf>,
-        /// Print the summary as JSON.
-        #[arg(long)]
-        json: bool,
-        /// Safety limits as JSON (default: derived from the scenario).
-        #[arg(long)]
-        limits: Option<PathBuf>,
-        /// Ask for SCHED_FIFO and locked memory (ignored with a warning where not permitted).
-        #[arg(long)]
-        realtime: bool,
-        /// With `--stage sim`: run on a virtual clock, as fast as possible.
-        #[arg(long)]
-        lockstep: bool,
-        /// Real-time overruns (periods the host missed) in a row that stop the stage
-        /// (category 0), 1 to 1000.
-        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
-        max_overruns: u32,
-    },
+    Run(RunArgs),
+}
+
+// The argument structs carry no doc comment of their own: the variant's comment above is the
+// subcommand's help, and a struct comment would replace it.
+
+#[derive(Debug, Args)]
+pub struct EmulateArgs {
+    /// Address to listen on, e.g. 127.0.0.1:5005 (port 0 picks a free one).
+    #[arg(long)]
+    pub listen: String,
+    /// Scenario whose plant, sensing and period to emulate (default: the reproduction
+    /// preset); the stage starts at rest at the start of its reference.
+    #[arg(long)]
+    pub scenario: Option<String>,
+    /// Override the servo period, ms.
+    #[arg(long)]
+    pub period_ms: Option<f64>,
+    /// Command watchdog, ms (default: 5 ms, or 5.5 periods when longer).
+    #[arg(long)]
+    pub watchdog_ms: Option<f64>,
+    /// Ask for SCHED_FIFO and locked memory (ignored with a warning where not permitted).
+    #[arg(long)]
+    pub realtime: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// `sim` (the simulated stage in-process) or `udp://HOST:PORT` (a drive, or
+    /// `xytune emulate`).
+    #[arg(long)]
+    pub stage: String,
+    /// A scenario JSON file or a share token.
+    #[arg(long)]
+    pub scenario: String,
+    /// Write the run's log (scenario token, trace CSV, events, summary) into a new
+    /// directory under DIR.
+    #[arg(long)]
+    pub log: Option<PathBuf>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Safety limits as JSON (default: derived from the scenario).
+    #[arg(long)]
+    pub limits: Option<PathBuf>,
+    /// Ask for SCHED_FIFO and locked memory (ignored with a warning where not permitted).
+    #[arg(long)]
+    pub realtime: bool,
+    /// With `--stage sim`: run on a virtual clock, as fast as possible.
+    #[arg(long)]
+    pub lockstep: bool,
+    /// Real-time overruns (periods the host missed) in a row that stop the stage
+    /// (category 0), 1 to 1000.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub max_overruns: u32,
 }

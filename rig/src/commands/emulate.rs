@@ -11,23 +11,9 @@ use xytune_rig::clock::MonotonicClock;
 use xytune_rig::emulator::{self, Drive, DriveConfig};
 use xytune_rig::simulated_stage;
 
+use crate::cli::EmulateArgs;
 use crate::host;
 use crate::input::{load_scenario, InvalidInput};
-
-/// Arguments of `xytune emulate`.
-#[derive(Debug)]
-pub struct EmulateArgs {
-    /// Address to listen on.
-    pub listen: String,
-    /// Scenario to emulate (default: the reproduction preset).
-    pub scenario: Option<String>,
-    /// Override of the servo period, ms.
-    pub period_ms: Option<f64>,
-    /// Command watchdog, ms.
-    pub watchdog_ms: Option<f64>,
-    /// Ask for real-time scheduling.
-    pub realtime: bool,
-}
 
 /// `xytune emulate`: serve until Ctrl-C.
 pub fn emulate(args: &EmulateArgs) -> Result<ExitCode> {

@@ -18,33 +18,13 @@ use xytune_rig::stage_run::{self, RunOptions, RunReport};
 use xytune_rig::udp::{self, UdpTransport};
 use xytune_rig::{runlog, simulated_stage};
 
+use crate::cli::RunArgs;
 use crate::host;
 use crate::input::{load_scenario, InvalidInput};
 use crate::report::{self, RunSummary};
 
 /// A safety stop exits with this status.
 pub const EXIT_SAFETY_STOP: u8 = 3;
-
-/// Arguments of `xytune run`.
-#[derive(Debug)]
-pub struct RunArgs {
-    /// `sim` or `udp://HOST:PORT`.
-    pub stage: String,
-    /// A scenario JSON file or a share token.
-    pub scenario: String,
-    /// Directory under which to write the run log.
-    pub log: Option<PathBuf>,
-    /// Print the summary as JSON.
-    pub json: bool,
-    /// Safety limits as JSON (default: derived from the scenario).
-    pub limits: Option<PathBuf>,
-    /// Ask for real-time scheduling.
-    pub realtime: bool,
-    /// With `--stage sim`: run on a virtual clock.
-    pub lockstep: bool,
-    /// Real-time overruns in a row that stop the stage.
-    pub max_overruns: u32,
-}
 
 enum StageArg {
     Sim,
