@@ -26,6 +26,7 @@ pub mod sim;
 pub mod sim_stage;
 pub mod supervised;
 pub mod timelaw;
+pub mod tune;
 
 /// A 2-D vector in metres (or m/s, m/s², depending on context).
 pub type Vec2 = nalgebra::Vector2<f64>;
