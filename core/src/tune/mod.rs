@@ -38,6 +38,8 @@
 pub mod cmaes;
 mod error;
 mod evaluate;
+pub mod fair;
+pub mod margin;
 pub mod objective;
 pub mod plants;
 pub mod space;
