@@ -174,6 +174,22 @@ impl SearchSpace {
         self.dims.iter().map(|d| d.unit(d.initial)).collect()
     }
 
+    /// The base scenario's values, each clamped to its bounds (exactly: not through the
+    /// unit box, whose log mapping can round).
+    pub fn initial_values(&self) -> Vec<f64> {
+        self.dims
+            .iter()
+            .map(|d| {
+                let v = d.initial.clamp(d.min, d.max);
+                if d.integer {
+                    libm::round(v)
+                } else {
+                    v
+                }
+            })
+            .collect()
+    }
+
     /// The field values at `unit` (each coordinate clamped to [0, 1]).
     pub fn values(&self, unit: &[f64]) -> Vec<f64> {
         self.dims

@@ -160,11 +160,16 @@ fn ask_and_tell_keep_candidates_and_budget_in_order() {
     spec.budget = 10;
     let mut t = Tuner::new(spec.clone()).unwrap();
     assert_eq!(t.population(), 4);
+    let start = t.ask();
+    assert_eq!(start.len(), 1, "the start point first");
+    assert_eq!(start[0].scenario, spec.base);
+    assert_eq!(start[0].values, [300.0]);
+    t.tell(&[4.0]).unwrap();
     let first = t.ask();
     assert_eq!(first, t.ask(), "asking again gives the same generation");
     assert_eq!(
         first.iter().map(|c| c.index).collect::<Vec<_>>(),
-        [0, 1, 2, 3]
+        [1, 2, 3, 4]
     );
     for c in &first {
         assert!(c.unit.iter().all(|u| (0.0..=1.0).contains(u)));
@@ -178,15 +183,17 @@ fn ask_and_tell_keep_candidates_and_budget_in_order() {
         })
     ));
     t.tell(&[4.0, 3.0, f64::NAN, 5.0]).unwrap();
-    assert_eq!(t.best().unwrap().candidate.index, 1);
-    t.tell(&[]).unwrap_err();
+    assert_eq!(t.best().unwrap().candidate.index, 2);
+    assert_eq!(t.tell(&[]), Err(TuneError::NothingAsked));
     let _ = t.ask();
     t.tell(&[1.0; 4]).unwrap();
     let last = t.ask();
-    assert_eq!(last.len(), 2, "the budget cuts the last generation");
-    t.tell(&[0.5, 0.7]).unwrap();
+    assert_eq!(last.len(), 1, "the budget cuts the last generation");
+    t.tell(&[0.5]).unwrap();
     assert!(t.is_done());
     assert_eq!(t.best().unwrap().objective, 0.5);
+    assert_eq!(t.history().len(), 10);
+    assert_eq!(t.history()[0].best, 4.0);
 }
 
 #[test]

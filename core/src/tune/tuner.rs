@@ -95,35 +95,54 @@ impl Tuner {
     /// The next generation to evaluate (fewer than the population if the budget runs out
     /// within it; none once it has). Asking again before [`tell`](Self::tell) gives the
     /// same candidates.
+    ///
+    /// The first generation is a single candidate, the start point (the base scenario's
+    /// values, clamped to the bounds), so the best is never worse than the start and the
+    /// history starts at its objective; the optimiser's generations follow.
     pub fn ask(&mut self) -> Vec<Candidate> {
         if self.pending.is_empty() && !self.is_done() {
             let left = self.spec.budget - self.evaluations;
-            let points = self.es.ask();
+            let points = if self.evaluations == 0 {
+                vec![self.space.initial_unit()]
+            } else {
+                self.es.ask()
+            };
             self.pending = points
                 .into_iter()
                 .take(left)
                 .enumerate()
                 .map(|(k, raw)| {
-                    let unit: Vec<f64> = raw.iter().map(|u| u.clamp(0.0, 1.0)).collect();
-                    let values = self.space.values(&unit);
-                    // Cannot fail once `new` has set the same fields; if it did, the
-                    // candidate is made invalid so that it gets the invalid penalty.
-                    let scenario = self.space.scenario_with(&values).unwrap_or_else(|_| {
-                        let mut s = self.spec.base.clone();
-                        s.duration = -1.0;
-                        s
-                    });
-                    let candidate = Candidate {
-                        index: self.evaluations + k,
-                        unit,
-                        values,
-                        scenario,
+                    let index = self.evaluations + k;
+                    let values = if index == 0 {
+                        self.space.initial_values()
+                    } else {
+                        self.space.values(&raw)
                     };
+                    let candidate = self.candidate(index, &raw, values);
                     (raw, candidate)
                 })
                 .collect();
         }
         self.pending.iter().map(|(_, c)| c.clone()).collect()
+    }
+
+    /// The candidate at the optimiser's point `raw` (clamped into the unit box), whose
+    /// field values are `values`.
+    fn candidate(&self, index: usize, raw: &[f64], values: Vec<f64>) -> Candidate {
+        let unit: Vec<f64> = raw.iter().map(|u| u.clamp(0.0, 1.0)).collect();
+        // Cannot fail once `new` has set the same fields; if it did, the candidate is made
+        // invalid (a negative duration) so that it gets the invalid penalty.
+        let scenario = self.space.scenario_with(&values).unwrap_or_else(|_| {
+            let mut s = self.spec.base.clone();
+            s.duration = -1.0;
+            s
+        });
+        Candidate {
+            index,
+            unit,
+            values,
+            scenario,
+        }
     }
 
     /// The objectives of the last [`ask`](Self::ask)'s candidates, in its order (NaN counts
@@ -139,7 +158,9 @@ impl Tuner {
             });
         }
         let pending = std::mem::take(&mut self.pending);
-        let full = pending.len() == self.es.population();
+        // The start point is not one of the optimiser's; a generation cut short by the
+        // budget is the last one and need not be told.
+        let full = pending.len() == self.es.population() && pending[0].1.index > 0;
         let mut told = Vec::with_capacity(pending.len());
         for ((raw, candidate), f) in pending.into_iter().zip(objectives) {
             let f = if f.is_nan() { INVALID_PENALTY } else { *f };
