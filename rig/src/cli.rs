@@ -69,6 +69,11 @@ pub enum Command {
     /// when done, 3 on a safety stop (its reason and cycle are printed), 2 on invalid
     /// input. Ctrl-C performs a category 1 stop (a second Ctrl-C: category 0).
     Run(RunArgs),
+    /// Tune free scenario fields with CMA-ES: each candidate runs on the training contours
+    /// (× the plant set) and is scored by the objective; the result is shown on the training
+    /// and the held-out validation contours. A progress bar with ETA and the best objective
+    /// so far goes to stderr. Exit status 2 on invalid input.
+    Tune(TuneArgs),
 }
 
 // The argument structs carry no doc comment of their own: the variant's comment above is the
@@ -123,4 +128,92 @@ pub struct RunArgs {
     /// (category 0), 1 to 1000.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub max_overruns: u32,
+}
+
+#[derive(Debug, Args)]
+pub struct TuneArgs {
+    /// A scenario JSON file or a share token: the starting point.
+    #[arg(long)]
+    pub scenario: String,
+    /// The free fields, comma-separated, each `PATH[:lin|:log][=MIN..MAX]` (e.g.
+    /// `gains.cmac.r1`, `gains.cmac.c1:log=30..3000`). A bare PATH searches a decade on
+    /// each side of its value on a log scale (linear over the valid range for a field at 0
+    /// or one that can be negative); with a scale and no bounds, the whole valid range;
+    /// with bounds and no scale, log when MIN > 0.
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub free: Vec<String>,
+    /// Evaluations in all (the first is the starting point itself).
+    #[arg(long)]
+    pub budget: usize,
+    /// Training contours, comma-separated: circle, bowknot, heart, star.
+    #[arg(long)]
+    pub train: String,
+    /// Held-out validation contours, comma-separated (not used by the search).
+    #[arg(long)]
+    pub validate: Option<String>,
+    /// Plants each candidate runs on: the scenario's (nominal) or it and six perturbed
+    /// variants (robust: exact model, mass ×1.5, friction ×1.3, K_t ×0.9, all three,
+    /// +0.02 A backlash).
+    #[arg(long, value_enum, default_value = "nominal")]
+    pub plants: PlantsArg,
+    /// The index each run is scored by.
+    #[arg(long, value_enum, default_value = "ate")]
+    pub objective: IndexArg,
+    /// How runs (contours × plants) combine.
+    #[arg(long, value_enum, default_value = "mean")]
+    pub aggregate: AggregateArg,
+    /// Weight of the RMS current in the objective, m/A (0 = off).
+    #[arg(long, default_value_t = 0.0)]
+    pub effort_weight: f64,
+    /// Weight of the RMS period-to-period command change, m/A (0 = off).
+    #[arg(long, default_value_t = 0.0)]
+    pub chattering_weight: f64,
+    /// Score each run from SECONDS on (as `xytune sim --skip`).
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    pub skip: Option<f64>,
+    /// The optimiser's seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Threads evaluating candidates (default: all cores); the result does not depend on it.
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Print the result as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Write the tuned scenario (the whole scenario, as `xytune preset` writes one).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// `--plants`.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum PlantsArg {
+    /// The scenario's plant.
+    Nominal,
+    /// The scenario's plant and six perturbed variants.
+    Robust,
+}
+
+/// `--objective`.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum IndexArg {
+    /// Average tracking error (the paper's ATE).
+    Ate,
+    /// RMS tracking error.
+    Rms,
+    /// Mean contour error.
+    #[value(name = "contour_mean")]
+    ContourMean,
+    /// Largest contour error.
+    #[value(name = "contour_max")]
+    ContourMax,
+}
+
+/// `--aggregate`.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum AggregateArg {
+    /// The mean over contours × plants.
+    Mean,
+    /// The worst.
+    Worst,
 }

@@ -6,6 +6,7 @@ pub mod reproduce;
 pub mod run;
 pub mod sim;
 pub mod token;
+pub mod tune;
 
 use std::process::ExitCode;
 
@@ -34,5 +35,6 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         Command::Token { scenario } => token::token(&scenario),
         Command::Emulate(args) => emulate::emulate(&args),
         Command::Run(args) => run::run(&args),
+        Command::Tune(args) => tune::tune(&args),
     }
 }

@@ -17,6 +17,7 @@ pub mod paper;
 pub mod realtime;
 pub mod runlog;
 pub mod stage_run;
+pub mod tuning;
 pub mod udp;
 pub mod wire;
 
