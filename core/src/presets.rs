@@ -1,6 +1,6 @@
 //! Preset scenarios, including the reproduction preset of the paper's Table 2.
 
-use crate::cmac::CmacLayout;
+use crate::cmac::{Association, CmacLayout};
 use crate::control::{CmacSmcGains, PidFf, PidGains, SmcGains, Switching};
 use crate::cross_coupling::CrossCoupling;
 use crate::disturbance::DisturbanceSpec;
@@ -25,6 +25,7 @@ pub fn cmac_gains() -> CmacSmcGains {
             blocks: 9,
             mean: 0.5,
             sigma: 1.0,
+            association: Association::Neighbourhood,
         },
         switching: Switching::Boundary { phi: 0.15 },
         weight_bound: 2.0,
