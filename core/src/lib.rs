@@ -10,6 +10,7 @@ pub mod cmac;
 pub mod control;
 pub mod control_loop;
 pub mod cross_coupling;
+pub mod diagnostics;
 pub mod disturbance;
 pub mod hw;
 pub mod metrics;
