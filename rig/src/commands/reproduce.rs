@@ -4,6 +4,7 @@
 use std::process::ExitCode;
 
 use anyhow::Result;
+use xytune_core::diagnostics::Diagnostics;
 use xytune_core::metrics::ScoringWindow;
 use xytune_core::nurbs::ContourPreset;
 use xytune_core::presets;
@@ -54,8 +55,10 @@ fn table_rows(base: &Scenario, window: Option<ScoringWindow>) -> Result<Vec<Metr
                 scope.spawn(move || {
                     part.iter()
                         .map(|s| {
-                            let m = report::metrics(s, &sim::run(s)?, window.unwrap_or_default())?;
-                            Ok(MetricsReport::new(s, &m, window))
+                            let trace = sim::run(s)?;
+                            let m = report::metrics(s, &trace, window.unwrap_or_default())?;
+                            let d = Diagnostics::of(s, &trace)?;
+                            Ok(MetricsReport::new(s, &m, window).with_diagnostics(d))
                         })
                         .collect::<Vec<_>>()
                 })

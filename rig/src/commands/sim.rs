@@ -4,6 +4,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use anyhow::{Context as _, Result};
+use xytune_core::diagnostics::Diagnostics;
 use xytune_core::sim::{self, Trace};
 
 use crate::input::{load_scenario, scoring_window};
@@ -19,10 +20,12 @@ pub fn sim(scenario: &str, csv: Option<&Path>, json: bool, skip: Option<f64>) ->
     if let Some(path) = csv {
         write_csv(path, &trace)?;
     }
+    let d = Diagnostics::of(&s, &trace)?;
     if json {
-        report::print_json(&MetricsReport::new(&s, &m, window))?;
+        report::print_json(&MetricsReport::new(&s, &m, window).with_diagnostics(d))?;
     } else {
         report::print_metrics(&s, &m, window);
+        report::print_diagnostics(&d);
     }
     Ok(ExitCode::SUCCESS)
 }
