@@ -29,6 +29,28 @@ pub enum Command {
         /// the run) are left out of every index, and `samples` counts the scored ones.
         #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
         skip: Option<f64>,
+        /// The fair comparison: tune every controller with the same optimiser, budget,
+        /// seed and training contours (the two CMAC controllers over the same six gains in
+        /// the same box), score each on all four contours, add the ablation at equal
+        /// adaptation gain and each row's stability margins. Without --scenario it runs
+        /// on the reproduction and robustness presets.
+        #[arg(long)]
+        fair: bool,
+        /// With --fair: evaluations per controller.
+        #[arg(long, default_value_t = 200, requires = "fair")]
+        budget: usize,
+        /// With --fair: the seed of every tune.
+        #[arg(long, default_value_t = 0, requires = "fair")]
+        seed: u64,
+        /// With --fair: the training contours, comma-separated (the others are held out).
+        #[arg(long, default_value = "circle,heart", requires = "fair")]
+        train: String,
+        /// With --fair: the plants tuned on.
+        #[arg(long, value_enum, default_value = "nominal", requires = "fair")]
+        plants: PlantsArg,
+        /// With --fair: threads (default: one per core).
+        #[arg(long, requires = "fair")]
+        jobs: Option<usize>,
     },
     /// Run one scenario and print its metrics.
     Sim {
@@ -216,4 +238,13 @@ pub enum AggregateArg {
     Mean,
     /// The worst.
     Worst,
+}
+
+impl From<PlantsArg> for xytune_core::tune::PlantSet {
+    fn from(p: PlantsArg) -> Self {
+        match p {
+            PlantsArg::Nominal => xytune_core::tune::PlantSet::Nominal,
+            PlantsArg::Robust => xytune_core::tune::PlantSet::Robust,
+        }
+    }
 }

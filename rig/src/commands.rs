@@ -1,6 +1,7 @@
 //! The subcommands, one file each, and the dispatch of a parsed command line to them.
 
 pub mod emulate;
+pub mod fair;
 pub mod preset;
 pub mod reproduce;
 pub mod run;
@@ -21,6 +22,27 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
             json,
             scenario,
             skip,
+            fair: true,
+            budget,
+            seed,
+            train,
+            plants,
+            jobs,
+        } => fair::fair(&fair::FairArgs {
+            scenario,
+            budget,
+            seed,
+            train,
+            plants: plants.into(),
+            jobs,
+            skip,
+            json,
+        }),
+        Command::Reproduce {
+            json,
+            scenario,
+            skip,
+            ..
         } => reproduce::reproduce(scenario.as_deref(), json, skip),
         Command::Sim {
             scenario,

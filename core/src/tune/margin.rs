@@ -1,9 +1,12 @@
 //! Stability margins: how far one plant parameter can move from a scenario's plant before
 //! its controller fails, with every gain held.
 //!
-//! "Fails" is the tuner's stop rule ([`StopRule`]) on any of the given contours: a contour
-//! error over its limit, or the command at the current limit for too many periods. The
-//! margin is the first failure met walking outwards on a grid from no change to the
+//! "Fails" is either of two things on the given contours: the tuner's stop rule
+//! ([`StopRule`]: a contour error over its limit, by default 1 mm, or the command at the
+//! current limit for too many periods), or a mean ATE over the contours more than
+//! [`ATE_GROWTH`] times the unchanged plant's (a controller that completes but tracks
+//! twice as badly has lost what it was tuned for). The margin is the first failure met
+//! walking outwards on a grid from no change to the
 //! parameter's far end, refined by bisection between the last grid point that passed and
 //! the first that failed. A controller that fails at some change and passes again beyond
 //! it is reported at its first failure.
@@ -106,6 +109,9 @@ pub struct Margin {
     pub fails: Option<f64>,
 }
 
+/// How many times the unchanged plant's mean ATE a changed plant may reach and pass.
+pub const ATE_GROWTH: f64 = 2.0;
+
 /// Grid points of the outward walk (after the no-change point).
 const GRID: usize = 8;
 /// Bisection steps between the last passing and the first failing grid point.
@@ -122,18 +128,22 @@ pub fn margin(
     let mut spec = TuneSpec::new(scenario.clone(), Vec::new());
     spec.contours = contours.to_vec();
     spec.stop = stop;
-    let passes_at = |t: f64| {
-        evaluate(&spec, &axis.apply(scenario, axis.at(t)))
-            .failure
+    let mean_ate = |t: f64| {
+        let e = evaluate(&spec, &axis.apply(scenario, axis.at(t)));
+        let n = e.runs.len().max(1) as f64;
+        e.failure
             .is_none()
+            .then(|| e.runs.iter().map(|r| r.metrics.ate).sum::<f64>() / n)
     };
-    if !passes_at(0.0) {
-        return Margin {
-            axis,
-            passes: axis.at(0.0),
-            fails: Some(axis.at(0.0)),
-        };
-    }
+    let no_margin = Margin {
+        axis,
+        passes: axis.at(0.0),
+        fails: Some(axis.at(0.0)),
+    };
+    let Some(ate0) = mean_ate(0.0) else {
+        return no_margin;
+    };
+    let passes_at = |t: f64| mean_ate(t).is_some_and(|a| a <= ATE_GROWTH * ate0);
     let mut lo = 0.0;
     let mut hi = None;
     for k in 1..=GRID {
@@ -191,30 +201,31 @@ mod tests {
         assert_eq!(MarginAxis::KtDown.apply(&s, 0.5).plant.mismatch.kt, 0.5);
     }
 
+    fn mean_ate(s: &Scenario) -> Option<f64> {
+        let e = evaluate(&TuneSpec::new(s.clone(), Vec::new()), s);
+        e.failure.is_none().then(|| e.runs[0].metrics.ate)
+    }
+
     #[test]
-    fn a_tight_limit_gives_a_smaller_margin_than_a_loose_one() {
-        // PID+FF on the circle under backlash: the error grows with the play, so the
-        // margin under a 60 µm limit is below the one under a 600 µm limit.
-        let s =
-            short(presets::reproduction().with_controller(crate::scenario::ControllerKind::PidFf));
-        let tight = StopRule {
-            contour_limit: 60e-6,
-            ..StopRule::default()
-        };
-        let loose = StopRule {
-            contour_limit: 600e-6,
-            ..StopRule::default()
-        };
-        let a = margin(&s, &[], tight, MarginAxis::Backlash);
-        let b = margin(&s, &[], loose, MarginAxis::Backlash);
-        assert!(a.fails.is_some(), "{a:?}");
-        assert!(a.passes < b.passes, "{a:?} vs {b:?}");
+    fn the_margin_brackets_the_first_doubling_of_the_error() {
+        // PID+FF on the circle under backlash: the error grows with the play.
+        let s = short(presets::reproduction().with_controller(
+            crate::scenario::ControllerKind::PidFf,
+        ));
+        let m = margin(&s, &[], StopRule::default(), MarginAxis::Backlash);
+        let f = m.fails.expect("0.2 A of play breaks PID+FF");
         // The bracket is tight after the bisection: 0.2 A / 8 / 2⁶.
-        let f = a.fails.unwrap();
-        assert!(
-            f > a.passes && f - a.passes <= 0.2 / 8.0 / 64.0 + 1e-12,
-            "{a:?}"
-        );
+        assert!(f > m.passes && f - m.passes <= 0.2 / 8.0 / 64.0 + 1e-12, "{m:?}");
+        let ate0 = mean_ate(&s).unwrap();
+        let at = |a: f64| mean_ate(&MarginAxis::Backlash.apply(&s, a));
+        assert!(at(m.passes).unwrap() <= ATE_GROWTH * ate0, "{m:?}");
+        assert!(at(f).is_none_or(|a| a > ATE_GROWTH * ate0), "{m:?}");
+        // A tighter stop rule can only shrink it.
+        let tight = StopRule {
+            contour_limit: 20e-6,
+            ..StopRule::default()
+        };
+        assert!(margin(&s, &[], tight, MarginAxis::Backlash).passes <= m.passes);
     }
 
     #[test]

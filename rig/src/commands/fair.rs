@@ -16,15 +16,12 @@ use xytune_core::presets;
 use xytune_core::scenario::Scenario;
 use xytune_core::sim;
 use xytune_core::tune::fair::{ablation, Contender, FairSpec};
-use xytune_core::tune::margin::{margin, Margin, MarginAxis};
+use xytune_core::tune::margin::{margin, Margin, MarginAxis, ATE_GROWTH};
 use xytune_core::tune::{PlantSet, StopRule, Tuner};
 
 use crate::input::{load_scenario, InvalidInput};
 use crate::report;
-use crate::tuning;
-
-/// Contour error above which a margin run counts as failed, m.
-pub const MARGIN_LIMIT: f64 = 100e-6;
+use xytune_rig::tuning;
 
 /// What `reproduce --fair` was asked.
 #[derive(Debug, Clone)]
@@ -39,8 +36,8 @@ pub struct FairArgs {
     pub train: String,
     /// Plants tuned on.
     pub plants: PlantSet,
-    /// Threads (0: one per core).
-    pub jobs: usize,
+    /// Threads (default: one per core).
+    pub jobs: Option<usize>,
     /// Scoring window.
     pub skip: Option<f64>,
     /// JSON output.
@@ -120,6 +117,9 @@ pub fn fair(args: &FairArgs) -> Result<ExitCode> {
             ("robustness preset".into(), presets::robustness()),
         ],
     };
+    if args.jobs == Some(0) {
+        return Err(InvalidInput("--jobs 0: must be at least 1 thread".into()).into());
+    }
     if args.budget == 0 {
         return Err(InvalidInput("--budget 0: must be at least 1 evaluation".into()).into());
     }
@@ -134,7 +134,7 @@ pub fn fair(args: &FairArgs) -> Result<ExitCode> {
         window,
         ..FairSpec::default()
     };
-    let pool = tuning::pool(args.jobs).context("cannot start the thread pool")?;
+    let pool = tuning::pool(args.jobs.unwrap_or(0)).context("cannot start the thread pool")?;
     let mut tables = Vec::new();
     for (name, base) in &bases {
         tables.push(fair_table(name, base, &spec, &pool)?);
@@ -246,10 +246,7 @@ fn score_row(
         });
     }
     let n = contours.len() as f64;
-    let stop = StopRule {
-        contour_limit: MARGIN_LIMIT,
-        ..StopRule::default()
-    };
+    let stop = StopRule::default();
     let margins = MarginAxis::ALL
         .par_iter()
         .map(|&a| margin(s, &ContourPreset::ALL, stop, a))
@@ -340,8 +337,10 @@ fn print_table(t: &FairTable) {
         println!("  {:<12} {}", r.id, g.join(", "));
     }
     println!(
-        "\nStability margins (first failure: contour error over {:.0} µm or 200 periods saturated, on any contour):",
-        MARGIN_LIMIT * 1e6
+        "\nStability margins, all four contours (largest change that passes; fails: contour error over {:.0} mm, {} periods saturated, or mean ATE over {}x the unchanged plant's):",
+        StopRule::default().contour_limit * 1e3,
+        StopRule::default().saturation_cycles,
+        ATE_GROWTH
     );
     println!(
         "  {:<12} {:>12} {:>12} {:>12} {:>12} {:>12}",

@@ -17,7 +17,7 @@ use xytune_core::tune::{
 };
 use xytune_rig::tuning;
 
-use crate::cli::{AggregateArg, IndexArg, PlantsArg, TuneArgs};
+use crate::cli::{AggregateArg, IndexArg, TuneArgs};
 use crate::input::{load_scenario, scoring_window, InvalidInput};
 use crate::report;
 
@@ -43,10 +43,7 @@ pub fn tune(args: &TuneArgs) -> Result<ExitCode> {
     let window = scoring_window(args.skip, &base)?.unwrap_or_default();
     let spec = TuneSpec {
         contours: train.clone(),
-        plants: match args.plants {
-            PlantsArg::Nominal => PlantSet::Nominal,
-            PlantsArg::Robust => PlantSet::Robust,
-        },
+        plants: args.plants.into(),
         objective: Objective {
             index: match args.objective {
                 IndexArg::Ate => Index::Ate,
@@ -121,7 +118,7 @@ pub fn tune(args: &TuneArgs) -> Result<ExitCode> {
 }
 
 /// Contour names, comma-separated.
-fn parse_contours(flag: &str, list: &str) -> Result<Vec<ContourPreset>> {
+pub(crate) fn parse_contours(flag: &str, list: &str) -> Result<Vec<ContourPreset>> {
     let mut out = Vec::new();
     for name in list.split(',').map(str::trim) {
         let c = ContourPreset::from_name(name).ok_or_else(|| {
