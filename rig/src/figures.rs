@@ -14,7 +14,11 @@
 //! * `reproduce ARGS…`: the ATE / TESD table of `xytune reproduce ARGS… --json`, one row per
 //!   contour and an average row, with the paper's Table 2 beside it;
 //! * `contour A B`: the mean contour error under scenario A against scenario B (each run
-//!   through `xytune reproduce --scenario`), per contour and controller, ATE in brackets.
+//!   through `xytune reproduce --scenario`), per contour and controller, ATE in brackets;
+//! * `fair ARGS…`: the tables of `xytune reproduce --fair ARGS… --json`
+//!   ([`crate::fair_figures`]). A fair comparison tunes every controller, which takes
+//!   minutes, so [`update`] leaves these blocks as they are and [`update_with`] regenerates
+//!   them when its caller runs them (`make figures`; the ignored test `fair_tables`).
 //!
 //! [`update`] rewrites every marked block of a page; how a `reproduce` is run is the
 //! caller's (`xytune figures` runs its own binary, the test runs the built one), so this
@@ -67,7 +71,7 @@ pub enum FiguresError {
     },
     /// A marker that names no known table.
     #[error(
-        "line {line}: `{marker}` names no table (expected `reproduce ARGS…` or `contour A B`)"
+        "line {line}: `{marker}` names no table (expected `reproduce ARGS…`, `contour A B` or `fair ARGS…`)"
     )]
     Unknown {
         /// 1-based line of the marker.
@@ -100,11 +104,23 @@ pub fn parse_rows(json: &str) -> Result<Vec<Row>, serde_json::Error> {
     serde_json::from_str(json)
 }
 
-/// Rewrite every generated block of `page`. `reproduce` runs `xytune reproduce` with the
-/// given arguments (without `--json`) and returns its rows.
-pub fn update<F>(page: &str, mut reproduce: F) -> Result<String, FiguresError>
+/// Rewrite every generated block of `page` but the `fair` ones, which are kept as they
+/// are. `reproduce` runs `xytune reproduce` with the given arguments (without `--json`)
+/// and returns its rows.
+pub fn update<F>(page: &str, reproduce: F) -> Result<String, FiguresError>
 where
     F: FnMut(&[String]) -> Result<Vec<Row>, String>,
+{
+    update_with(page, reproduce, |_: &[String]| Ok(None))
+}
+
+/// [`update`], and each `fair ARGS…` block rewritten from what `fair` returns for its
+/// arguments: the JSON of `xytune reproduce --fair ARGS… --json`, or `None` to keep the
+/// block as it is.
+pub fn update_with<F, G>(page: &str, mut reproduce: F, mut fair: G) -> Result<String, FiguresError>
+where
+    F: FnMut(&[String]) -> Result<Vec<Row>, String>,
+    G: FnMut(&[String]) -> Result<Option<String>, String>,
 {
     let mut out = String::with_capacity(page.len());
     let mut lines = page.lines().enumerate();
@@ -114,13 +130,16 @@ where
         let Some(spec) = marker_spec(line) else {
             continue;
         };
-        // Skip the old body up to the closing marker.
+        // Take the old body up to the closing marker.
         let mut closed = false;
+        let mut old = String::new();
         for (_, body) in lines.by_ref() {
             if body.trim() == CLOSE {
                 closed = true;
                 break;
             }
+            old.push_str(body);
+            old.push('\n');
         }
         if !closed {
             return Err(FiguresError::Unclosed {
@@ -128,7 +147,27 @@ where
                 marker: line.trim().to_string(),
             });
         }
-        out.push_str(&render(&spec, i + 1, line, &mut reproduce)?);
+        let body = match spec.split_first() {
+            Some((kind, args)) if kind == "fair" => {
+                let json = fair(args).map_err(|message| FiguresError::Run {
+                    args: format!("--fair {}", args.join(" ")),
+                    message,
+                })?;
+                match json {
+                    None => old,
+                    Some(json) => {
+                        let tables =
+                            crate::fair_figures::parse(&json).map_err(|e| FiguresError::Run {
+                                args: format!("--fair {}", args.join(" ")),
+                                message: e.to_string(),
+                            })?;
+                        crate::fair_figures::render(&tables)
+                    }
+                }
+            }
+            _ => render(&spec, i + 1, line, &mut reproduce)?,
+        };
+        out.push_str(&body);
         out.push_str(CLOSE);
         out.push('\n');
     }

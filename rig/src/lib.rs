@@ -9,6 +9,7 @@
 
 pub mod clock;
 pub mod emulator;
+pub mod fair_figures;
 pub mod faults;
 pub mod figures;
 pub mod link;

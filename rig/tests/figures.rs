@@ -45,6 +45,21 @@ fn reproducer() -> impl FnMut(&[String]) -> Result<Vec<Row>, String> {
     }
 }
 
+/// `xytune reproduce --fair ARGS --json`, run by the built binary: its JSON.
+fn fair_runner(args: &[String]) -> Result<Option<String>, String> {
+    let out = Command::new(env!("CARGO_BIN_EXE_xytune"))
+        .current_dir(root())
+        .args(["reproduce", "--fair"])
+        .args(args)
+        .arg("--json")
+        .output()
+        .map_err(|e| e.to_string())?;
+    if !out.status.success() {
+        return Err(String::from_utf8_lossy(&out.stderr).into_owned());
+    }
+    Ok(Some(String::from_utf8_lossy(&out.stdout).into_owned()))
+}
+
 /// The first line where two texts differ, for the failure message.
 fn first_difference(a: &str, b: &str) -> String {
     a.lines()
@@ -99,4 +114,34 @@ fn a_hand_edited_table_is_caught() {
     let edited = fresh.replacen(row, &edited_row, 1);
     assert_ne!(edited, fresh);
     assert_eq!(figures::update(&edited, &mut run).unwrap(), fresh);
+}
+
+/// The fair comparison's tables are what `xytune reproduce --fair` prints now. Each tunes
+/// every controller (minutes in a release build), so this is not run by `make test`: run it
+/// with `cargo test --release -p xytune-rig --test figures -- --ignored`, and regenerate with
+/// `make figures`.
+#[test]
+#[ignore = "tunes every controller: minutes in a release build (make figures)"]
+fn fair_tables_are_what_reproduce_fair_prints_now() {
+    let update = std::env::var_os("UPDATE_FIGURES").is_some();
+    let mut stale = vec![];
+    for page in PAGES {
+        let path = root().join(page);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let fresh = figures::update_with(&text, reproducer(), fair_runner)
+            .unwrap_or_else(|e| panic!("{page}: {e}"));
+        if fresh != text {
+            if update {
+                std::fs::write(&path, &fresh).unwrap();
+                eprintln!("figures: rewrote {page} (fair tables)");
+            } else {
+                stale.push(format!("{page}: {}", first_difference(&text, &fresh)));
+            }
+        }
+    }
+    assert!(
+        stale.is_empty(),
+        "fair tables differ from what `xytune reproduce --fair` prints now; run `make figures`:\n{}",
+        stale.join("\n")
+    );
 }

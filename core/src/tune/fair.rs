@@ -114,11 +114,20 @@ pub struct FairSpec {
     pub objective: Objective,
     /// Which samples are scored.
     pub window: ScoringWindow,
+    /// The optimiser's initial step in the unit box (every contender's). The default 0.1 is
+    /// a fifth of a decade on the suggested two-decade boxes: a local refinement of the
+    /// start; at 0.25 most first candidates of the CMAC controllers diverge.
+    #[serde(default = "default_sigma0")]
+    pub sigma0: f64,
+}
+
+fn default_sigma0() -> f64 {
+    0.1
 }
 
 impl Default for FairSpec {
     /// 200 evaluations, seed 0, trained on the circle and the heart, nominal plant, mean
-    /// ATE, every sample scored.
+    /// ATE, every sample scored, σ₀ = 0.1.
     fn default() -> Self {
         FairSpec {
             budget: 200,
@@ -127,6 +136,7 @@ impl Default for FairSpec {
             plants: PlantSet::Nominal,
             objective: Objective::default(),
             window: ScoringWindow::default(),
+            sigma0: default_sigma0(),
         }
     }
 }
@@ -149,6 +159,7 @@ impl FairSpec {
         spec.plants = self.plants;
         spec.objective = self.objective;
         spec.window = self.window;
+        spec.sigma0 = self.sigma0;
         Ok(spec)
     }
 
