@@ -195,11 +195,25 @@ pub struct PidGains {
     /// Acceleration feed-forward FF2, A·s²/m.
     pub ff2: f64,
     /// Friction feed-forward: current added in the direction of the reference velocity, A.
+    /// The direction is smoothed: `ff_friction · clamp(ẋ_d / ff_friction_velocity, −1, 1)`.
     pub ff_friction: f64,
+    /// Boundary layer of the friction feed-forward's direction, m/s: below this reference
+    /// speed the feed-forward is proportional to it, above it is the full `ff_friction`.
+    /// Scenarios written before the field existed read as [`FF_FRICTION_VELOCITY`].
+    #[serde(default = "default_ff_friction_velocity")]
+    pub ff_friction_velocity: f64,
     /// Constant bias current (load compensation), A.
     pub bias: f64,
     /// Integrator clamp, A.
     pub i_limit: f64,
+}
+
+/// The friction feed-forward's boundary layer before it was a field, 0.1 mm/s (also the
+/// classic SMC's, which smooths its model friction's direction the same way).
+pub const FF_FRICTION_VELOCITY: f64 = 1e-4;
+
+fn default_ff_friction_velocity() -> f64 {
+    FF_FRICTION_VELOCITY
 }
 
 /// PID + FF controller.
@@ -241,7 +255,7 @@ impl Controller for PidFf {
             self.integral = (self.integral + g.ki * e * dt).clamp(-g.i_limit, g.i_limit);
         }
         let feedback = g.kp * e + self.integral + g.kd * edot;
-        let dir = friction_direction(r.vel);
+        let dir = friction_direction(r.vel, g.ff_friction_velocity);
         let equivalent = g.ff1 * r.vel + g.ff2 * r.acc + g.ff_friction * dir + g.bias;
         ControlOutput {
             u: feedback + equivalent,
@@ -261,9 +275,10 @@ impl Controller for PidFf {
     }
 }
 
-/// Smooth sign of a reference velocity for friction feed-forward (±1 beyond 0.1 mm/s).
-fn friction_direction(v: f64) -> f64 {
-    (v / 1e-4).clamp(-1.0, 1.0)
+/// Smooth sign of a reference velocity for friction feed-forward: ±1 beyond `boundary`
+/// (m/s), linear inside.
+fn friction_direction(v: f64, boundary: f64) -> f64 {
+    (v / boundary).clamp(-1.0, 1.0)
 }
 
 /// Gains of the classic model-based sliding-mode controller.
@@ -304,7 +319,7 @@ impl Controller for Smc {
         let s = -(g.c1 * e + edot);
         let b = n.gain();
         // u_eq = (c₁ė + ẍ_d − f(x))/b with f = −(B ẋ + F_f + F_L)/M.
-        let friction = n.stribeck(r.vel) * friction_direction(r.vel);
+        let friction = n.stribeck(r.vel) * friction_direction(r.vel, FF_FRICTION_VELOCITY);
         let f = -(n.viscous * m.vel + friction + n.load) / n.mass;
         let equivalent = (g.c1 * edot + r.acc - f) / b;
         let switching = -g.eta * Switching::Boundary { phi: g.phi }.apply(s) / b;
@@ -386,6 +401,7 @@ mod tests {
             ff1: 0.0,
             ff2: 0.0,
             ff_friction: 0.0,
+            ff_friction_velocity: FF_FRICTION_VELOCITY,
             bias: 0.0,
             i_limit: 0.5,
         };

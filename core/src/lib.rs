@@ -12,6 +12,7 @@ pub mod control_loop;
 pub mod cross_coupling;
 pub mod disturbance;
 pub mod hw;
+pub mod integrator;
 pub mod metrics;
 pub mod noise;
 pub mod nurbs;

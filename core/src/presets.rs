@@ -1,9 +1,10 @@
 //! Preset scenarios, including the reproduction preset of the paper's Table 2.
 
 use crate::cmac::CmacLayout;
-use crate::control::{CmacSmcGains, PidFf, PidGains, SmcGains, Switching};
+use crate::control::{CmacSmcGains, PidFf, PidGains, SmcGains, Switching, FF_FRICTION_VELOCITY};
 use crate::cross_coupling::CrossCoupling;
 use crate::disturbance::DisturbanceSpec;
+use crate::integrator::Integrator;
 use crate::nurbs::ContourPreset;
 use crate::plant::AxisParams;
 use crate::scenario::{ControllerGains, ControllerKind, Scenario, VERSION};
@@ -42,6 +43,7 @@ pub fn pid_gains(nominal: &AxisParams) -> PidGains {
         ff1,
         ff2,
         ff_friction,
+        ff_friction_velocity: FF_FRICTION_VELOCITY,
         bias,
         i_limit: 1.0,
     }
@@ -79,6 +81,7 @@ pub fn reproduction() -> Scenario {
         },
         control_period: 1e-3,
         substep: 1e-4,
+        integrator: Integrator::Exact,
         duration: 10.0,
         seed: 1,
     }

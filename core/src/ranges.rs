@@ -9,7 +9,8 @@
 //! Some fields are also limited by other fields; those limits are checked by `validate`
 //! beside the table, which holds the widest range the field can have:
 //!
-//! * `substep` is at most `control_period` and at least `control_period / 1000`;
+//! * `substep` is at most `control_period` and makes at most 1000 sub-steps per period
+//!   (counted as the scenario's integrator counts them, [`crate::integrator`]);
 //! * `duration` is at most [`MAX_STEPS`] control periods (so at most
 //!   `MAX_STEPS · CONTROL_PERIOD.max` = 20 000 s, the table's bound);
 //! * `plant.x.stiction` (and `y`) is at least the axis's Coulomb friction;
@@ -207,6 +208,8 @@ pub struct PidRanges {
     pub ff2: FieldRange,
     /// Friction feed-forward, A.
     pub ff_friction: FieldRange,
+    /// Friction feed-forward boundary layer, m/s.
+    pub ff_friction_velocity: FieldRange,
     /// Bias, A.
     pub bias: FieldRange,
     /// Integrator clamp, A.
@@ -215,7 +218,7 @@ pub struct PidRanges {
 
 impl PidRanges {
     /// Every entry, in field order.
-    pub const fn all(&self) -> [FieldRange; 8] {
+    pub const fn all(&self) -> [FieldRange; 9] {
         [
             self.kp,
             self.ki,
@@ -223,6 +226,7 @@ impl PidRanges {
             self.ff1,
             self.ff2,
             self.ff_friction,
+            self.ff_friction_velocity,
             self.bias,
             self.i_limit,
         ]
@@ -238,6 +242,11 @@ macro_rules! pid_ranges {
             ff1: FieldRange::closed(concat!($p, ".ff1"), "A·s/m", -1e3, 1e3),
             ff2: FieldRange::closed(concat!($p, ".ff2"), "A·s²/m", -1e3, 1e3),
             ff_friction: FieldRange::closed(concat!($p, ".ff_friction"), "A", -100.0, 100.0),
+            ff_friction_velocity: FieldRange::positive(
+                concat!($p, ".ff_friction_velocity"),
+                "m/s",
+                10.0,
+            ),
             bias: FieldRange::closed(concat!($p, ".bias"), "A", -100.0, 100.0),
             i_limit: FieldRange::closed(concat!($p, ".i_limit"), "A", 0.0, 100.0),
         }
@@ -358,7 +367,7 @@ pub const DURATION: FieldRange =
 pub const SEED: FieldRange = FieldRange::integer("seed", 0.0, u64::MAX as f64);
 
 /// Every numeric scenario field's range.
-pub const ALL: [FieldRange; 74] = {
+pub const ALL: [FieldRange; 76] = {
     let (px, py, gx, gy) = (PLANT_X.all(), PLANT_Y.all(), PID_X.all(), PID_Y.all());
     [
         TIME_LAW_PERIOD,
@@ -423,6 +432,7 @@ pub const ALL: [FieldRange; 74] = {
         gx[5],
         gx[6],
         gx[7],
+        gx[8],
         gy[0],
         gy[1],
         gy[2],
@@ -431,6 +441,7 @@ pub const ALL: [FieldRange; 74] = {
         gy[5],
         gy[6],
         gy[7],
+        gy[8],
         CONTROL_PERIOD,
         SUBSTEP,
         DURATION,

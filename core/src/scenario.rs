@@ -11,6 +11,7 @@ use crate::cmac::CmacLayout;
 use crate::control::{CmacSmcGains, PidGains, SmcGains, Switching};
 use crate::cross_coupling::CrossCoupling;
 use crate::disturbance::DisturbanceSpec;
+use crate::integrator::Integrator;
 use crate::nurbs::{ContourPreset, NurbsSpec};
 use crate::plant::AxisParams;
 use crate::ranges::{self, AxisRanges, FieldRange, PidRanges};
@@ -120,6 +121,11 @@ pub struct Scenario {
     pub control_period: f64,
     /// Largest plant integration sub-step, s (≤ Ts).
     pub substep: f64,
+    /// How the plant is integrated ([`Integrator`]). Absent in scenarios written before the
+    /// choice existed, which read as [`Integrator::Euler`] and keep their runs; not written
+    /// out when it is Euler, so such scenarios also keep their JSON and share tokens.
+    #[serde(default, skip_serializing_if = "Integrator::is_euler")]
+    pub integrator: Integrator,
     /// Run length, s.
     pub duration: f64,
     /// Seed of every random source.
@@ -239,7 +245,7 @@ impl Scenario {
                         self.substep
                     ),
                 );
-            } else if self.control_period / self.substep > 1000.0 {
+            } else if self.integrator.substeps(self.control_period, self.substep) > 1000 {
                 c.fail(
                     "substep",
                     format!("{} s is over 1000 sub-steps per period", self.substep),
@@ -432,6 +438,7 @@ fn check_pid(c: &mut Check, r: &PidRanges, p: &PidGains) {
         p.ff1,
         p.ff2,
         p.ff_friction,
+        p.ff_friction_velocity,
         p.bias,
         p.i_limit,
     ]) {

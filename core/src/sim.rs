@@ -317,6 +317,7 @@ pub fn stage_at_start(scenario: &Scenario, plan: &ReferencePlan) -> SimStage {
         scenario.seed,
         [start[0], start[1]],
     )
+    .with_integrator(scenario.integrator)
 }
 
 /// The simulated stage of `scenario` at rest at the start of its reference, as

@@ -1,6 +1,6 @@
 //! The simulated two-axis stage behind the [`Stage`] trait: the plant of [`crate::plant`]
 //! with drive current saturation, zero-order hold over the control period, a fixed
-//! integration sub-step, cross-axis coupling, disturbances and the encoder.
+//! integration sub-step of the chosen [`Integrator`], cross-axis coupling, disturbances and the encoder.
 
 use core::fmt;
 
@@ -10,7 +10,8 @@ use crate::disturbance::{Disturbance, DisturbanceSpec};
 use crate::hw::{
     Capabilities, Command, ErrorKind, Feedback, Stage, StageError, StageStats, StopCategory, AXES,
 };
-use crate::plant::{backlash, step_axis, AxisParams, AxisState, Mismatch};
+use crate::integrator::Integrator;
+use crate::plant::{backlash, AxisParams, AxisState, Mismatch};
 use crate::sensor::{Encoder, SensingSpec};
 
 /// Everything physical about the stage: the nominal parameters the controller is designed
@@ -76,7 +77,9 @@ pub struct SimStage {
     coupling: f64,
     current_limit: f64,
     period: f64,
+    substep: f64,
     substeps: usize,
+    integrator: Integrator,
     time: f64,
     disturbance: Disturbance,
     encoder: Encoder,
@@ -101,7 +104,8 @@ impl SimStage {
         seed: u64,
         start: [f64; AXES],
     ) -> Self {
-        let substeps = ((period / substep).ceil() as usize).max(1);
+        let integrator = Integrator::Euler;
+        let substeps = integrator.substeps(period, substep);
         let mut state = [AxisState::default(); AXES];
         for (s, p) in state.iter_mut().zip(start) {
             s.pos = p;
@@ -116,7 +120,9 @@ impl SimStage {
             coupling: plant.coupling,
             current_limit: plant.current_limit,
             period,
+            substep,
             substeps,
+            integrator,
             time: 0.0,
             disturbance: Disturbance::new(disturbance, seed, period),
             encoder: Encoder::new(sensing, seed),
@@ -127,6 +133,23 @@ impl SimStage {
             stats: StageStats::default(),
             last_force: [0.0; AXES],
         }
+    }
+
+    /// The same stage integrated by `integrator` (a new stage uses [`Integrator::Euler`]).
+    pub fn with_integrator(mut self, integrator: Integrator) -> Self {
+        self.integrator = integrator;
+        self.substeps = integrator.substeps(self.period, self.substep);
+        self
+    }
+
+    /// The plant integrator.
+    pub fn integrator(&self) -> Integrator {
+        self.integrator
+    }
+
+    /// Sub-steps per control period.
+    pub fn substeps(&self) -> usize {
+        self.substeps
     }
 
     /// True mechanical state (not visible to controllers).
@@ -165,9 +188,10 @@ impl SimStage {
         let force: [f64; AXES] = std::array::from_fn(|i| {
             motor[i] - self.axes[i].load + dist[i] + self.coupling * motor[1 - i]
         });
+        let integrator = self.integrator;
         for _ in 0..self.substeps {
             for ((p, st), f) in self.axes.iter().zip(&mut self.state).zip(force) {
-                step_axis(p, st, f, h);
+                integrator.step(p, st, f, h);
             }
         }
         self.time += self.period;

@@ -238,6 +238,7 @@ mod tests {
             s.seed,
             [start[0], start[1]],
         )
+        .with_integrator(s.integrator)
     }
 
     #[test]

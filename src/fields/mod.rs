@@ -529,6 +529,14 @@ macro_rules! pid_fields {
                 |s, v| s.gains.$axis.ff_friction = v,
             ),
             Field::new(
+                $r.ff_friction_velocity,
+                "Friction FF boundary",
+                "mm/s",
+                1e-3,
+                |s| s.gains.$axis.ff_friction_velocity,
+                |s, v| s.gains.$axis.ff_friction_velocity = v,
+            ),
+            Field::new(
                 $r.bias,
                 "Bias",
                 "A",
@@ -549,9 +557,9 @@ macro_rules! pid_fields {
 }
 
 /// PID + FF gains of the X axis.
-pub const PID_X: [Field; 8] = pid_fields!(pid_x, ranges::PID_X);
+pub const PID_X: [Field; 9] = pid_fields!(pid_x, ranges::PID_X);
 /// PID + FF gains of the Y axis.
-pub const PID_Y: [Field; 8] = pid_fields!(pid_y, ranges::PID_Y);
+pub const PID_Y: [Field; 9] = pid_fields!(pid_y, ranges::PID_Y);
 
 macro_rules! axis_fields {
     ($axis:ident, $r:expr) => {
