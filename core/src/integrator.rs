@@ -9,14 +9,16 @@
 //!   `ceil(T/h)`, kept bit for bit so scenarios written before the choice existed keep their
 //!   runs.
 //! * [`Integrator::Exact`]: piecewise-exact integration. On each sub-interval the friction
-//!   magnitude `F_f = Stribeck(v)` is held at its value at the start, and the linear ODE is
+//!   magnitude `F_f = Stribeck(v)` is held, and the linear ODE is
 //!   solved in closed form (the exponential solution, evaluated through `expm1`-style
 //!   functions so that `B → 0` loses nothing). A zero-velocity crossing is located
 //!   analytically; the axis stops there and the stick/breakaway rule decides the rest of
 //!   the sub-interval: `|F| ≤ F_s` stays stuck, otherwise the axis breaks away in the
 //!   direction of `F` against the static friction. The only approximation is holding the
-//!   Stribeck magnitude over a sub-interval (its relative variation is `(v/V_s)²`, about
-//!   10⁻⁵ at stage speeds), so the result barely depends on the sub-step. Its sub-step count
+//!   Stribeck magnitude over a sub-interval, at its value at the sub-interval's mid-time
+//!   (predicted with the magnitude at the start), which is second order in the sub-step;
+//!   the magnitude varies little anyway (by `(F_s − F_c)·(v/V_s)²`, 10⁻⁶ N at stage
+//!   speeds), so the result barely depends on the sub-step. Its sub-step count
 //!   is [`substep_count`], which reads a ratio within rounding of a whole number as that number.
 //!
 //! `libm` supplies every transcendental function, so native and wasm builds agree to the bit.
@@ -159,7 +161,7 @@ pub fn step_exact(p: &AxisParams, s: &mut AxisState, force: f64, h: f64) {
     // At most two pieces: a located stop ends the first; a breakaway after it accelerates
     // away from zero speed (the force then exceeds F_s ≥ F_f) and cannot stop again.
     for _ in 0..2 {
-        let (sigma, friction) = if s.vel == 0.0 {
+        let (sigma, start_friction) = if s.vel == 0.0 {
             if force.abs() <= p.stiction {
                 s.stuck = true;
                 return;
@@ -170,6 +172,7 @@ pub fn step_exact(p: &AxisParams, s: &mut AxisState, force: f64, h: f64) {
             (s.vel.signum(), p.stribeck(s.vel))
         };
         s.stuck = false;
+        let friction = midpoint_friction(p, s.vel, force, sigma, start_friction, k, left);
         let a = (force - sigma * friction) / p.mass;
         if a * sigma < 0.0 {
             let tau = stop_time(s.vel, a, k);
@@ -187,6 +190,30 @@ pub fn step_exact(p: &AxisParams, s: &mut AxisState, force: f64, h: f64) {
         s.vel = if v * sigma < 0.0 { 0.0 } else { v };
         return;
     }
+}
+
+/// The Stribeck magnitude held over a moving piece of at most `left` that starts at `v0` in
+/// direction `sigma`: the curve's value at the piece's mid-time, predicted with the
+/// magnitude at its start (`start_friction`). This makes the hold second order in the step.
+fn midpoint_friction(
+    p: &AxisParams,
+    v0: f64,
+    force: f64,
+    sigma: f64,
+    start_friction: f64,
+    k: f64,
+    left: f64,
+) -> f64 {
+    let a = (force - sigma * start_friction) / p.mass;
+    let end = if a * sigma < 0.0 {
+        stop_time(v0, a, k).min(left)
+    } else {
+        left
+    };
+    let (_, v_mid) = linear_motion(v0, a, k, 0.5 * end);
+    // Within the piece the velocity keeps its sign; rounding aside.
+    let v_mid = if v_mid * sigma < 0.0 { 0.0 } else { v_mid };
+    p.stribeck(v_mid)
 }
 
 #[cfg(test)]

@@ -163,11 +163,13 @@ fn above_stiction_it_breaks_away_against_static_friction() {
     let mut s = AxisState::default();
     step_exact(&p, &mut s, f, h);
     assert!(!s.stuck);
-    assert!(rel(s.vel, v) < 1e-12, "{} vs {v}", s.vel);
+    // The held magnitude is the Stribeck curve at the step's mid-time, F_s to within
+    // (F_s − F_c)·(v/V_s)² ≈ 10⁻⁹ N here; the Coulomb value would give 2.5× the speed.
+    assert!(rel(s.vel, v) < 1e-6, "{} vs {v}", s.vel);
     // Backwards too.
     let mut s = AxisState::default();
     step_exact(&p, &mut s, -f, h);
-    assert!(rel(s.vel, -v) < 1e-12);
+    assert!(rel(s.vel, -v) < 1e-6);
     assert!(s.pos < 0.0);
 }
 
@@ -207,8 +209,9 @@ fn oscillating_force_around_zero_speed_does_not_chatter() {
 
 #[test]
 fn halving_the_step_changes_a_stribeck_run_by_little() {
-    // The Stribeck magnitude is the only thing held per step: at stage speeds halving the
-    // step moves the result by far less than 10⁻⁶ relative.
+    // The Stribeck magnitude is the only thing held per step (at its mid-step value): with
+    // a Stribeck velocity a thousand times lower than the paper's, halving the step moves
+    // the result by under 10⁻³ relative, and second order: the change quarters.
     let p = AxisParams {
         stribeck_velocity: 0.01,
         ..AxisParams::PAPER_X
@@ -221,8 +224,7 @@ fn halving_the_step_changes_a_stribeck_run_by_little() {
     let (a, b, c) = (go(500), go(1000), go(2000));
     let (d1, d2) = ((a.pos - b.pos).abs(), (b.pos - c.pos).abs());
     assert!(d1 < 1e-3 * b.pos, "{d1} vs {}", b.pos);
-    // First order in the held magnitude: the difference halves with the step.
-    assert!((1.7..2.3).contains(&(d1 / d2)), "{d1} {d2}");
+    assert!((3.0..5.0).contains(&(d1 / d2)), "{d1} {d2}");
 }
 
 #[test]
