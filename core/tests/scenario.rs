@@ -3,6 +3,7 @@
 #![allow(clippy::expect_used, clippy::unwrap_used)]
 
 use proptest::prelude::*;
+use xytune_core::integrator::Integrator;
 use xytune_core::nurbs::ContourPreset;
 use xytune_core::presets;
 use xytune_core::scenario::{ControllerKind, Scenario, MAX_TOKEN_LEN};
@@ -101,6 +102,11 @@ fn rejects_out_of_range_gains_and_timing() {
         (Box::new(|s| s.plant.x.stiction = 0.1), "plant.x.stiction"),
         (Box::new(|s| s.control_period = 0.0), "control_period"),
         (Box::new(|s| s.substep = 2e-3), "substep"),
+        (Box::new(|s| s.substep = 0.999e-6), "substep"),
+        (
+            Box::new(|s| s.gains.pid_y.ff_friction_velocity = 0.0),
+            "gains.pid_y.ff_friction_velocity",
+        ),
         (Box::new(|s| s.duration = 1e9), "duration"),
         (
             Box::new(|s| s.sensing.resolution = -1e-6),
@@ -112,6 +118,48 @@ fn rejects_out_of_range_gains_and_timing() {
         edit(&mut s);
         assert_eq!(field_of(&s), field);
     }
+}
+
+#[test]
+fn a_thousand_sub_steps_per_period_are_accepted_a_thousand_and_one_are_not() {
+    // 1e-3 / 1e-6 is 1000.0000000000001 in floating point: it still means 1000 sub-steps.
+    let mut s = presets::reproduction();
+    s.integrator = Integrator::Exact;
+    s.substep = 1e-6;
+    assert_eq!(field_of(&s), "(valid)");
+    s.substep = 0.9999e-6;
+    assert_eq!(field_of(&s), "substep");
+    // Euler keeps its original ceil(T/h) count, 1001 here, so it still refuses 1e-6.
+    s.integrator = Integrator::Euler;
+    s.substep = 1e-6;
+    let e = s.validate().expect_err("1001 Euler sub-steps");
+    assert_eq!(e.field, "substep");
+    assert!(e.message.contains("1000 sub-steps"), "{e}");
+    s.substep = 1.01e-6;
+    assert_eq!(field_of(&s), "(valid)");
+}
+
+#[test]
+fn old_scenarios_read_as_euler_with_the_old_feed_forward_boundary() {
+    // A scenario written before the integrator and ff_friction_velocity fields existed.
+    let mut v: serde_json::Value =
+        serde_json::from_str(&presets::reproduction().to_json()).expect("json");
+    let o = v.as_object_mut().expect("object");
+    o.remove("integrator");
+    for pid in ["pid_x", "pid_y"] {
+        o["gains"][pid]
+            .as_object_mut()
+            .expect("pid")
+            .remove("ff_friction_velocity");
+    }
+    let s = Scenario::from_json(&v.to_string()).expect("old scenario");
+    assert_eq!(s.integrator, Integrator::Euler);
+    assert_eq!(s.gains.pid_x.ff_friction_velocity, 1e-4);
+    // An Euler scenario writes no integrator key, so its JSON and token are unchanged.
+    assert!(!s.to_json().contains("integrator"));
+    assert!(presets::reproduction()
+        .to_json()
+        .contains("\"integrator\": \"exact\""));
 }
 
 #[test]

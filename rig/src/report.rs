@@ -101,10 +101,11 @@ pub fn print_metrics(s: &Scenario, m: &Metrics, window: Option<ScoringWindow>) {
 pub fn print_reproduction(base: &Scenario, rows: &[MetricsReport], window: Option<ScoringWindow>) {
     println!("Reproduction of Mao et al. 2021, Table 2 (ATE / TESD in µm; paper in brackets)");
     println!(
-        "conditions: Ts = {} ms, u = t/T with T = {} s, sub-step {} ms, encoder {} µm, seed {}",
+        "conditions: Ts = {} ms, u = t/T with T = {} s, sub-step {} ms ({}), encoder {} µm, seed {}",
         base.control_period * 1e3,
         base.duration,
         base.substep * 1e3,
+        base.integrator.id(),
         base.sensing.resolution * 1e6,
         base.seed
     );
