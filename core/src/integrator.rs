@@ -135,15 +135,45 @@ fn log1p_ratio(y: f64) -> f64 {
     }
 }
 
+/// φ₁ = ∫₀ᵗ e^{−ks} ds and φ₂ = ∫₀ᵗ φ₁ for one decay rate `k` and duration `t`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Phis {
+    t: f64,
+    p1: f64,
+    p2: f64,
+}
+
+impl Phis {
+    fn new(k: f64, t: f64) -> Self {
+        let z = k * t;
+        Phis {
+            t,
+            p1: t * phi1(z),
+            p2: t * t * phi2(z),
+        }
+    }
+}
+
 /// State after `t` of `v̇ = a − k·v` from velocity `v0`: (Δx, v). Exact, with `k ≥ 0` (B/M)
 /// and `a` the acceleration at zero speed ((F − σ·F_f)/M).
 fn linear_motion(v0: f64, a: f64, k: f64, t: f64) -> (f64, f64) {
-    let z = k * t;
-    let p1 = t * phi1(z);
-    let p2 = t * t * phi2(z);
+    motion(v0, a, k, &Phis::new(k, t))
+}
+
+/// [`linear_motion`] over the duration `f.t` of precomputed `f`.
+fn motion(v0: f64, a: f64, k: f64, f: &Phis) -> (f64, f64) {
     // v(t) = v0·e^{−kt} + a·(1 − e^{−kt})/k = v0 + (a − k·v0)·φ₁,
-    // x(t) − x0 = v0·φ₁ + a·φ₂ with φ₁ = ∫e^{−ks}, φ₂ = ∫φ₁.
-    (v0 * p1 + a * p2, v0 + (a - k * v0) * p1)
+    // x(t) − x0 = v0·φ₁ + a·φ₂.
+    (v0 * f.p1 + a * f.p2, v0 + (a - k * v0) * f.p1)
+}
+
+/// [`motion`] over `t`, from `cached` when `t` is its duration.
+fn motion_over(v0: f64, a: f64, k: f64, t: f64, cached: &Phis) -> (f64, f64) {
+    if t == cached.t {
+        motion(v0, a, k, cached)
+    } else {
+        linear_motion(v0, a, k, t)
+    }
 }
 
 /// Time for `v̇ = a − k·v` to bring `v0` to rest, when `a` opposes `v0` (it then always does).
@@ -156,64 +186,94 @@ fn stop_time(v0: f64, a: f64, k: f64) -> f64 {
 /// Advance one axis by `h` under the constant applied force `force` (everything except
 /// friction), N: the exact integrator (see the module documentation).
 pub fn step_exact(p: &AxisParams, s: &mut AxisState, force: f64, h: f64) {
-    let k = p.viscous / p.mass;
-    let mut left = h;
-    // At most two pieces: a located stop ends the first; a breakaway after it accelerates
-    // away from zero speed (the force then exceeds F_s ≥ F_f) and cannot stop again.
-    for _ in 0..2 {
-        let (sigma, start_friction) = if s.vel == 0.0 {
-            if force.abs() <= p.stiction {
-                s.stuck = true;
-                return;
-            }
-            // Breakaway: the friction at zero speed is the static value, opposing the force.
-            (force.signum(), p.stiction)
-        } else {
-            (s.vel.signum(), p.stribeck(s.vel))
-        };
-        s.stuck = false;
-        let friction = midpoint_friction(p, s.vel, force, sigma, start_friction, k, left);
-        let a = (force - sigma * friction) / p.mass;
-        if a * sigma < 0.0 {
-            let tau = stop_time(s.vel, a, k);
-            if tau < left {
-                let (dx, _) = linear_motion(s.vel, a, k, tau);
-                s.pos += dx;
-                s.vel = 0.0;
-                left -= tau;
-                continue;
-            }
-        }
-        let (dx, v) = linear_motion(s.vel, a, k, left);
-        s.pos += dx;
-        // Rounding may leave a stop that falls at the very end a hair across zero.
-        s.vel = if v * sigma < 0.0 { 0.0 } else { v };
-        return;
-    }
+    ExactStep::new(p, h).advance(p, s, force);
 }
 
-/// The Stribeck magnitude held over a moving piece of at most `left` that starts at `v0` in
-/// direction `sigma`: the curve's value at the piece's mid-time, predicted with the
-/// magnitude at its start (`start_friction`). This makes the hold second order in the step.
-fn midpoint_friction(
-    p: &AxisParams,
-    v0: f64,
-    force: f64,
-    sigma: f64,
-    start_friction: f64,
+/// The exact integrator's step `h` for one axis, with the exponential integrals of a whole
+/// and a half step computed once (bit for bit what [`step_exact`] computes each time).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExactStep {
     k: f64,
-    left: f64,
-) -> f64 {
-    let a = (force - sigma * start_friction) / p.mass;
-    let end = if a * sigma < 0.0 {
-        stop_time(v0, a, k).min(left)
-    } else {
-        left
-    };
-    let (_, v_mid) = linear_motion(v0, a, k, 0.5 * end);
-    // Within the piece the velocity keeps its sign; rounding aside.
-    let v_mid = if v_mid * sigma < 0.0 { 0.0 } else { v_mid };
-    p.stribeck(v_mid)
+    full: Phis,
+    half: Phis,
+}
+
+impl ExactStep {
+    /// Steps of `h` for the axis `p`.
+    pub fn new(p: &AxisParams, h: f64) -> Self {
+        let k = p.viscous / p.mass;
+        ExactStep {
+            k,
+            full: Phis::new(k, h),
+            half: Phis::new(k, 0.5 * h),
+        }
+    }
+
+    /// Advance the axis `p` (the one this step was made for) by one step under the
+    /// constant applied force `force`, N.
+    pub fn advance(&self, p: &AxisParams, s: &mut AxisState, force: f64) {
+        let k = self.k;
+        let mut left = self.full.t;
+        // At most two pieces: a located stop ends the first; a breakaway after it
+        // accelerates away from zero speed (the force then exceeds F_s ≥ F_f) and cannot
+        // stop again.
+        for _ in 0..2 {
+            let (sigma, start_friction) = if s.vel == 0.0 {
+                if force.abs() <= p.stiction {
+                    s.stuck = true;
+                    return;
+                }
+                // Breakaway: the friction at zero speed is the static value, opposing the
+                // force.
+                (force.signum(), p.stiction)
+            } else {
+                (s.vel.signum(), p.stribeck(s.vel))
+            };
+            s.stuck = false;
+            let friction = self.midpoint_friction(p, s.vel, force, sigma, start_friction, left);
+            let a = (force - sigma * friction) / p.mass;
+            if a * sigma < 0.0 {
+                let tau = stop_time(s.vel, a, k);
+                if tau < left {
+                    let (dx, _) = linear_motion(s.vel, a, k, tau);
+                    s.pos += dx;
+                    s.vel = 0.0;
+                    left -= tau;
+                    continue;
+                }
+            }
+            let (dx, v) = motion_over(s.vel, a, k, left, &self.full);
+            s.pos += dx;
+            // Rounding may leave a stop that falls at the very end a hair across zero.
+            s.vel = if v * sigma < 0.0 { 0.0 } else { v };
+            return;
+        }
+    }
+
+    /// The Stribeck magnitude held over a moving piece of at most `left` that starts at
+    /// `v0` in direction `sigma`: the curve's value at the piece's mid-time, predicted with
+    /// the magnitude at its start (`start_friction`). This makes the hold second order in
+    /// the step.
+    fn midpoint_friction(
+        &self,
+        p: &AxisParams,
+        v0: f64,
+        force: f64,
+        sigma: f64,
+        start_friction: f64,
+        left: f64,
+    ) -> f64 {
+        let a = (force - sigma * start_friction) / p.mass;
+        let end = if a * sigma < 0.0 {
+            stop_time(v0, a, self.k).min(left)
+        } else {
+            left
+        };
+        let (_, v_mid) = motion_over(v0, a, self.k, 0.5 * end, &self.half);
+        // Within the piece the velocity keeps its sign; rounding aside.
+        let v_mid = if v_mid * sigma < 0.0 { 0.0 } else { v_mid };
+        p.stribeck(v_mid)
+    }
 }
 
 #[cfg(test)]

@@ -142,12 +142,12 @@ pub fn robustness() -> Scenario {
     s
 }
 
-/// The robustness preset with cross-coupled contour control on (k_p = 3·10⁴ /s²,
+/// The robustness preset with cross-coupled contour control on (k_p = 10⁴ /s²,
 /// k_d = 200 /s): the same conditions, the contour error fed back to both axes.
 pub fn robustness_ccc() -> Scenario {
     let mut s = robustness();
     s.name = "robustness, cross-coupled — circle — dfcmacsmc".into();
-    s.gains.ccc = CrossCoupling { kp: 3e4, kd: 200.0 };
+    s.gains.ccc = CrossCoupling { kp: 1e4, kd: 200.0 };
     s
 }
 

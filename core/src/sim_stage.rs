@@ -10,8 +10,8 @@ use crate::disturbance::{Disturbance, DisturbanceSpec};
 use crate::hw::{
     Capabilities, Command, ErrorKind, Feedback, Stage, StageError, StageStats, StopCategory, AXES,
 };
-use crate::integrator::Integrator;
-use crate::plant::{backlash, AxisParams, AxisState, Mismatch};
+use crate::integrator::{ExactStep, Integrator};
+use crate::plant::{backlash, step_axis, AxisParams, AxisState, Mismatch};
 use crate::sensor::{Encoder, SensingSpec};
 
 /// Everything physical about the stage: the nominal parameters the controller is designed
@@ -80,6 +80,8 @@ pub struct SimStage {
     substep: f64,
     substeps: usize,
     integrator: Integrator,
+    /// The exact integrator's per-axis step (unused under Euler).
+    exact: [ExactStep; AXES],
     time: f64,
     disturbance: Disturbance,
     encoder: Encoder,
@@ -106,16 +108,19 @@ impl SimStage {
     ) -> Self {
         let integrator = Integrator::Euler;
         let substeps = integrator.substeps(period, substep);
+        let axes = [
+            plant.x.scaled(&plant.mismatch),
+            plant.y.scaled(&plant.mismatch),
+        ];
+        let h = period / substeps as f64;
         let mut state = [AxisState::default(); AXES];
         for (s, p) in state.iter_mut().zip(start) {
             s.pos = p;
             s.stuck = true;
         }
         SimStage {
-            axes: [
-                plant.x.scaled(&plant.mismatch),
-                plant.y.scaled(&plant.mismatch),
-            ],
+            axes,
+            exact: axes.map(|a| ExactStep::new(&a, h)),
             state,
             coupling: plant.coupling,
             current_limit: plant.current_limit,
@@ -139,6 +144,8 @@ impl SimStage {
     pub fn with_integrator(mut self, integrator: Integrator) -> Self {
         self.integrator = integrator;
         self.substeps = integrator.substeps(self.period, self.substep);
+        let h = self.period / self.substeps as f64;
+        self.exact = self.axes.map(|a| ExactStep::new(&a, h));
         self
     }
 
@@ -188,10 +195,26 @@ impl SimStage {
         let force: [f64; AXES] = std::array::from_fn(|i| {
             motor[i] - self.axes[i].load + dist[i] + self.coupling * motor[1 - i]
         });
-        let integrator = self.integrator;
-        for _ in 0..self.substeps {
-            for ((p, st), f) in self.axes.iter().zip(&mut self.state).zip(force) {
-                integrator.step(p, st, f, h);
+        match self.integrator {
+            Integrator::Euler => {
+                for _ in 0..self.substeps {
+                    for ((p, st), f) in self.axes.iter().zip(&mut self.state).zip(force) {
+                        step_axis(p, st, f, h);
+                    }
+                }
+            }
+            Integrator::Exact => {
+                for _ in 0..self.substeps {
+                    for (((p, st), f), x) in self
+                        .axes
+                        .iter()
+                        .zip(&mut self.state)
+                        .zip(force)
+                        .zip(&self.exact)
+                    {
+                        x.advance(p, st, f);
+                    }
+                }
             }
         }
         self.time += self.period;

@@ -106,7 +106,7 @@ fn cross_coupled_contour_control_lowers_the_contour_error() {
     for kind in [ControllerKind::Dfcmacsmc, ControllerKind::PidFf] {
         let off = presets::robustness().with_controller(kind);
         let on = presets::robustness_ccc().with_controller(kind);
-        assert_eq!(on.gains.ccc, CrossCoupling { kp: 3e4, kd: 200.0 });
+        assert_eq!(on.gains.ccc, CrossCoupling { kp: 1e4, kd: 200.0 });
         on.validate().expect("valid gains");
         let (a, b) = (sim::run(&off).expect("run"), sim::run(&on).expect("run"));
         let (ma, mb) = (Metrics::of(&a, &curve), Metrics::of(&b, &curve));
@@ -120,7 +120,8 @@ fn cross_coupled_contour_control_lowers_the_contour_error() {
     }
     // Where the errors are already at the encoder's resolution the same gains change
     // nothing much, and they stay stable: on the reproduction heart within 0.1 µm (k_d =
-    // 600 /s gives 1.97 µm there against 0.99 µm, and with k_p = 10⁵ /s² 57 µm).
+    // 400 /s gives 53 µm there against 1.16 µm, and k_p = 3·10⁴ /s² with k_d = 200 /s,
+    // the gains picked under the Euler plant, 2.05 µm).
     let heart = presets::for_contour(ContourPreset::Heart);
     let mut coupled = heart.clone();
     coupled.gains.ccc = presets::robustness_ccc().gains.ccc;
