@@ -13,6 +13,7 @@ pub mod cross_coupling;
 pub mod diagnostics;
 pub mod disturbance;
 pub mod hw;
+pub mod integrator;
 pub mod metrics;
 pub mod noise;
 pub mod nurbs;

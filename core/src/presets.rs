@@ -1,9 +1,10 @@
 //! Preset scenarios, including the reproduction preset of the paper's Table 2.
 
 use crate::cmac::{Association, CmacLayout};
-use crate::control::{CmacSmcGains, PidFf, PidGains, SmcGains, Switching};
+use crate::control::{CmacSmcGains, PidFf, PidGains, SmcGains, Switching, FF_FRICTION_VELOCITY};
 use crate::cross_coupling::CrossCoupling;
 use crate::disturbance::DisturbanceSpec;
+use crate::integrator::Integrator;
 use crate::nurbs::ContourPreset;
 use crate::plant::AxisParams;
 use crate::scenario::{ControllerGains, ControllerKind, Scenario, VERSION};
@@ -43,6 +44,7 @@ pub fn pid_gains(nominal: &AxisParams) -> PidGains {
         ff1,
         ff2,
         ff_friction,
+        ff_friction_velocity: FF_FRICTION_VELOCITY,
         bias,
         i_limit: 1.0,
     }
@@ -80,6 +82,7 @@ pub fn reproduction() -> Scenario {
         },
         control_period: 1e-3,
         substep: 1e-4,
+        integrator: Integrator::Exact,
         duration: 10.0,
         seed: 1,
     }
@@ -140,12 +143,12 @@ pub fn robustness() -> Scenario {
     s
 }
 
-/// The robustness preset with cross-coupled contour control on (k_p = 3·10⁴ /s²,
+/// The robustness preset with cross-coupled contour control on (k_p = 10⁴ /s²,
 /// k_d = 200 /s): the same conditions, the contour error fed back to both axes.
 pub fn robustness_ccc() -> Scenario {
     let mut s = robustness();
     s.name = "robustness, cross-coupled — circle — dfcmacsmc".into();
-    s.gains.ccc = CrossCoupling { kp: 3e4, kd: 200.0 };
+    s.gains.ccc = CrossCoupling { kp: 1e4, kd: 200.0 };
     s
 }
 

@@ -1,6 +1,6 @@
 //! The simulated two-axis stage behind the [`Stage`] trait: the plant of [`crate::plant`]
 //! with drive current saturation, zero-order hold over the control period, a fixed
-//! integration sub-step, cross-axis coupling, disturbances and the encoder.
+//! integration sub-step of the chosen [`Integrator`], cross-axis coupling, disturbances and the encoder.
 
 use core::fmt;
 
@@ -10,6 +10,7 @@ use crate::disturbance::{Disturbance, DisturbanceSpec};
 use crate::hw::{
     Capabilities, Command, ErrorKind, Feedback, Stage, StageError, StageStats, StopCategory, AXES,
 };
+use crate::integrator::{ExactStep, Integrator};
 use crate::plant::{backlash, step_axis, AxisParams, AxisState, Mismatch};
 use crate::sensor::{Encoder, SensingSpec};
 
@@ -76,7 +77,11 @@ pub struct SimStage {
     coupling: f64,
     current_limit: f64,
     period: f64,
+    substep: f64,
     substeps: usize,
+    integrator: Integrator,
+    /// The exact integrator's per-axis step (unused under Euler).
+    exact: [ExactStep; AXES],
     time: f64,
     disturbance: Disturbance,
     encoder: Encoder,
@@ -101,22 +106,28 @@ impl SimStage {
         seed: u64,
         start: [f64; AXES],
     ) -> Self {
-        let substeps = ((period / substep).ceil() as usize).max(1);
+        let integrator = Integrator::Euler;
+        let substeps = integrator.substeps(period, substep);
+        let axes = [
+            plant.x.scaled(&plant.mismatch),
+            plant.y.scaled(&plant.mismatch),
+        ];
+        let h = period / substeps as f64;
         let mut state = [AxisState::default(); AXES];
         for (s, p) in state.iter_mut().zip(start) {
             s.pos = p;
             s.stuck = true;
         }
         SimStage {
-            axes: [
-                plant.x.scaled(&plant.mismatch),
-                plant.y.scaled(&plant.mismatch),
-            ],
+            axes,
+            exact: axes.map(|a| ExactStep::new(&a, h)),
             state,
             coupling: plant.coupling,
             current_limit: plant.current_limit,
             period,
+            substep,
             substeps,
+            integrator,
             time: 0.0,
             disturbance: Disturbance::new(disturbance, seed, period),
             encoder: Encoder::new(sensing, seed),
@@ -127,6 +138,25 @@ impl SimStage {
             stats: StageStats::default(),
             last_force: [0.0; AXES],
         }
+    }
+
+    /// The same stage integrated by `integrator` (a new stage uses [`Integrator::Euler`]).
+    pub fn with_integrator(mut self, integrator: Integrator) -> Self {
+        self.integrator = integrator;
+        self.substeps = integrator.substeps(self.period, self.substep);
+        let h = self.period / self.substeps as f64;
+        self.exact = self.axes.map(|a| ExactStep::new(&a, h));
+        self
+    }
+
+    /// The plant integrator.
+    pub fn integrator(&self) -> Integrator {
+        self.integrator
+    }
+
+    /// Sub-steps per control period.
+    pub fn substeps(&self) -> usize {
+        self.substeps
     }
 
     /// True mechanical state (not visible to controllers).
@@ -165,9 +195,26 @@ impl SimStage {
         let force: [f64; AXES] = std::array::from_fn(|i| {
             motor[i] - self.axes[i].load + dist[i] + self.coupling * motor[1 - i]
         });
-        for _ in 0..self.substeps {
-            for ((p, st), f) in self.axes.iter().zip(&mut self.state).zip(force) {
-                step_axis(p, st, f, h);
+        match self.integrator {
+            Integrator::Euler => {
+                for _ in 0..self.substeps {
+                    for ((p, st), f) in self.axes.iter().zip(&mut self.state).zip(force) {
+                        step_axis(p, st, f, h);
+                    }
+                }
+            }
+            Integrator::Exact => {
+                for _ in 0..self.substeps {
+                    for (((p, st), f), x) in self
+                        .axes
+                        .iter()
+                        .zip(&mut self.state)
+                        .zip(force)
+                        .zip(&self.exact)
+                    {
+                        x.advance(p, st, f);
+                    }
+                }
             }
         }
         self.time += self.period;
