@@ -183,6 +183,7 @@ fn ask_and_tell_keep_candidates_and_budget_in_order() {
         })
     ));
     t.tell(&[4.0, 3.0, f64::NAN, 5.0]).unwrap();
+    assert_eq!(t.failures(), 1, "NaN counts as invalid");
     assert_eq!(t.best().unwrap().candidate.index, 2);
     assert_eq!(t.tell(&[]), Err(TuneError::NothingAsked));
     let _ = t.ask();

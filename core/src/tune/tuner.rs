@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::cmaes::{self, Cmaes};
 use super::error::TuneError;
-use super::objective::INVALID_PENALTY;
+use super::objective::{COMPLETED_CAP, INVALID_PENALTY};
 use super::space::SearchSpace;
 use super::spec::TuneSpec;
 use crate::scenario::Scenario;
@@ -51,6 +51,7 @@ pub struct Tuner {
     es: Cmaes,
     pending: Vec<(Vec<f64>, Candidate)>,
     evaluations: usize,
+    failures: usize,
     best: Option<Best>,
     history: Vec<Progress>,
 }
@@ -72,6 +73,7 @@ impl Tuner {
             es,
             pending: Vec::new(),
             evaluations: 0,
+            failures: 0,
             best: None,
             history: Vec::new(),
         })
@@ -171,6 +173,9 @@ impl Tuner {
                 .sum();
             told.push(f * (1.0 + REPAIR_WEIGHT * d2));
             self.evaluations += 1;
+            if f >= COMPLETED_CAP {
+                self.failures += 1;
+            }
             if self.best.as_ref().is_none_or(|b| f < b.objective) {
                 self.best = Some(Best {
                     candidate,
@@ -197,6 +202,12 @@ impl Tuner {
     /// Evaluations told so far.
     pub fn evaluations(&self) -> usize {
         self.evaluations
+    }
+
+    /// Evaluations told so far whose objective is a penalty (at least
+    /// [`COMPLETED_CAP`]: stopped early or invalid).
+    pub fn failures(&self) -> usize {
+        self.failures
     }
 
     /// The best objective after each evaluation.

@@ -238,6 +238,8 @@ struct TuneReport {
     plants: PlantSet,
     budget: usize,
     evaluations: usize,
+    /// Evaluations that got a penalty (stopped early or invalid).
+    failed_evaluations: usize,
     population: usize,
     seed: u64,
     free: Vec<FieldReport>,
@@ -293,6 +295,7 @@ fn summarise(
         plants: spec.plants,
         budget: spec.budget,
         evaluations: tuner.evaluations(),
+        failed_evaluations: tuner.failures(),
         population: tuner.population(),
         seed: spec.seed,
         free: tuner
@@ -348,8 +351,8 @@ fn print_summary(r: &TuneReport) {
     println!("scenario    {}", r.scenario);
     println!("controller  {}", r.controller);
     println!(
-        "objective   {:?} {} over the training contours x {:?} plants; {} evaluations, population {}, seed {}",
-        r.aggregate, r.objective, r.plants, r.evaluations, r.population, r.seed
+        "objective   {:?} {} over the training contours x {:?} plants; {} evaluations ({} stopped early or invalid), population {}, seed {}",
+        r.aggregate, r.objective, r.plants, r.evaluations, r.failed_evaluations, r.population, r.seed
     );
     println!();
     println!("{:<32} {:>14} {:>14}   range", "field", "before", "after");
