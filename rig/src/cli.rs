@@ -39,9 +39,10 @@ pub enum Command {
         /// With --fair: evaluations per controller.
         #[arg(long, default_value_t = 200, requires = "fair")]
         budget: usize,
-        /// With --fair: the seed of every tune.
-        #[arg(long, default_value_t = 0, requires = "fair")]
-        seed: u64,
+        /// With --fair: the seeds, comma-separated; each seed is a whole comparison (every
+        /// controller tuned with it), and the tables show their spread.
+        #[arg(long, default_value = "0", value_delimiter = ',', requires = "fair")]
+        seed: Vec<u64>,
         /// With --fair: the training contours, comma-separated (the others are held out).
         #[arg(long, default_value = "circle,heart", requires = "fair")]
         train: String,

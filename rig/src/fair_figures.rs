@@ -100,13 +100,73 @@ pub fn parse(json: &str) -> Result<Vec<Table>, serde_json::Error> {
     serde_json::from_str(json)
 }
 
-/// The markdown of every table.
+/// The markdown of every table: per base scenario (in order of first appearance), the
+/// full table of its first seed, then, when it ran under several seeds, their spread.
 pub fn render(tables: &[Table]) -> String {
     let mut t = String::new();
+    let mut bases: Vec<&str> = Vec::new();
     for table in tables {
-        render_one(&mut t, table);
+        if !bases.contains(&table.base.as_str()) {
+            bases.push(&table.base);
+        }
+    }
+    for base in bases {
+        let of_base: Vec<&Table> = tables.iter().filter(|x| x.base == base).collect();
+        render_one(&mut t, of_base[0]);
+        if of_base.len() > 1 {
+            render_seeds(&mut t, &of_base);
+        }
     }
     t
+}
+
+/// Each row's average ATE / TESD and its worst contour under every seed.
+fn render_seeds(t: &mut String, tables: &[&Table]) {
+    let _ = write!(
+        t,
+        "**{}**, every seed — average ATE / TESD in µm over the four contours; in brackets \
+         the worst contour's ATE.\n\n| controller |",
+        tables[0].base
+    );
+    for x in tables {
+        let _ = write!(t, " seed {} |", x.spec.seed);
+    }
+    t.push_str("\n|---|");
+    for _ in tables {
+        t.push_str("---|");
+    }
+    t.push('\n');
+    for (k, r) in tables[0].rows.iter().enumerate() {
+        let _ = write!(t, "| {} |", r.label_without_ratio());
+        for x in tables {
+            match x.rows.get(k) {
+                Some(row) => {
+                    let worst = row
+                        .contours
+                        .iter()
+                        .max_by(|a, b| a.ate_um.total_cmp(&b.ate_um));
+                    let w = worst.map_or(String::new(), |c| {
+                        format!(" ({:.2} {})", c.ate_um, c.contour)
+                    });
+                    let _ = write!(
+                        t,
+                        " {:.2} / {:.2}{w} |",
+                        row.average_ate_um, row.average_tesd_um
+                    );
+                }
+                None => t.push_str(" — |"),
+            }
+        }
+        t.push('\n');
+    }
+    t.push('\n');
+}
+
+impl FairRow {
+    /// The label without the ablation's ratio (which differs by seed).
+    fn label_without_ratio(&self) -> &str {
+        self.label.split(", r1 x").next().unwrap_or(&self.label)
+    }
 }
 
 fn render_one(t: &mut String, table: &Table) {
@@ -224,6 +284,19 @@ mod tests {
         assert!(out.contains("| CMAC SMC | 1.23 / 5.00 | 2.00 / 7.00 | **1.62 / 6.00** |"));
         assert!(out.contains("| CMAC SMC | ×3.04 | — | — | — | ≥ 200.0 mA |"), "{out}");
         assert!(out.contains("cmac.r1 0.5000 → 0.6651"), "{out}");
+    }
+
+    #[test]
+    fn several_seeds_add_their_spread() {
+        let one = parse(JSON).unwrap();
+        let mut two = one.clone();
+        two.push(one[0].clone());
+        two[1].spec.seed = 7;
+        two[1].rows[0].average_ate_um = 9.5;
+        let out = render(&two);
+        assert_eq!(out.matches("| controller | circle |").count(), 1, "{out}");
+        assert!(out.contains("| controller | seed 1 | seed 7 |"), "{out}");
+        assert!(out.contains("| CMAC SMC | 1.62 / 6.00 (2.00 star) | 9.50 / 6.00 (2.00 star) |"), "{out}");
     }
 
     #[test]

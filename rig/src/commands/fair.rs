@@ -30,8 +30,8 @@ pub struct FairArgs {
     pub scenario: Option<String>,
     /// Evaluations per contender.
     pub budget: usize,
-    /// Seed of every tune.
-    pub seed: u64,
+    /// The seeds: one whole comparison per seed.
+    pub seed: Vec<u64>,
     /// Training contours, comma-separated.
     pub train: String,
     /// Plants tuned on.
@@ -126,18 +126,24 @@ pub fn fair(args: &FairArgs) -> Result<ExitCode> {
     let train = crate::commands::tune::parse_contours("--train", &args.train)?;
     let first = &bases[0].1;
     let window = crate::input::scoring_window(args.skip, first)?.unwrap_or_default();
-    let spec = FairSpec {
-        budget: args.budget,
-        seed: args.seed,
-        train,
-        plants: args.plants,
-        window,
-        ..FairSpec::default()
-    };
+    anyhow::ensure!(
+        !args.seed.is_empty(),
+        InvalidInput("--seed: give at least one seed".into())
+    );
     let pool = tuning::pool(args.jobs.unwrap_or(0)).context("cannot start the thread pool")?;
     let mut tables = Vec::new();
     for (name, base) in &bases {
-        tables.push(fair_table(name, base, &spec, &pool)?);
+        for &seed in &args.seed {
+            let spec = FairSpec {
+                budget: args.budget,
+                seed,
+                train: train.clone(),
+                plants: args.plants,
+                window,
+                ..FairSpec::default()
+            };
+            tables.push(fair_table(name, base, &spec, &pool)?);
+        }
     }
     if args.json {
         report::print_json(&tables)?;
