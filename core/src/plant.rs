@@ -1,9 +1,10 @@
 //! The two-axis PMSM stage (SPEC §1, paper eq. 1–4).
 //!
 //! Each axis obeys `M·ẍ + B·ẋ + F_f(ẋ) = K_t·w(u) + F_u` with Stribeck friction `F_f`, an input
-//! backlash `w`, a constant load, optional disturbances and a cross-axis coupling. The
-//! integrator is semi-implicit (symplectic) Euler on a fixed sub-step, first order, with a
-//! Karnopp-style stick–slip treatment: an axis at rest stays at rest while the net applied
+//! backlash `w`, a constant load, optional disturbances and a cross-axis coupling. This
+//! module's integrator, [`step_axis`], is the original one ([`crate::integrator`] chooses
+//! between it and the exact integrator): semi-implicit (symplectic) Euler on a fixed
+//! sub-step, first order, with a Karnopp-style stick–slip treatment: an axis at rest stays at rest while the net applied
 //! force is within the static friction, and a moving axis whose friction would reverse its
 //! velocity inside a sub-step stops exactly at zero instead of chattering through it.
 
