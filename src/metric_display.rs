@@ -1,6 +1,7 @@
 //! The performance indices as the dashboard shows them: label, unit and format. Errors are
 //! shown in µm, currents in A.
 
+use xytune_core::diagnostics::Diagnostics;
 use xytune_core::metrics::Metrics;
 
 /// How one index is shown.
@@ -145,4 +146,16 @@ pub fn format_percent(p: f64) -> String {
 pub fn improvement(base: f64, new: f64) -> Option<f64> {
     (base.abs() > f64::MIN_POSITIVE && base.is_finite() && new.is_finite())
         .then(|| (base - new) / base * 100.0)
+}
+
+/// The metrics panel's "Controller" block, one entry per axis: the axis' id (`"x"`, `"y"`),
+/// its label, the network's line (CMAC controllers only) and the terms' line.
+pub fn controller_lines(
+    d: &Diagnostics,
+) -> Vec<(&'static str, &'static str, Option<String>, String)> {
+    [("x", "X"), ("y", "Y")]
+        .into_iter()
+        .zip(d.axes())
+        .map(|((id, label), a)| (id, label, a.network_summary(), a.terms_summary()))
+        .collect()
 }

@@ -6,6 +6,7 @@ use std::rc::Rc;
 use std::sync::Arc;
 
 use leptos::prelude::*;
+use xytune_core::diagnostics::Diagnostics;
 use xytune_core::metrics::Metrics;
 use xytune_core::nurbs::Nurbs;
 use xytune_core::scenario::{ControllerKind, Scenario};
@@ -23,24 +24,40 @@ pub struct Run {
     pub scenario: Scenario,
     /// The samples.
     pub trace: Trace,
-    /// Performance indices: `None` for the few ms between the run's trace and its scores
-    /// (the worker scores a run while the page draws it).
-    pub scores: ArcRwSignal<Option<Metrics>>,
+    /// Performance indices and controller diagnostics: `None` for the few ms between the
+    /// run's trace and its scores (the worker scores a run while the page draws it).
+    pub scores: ArcRwSignal<Option<Scored>>,
     /// The contour.
     pub curve: Nurbs,
     /// Whether the simulation worker computed it.
     pub in_worker: bool,
 }
 
+/// What scoring a run gives.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scored {
+    /// Performance indices.
+    pub metrics: Metrics,
+    /// Controller diagnostics, when the worker could compute them.
+    pub diagnostics: Option<Arc<Diagnostics>>,
+}
+
 impl Run {
     /// The run's indices, once scored (tracked).
     pub fn metrics(&self) -> Option<Metrics> {
-        self.scores.get()
+        self.scores.with(|s| s.as_ref().map(|s| s.metrics))
     }
 
     /// [`Run::metrics`], untracked.
     pub fn metrics_untracked(&self) -> Option<Metrics> {
-        self.scores.get_untracked()
+        self.scores
+            .with_untracked(|s| s.as_ref().map(|s| s.metrics))
+    }
+
+    /// The run's controller diagnostics, once scored (tracked).
+    pub fn diagnostics(&self) -> Option<Arc<Diagnostics>> {
+        self.scores
+            .with(|s| s.as_ref().and_then(|s| s.diagnostics.clone()))
     }
 }
 
@@ -57,7 +74,7 @@ pub fn simulate(s: &Scenario) -> Result<Run, String> {
 pub fn run_of(
     s: Scenario,
     outcome: Result<Outcome, String>,
-    scores: ArcRwSignal<Option<Metrics>>,
+    scores: ArcRwSignal<Option<Scored>>,
 ) -> Result<Run, String> {
     let o = outcome?;
     push_timing(SIM_TIMINGS_GLOBAL, o.sim_ms);
@@ -84,12 +101,15 @@ pub fn run_of(
 
 /// Put a run's arrived scores into its `cell`; records their timing.
 pub fn record_scores(
-    cell: &ArcRwSignal<Option<Metrics>>,
+    cell: &ArcRwSignal<Option<Scored>>,
     scores: Result<Scores, String>,
 ) -> Result<(), String> {
     let scores = scores?;
     push_timing(METRICS_TIMINGS_GLOBAL, scores.metrics_ms);
-    cell.set(Some(scores.metrics));
+    cell.set(Some(Scored {
+        metrics: scores.metrics,
+        diagnostics: scores.diagnostics.map(Arc::new),
+    }));
     Ok(())
 }
 

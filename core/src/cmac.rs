@@ -391,6 +391,20 @@ impl Cmac {
         self.active().map(|(_, s)| s * s).sum()
     }
 
+    /// [`Cmac::strength_sq`] summed layer by layer as (Σ m₀²)·(Σ m₁²) over the memberships of
+    /// each input's active blocks: the same sum up to rounding, in a few products per layer
+    /// instead of one per hypercube (for diagnostics, which take it every sample).
+    pub fn strength_sq_by_layer(&self) -> f64 {
+        self.layers()
+            .iter()
+            .map(|l| {
+                let [m0, m1] = l.members();
+                let sq = |m: &[f64]| m.iter().map(|v| v * v).sum::<f64>();
+                sq(m0) * sq(m1)
+            })
+            .sum()
+    }
+
     /// θ ← θ + `gain`·ξ for the ξ of the last [`Cmac::predict`], then keep each weight
     /// within ±`bound` (projection; `f64::INFINITY` disables it) and shrink all active
     /// weights by the σ-modification `leak` (fraction per update, 0 disables it).

@@ -10,7 +10,7 @@
 //!   cells**: the distinct hypercubes that contained the state (one per layer per sample, the
 //!   binary network's cells), of `cells_total` = layers × (blocks + 1)²;
 //! * **mean Σξ²**: the mean over the samples of the effective adaptation gain factor
-//!   [`Cmac::strength_sq`] (4 for the binary network with 4 layers, 6.28 at the origin for the
+//!   [`Cmac::strength_sq`], summed layer by layer (4 for the binary network with 4 layers, 6.28 at the origin for the
 //!   shipped fuzzy one).
 //!
 //! For every controller ([`AxisDiagnostics`]):
@@ -33,9 +33,9 @@
 //! dashboard resumed from an earlier one is diagnosed the same as a fresh one. The replay
 //! holds for a plain simulation, whose controllers are never frozen.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-use crate::cmac::{Basis, Cmac, CmacLayout};
+use crate::cmac::{Basis, Cmac, CmacLayout, MAX_LAYERS};
 use crate::control::Switching;
 use crate::control_loop::ControlLoop;
 use crate::hw::AXES;
@@ -43,7 +43,7 @@ use crate::scenario::{ControllerKind, Scenario, ScenarioError};
 use crate::sim::Trace;
 
 /// What a CMAC network did over a run (see the module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct NetworkDiagnostics {
     /// Fraction of the range of z₁ = e/e_range visited, (max − min)/2, in [0, 1].
     pub visited_e: f64,
@@ -60,11 +60,11 @@ pub struct NetworkDiagnostics {
 }
 
 /// One term of the command (see the module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TermShare {
     /// `adaptive`, `switching`, `equivalent`, `p`, `i`, `d`, `feedforward` or
     /// `cross_coupling`.
-    pub term: &'static str,
+    pub term: String,
     /// RMS of the term over the run, A.
     pub rms_a: f64,
     /// RMS(term) / Σ RMS of all terms, in [0, 1] (0 when every term is 0).
@@ -72,7 +72,7 @@ pub struct TermShare {
 }
 
 /// The diagnostics of one axis.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AxisDiagnostics {
     /// The network, for the CMAC controllers.
     pub network: Option<NetworkDiagnostics>,
@@ -86,8 +86,54 @@ pub struct AxisDiagnostics {
     pub samples: usize,
 }
 
+impl AxisDiagnostics {
+    /// One line on the network, for a CMAC controller: `"visited 0.246 % of e, 0.603 % of ė
+    /// range; 100 of 400 cells (4 held the state); mean Σξ² 6.284; |s|>Φ 0.0 %"`.
+    pub fn network_summary(&self) -> Option<String> {
+        let n = self.network?;
+        Some(format!(
+            "visited {:.3} % of e, {:.3} % of ė range; {} of {} cells ({} held the state); \
+             mean Σξ² {:.3}; |s|>Φ {}",
+            100.0 * n.visited_e,
+            100.0 * n.visited_edot,
+            n.cells,
+            n.cells_total,
+            n.state_cells,
+            n.mean_strength_sq,
+            self.outside_summary()
+        ))
+    }
+
+    /// `"0.0 %"`, or `"n/a (sgn)"` without a boundary layer.
+    pub fn outside_summary(&self) -> String {
+        self.outside_boundary.map_or_else(
+            || "n/a (sgn)".to_string(),
+            |f| format!("{:.1} %", 100.0 * f),
+        )
+    }
+
+    /// One line on the terms: `"adaptive 99.4 %, switching 0.6 % of Σ RMS (u 0.2690 A
+    /// rms)"`, with `|s|>Φ` for a controller without a network but with a boundary layer.
+    pub fn terms_summary(&self) -> String {
+        let terms: Vec<String> = self
+            .terms
+            .iter()
+            .map(|t| format!("{} {:.1} %", t.term, 100.0 * t.share))
+            .collect();
+        let boundary = match (self.network, self.outside_boundary) {
+            (None, Some(f)) => format!("; |s|>Φ {:.1} %", 100.0 * f),
+            _ => String::new(),
+        };
+        format!(
+            "{} of Σ RMS (u {:.4} A rms){boundary}",
+            terms.join(", "),
+            self.u_rms_a
+        )
+    }
+}
+
 /// The diagnostics of a run, per axis.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Diagnostics {
     /// X axis.
     pub x: AxisDiagnostics,
@@ -129,6 +175,8 @@ pub struct NetworkAccumulator {
     state_cells: CellSet,
     lo: [f64; 2],
     hi: [f64; 2],
+    /// The state's cells of the last sample: while they stay, so do the active cells.
+    last: [usize; MAX_LAYERS],
     strength_sq: f64,
     samples: usize,
 }
@@ -145,6 +193,7 @@ impl NetworkAccumulator {
             state_cells: CellSet::new(total),
             lo: [f64::INFINITY; 2],
             hi: [f64::NEG_INFINITY; 2],
+            last: [usize::MAX; MAX_LAYERS],
             strength_sq: 0.0,
             samples: 0,
         }
@@ -160,13 +209,21 @@ impl NetworkAccumulator {
         }
         self.net.associate(z);
         self.state.associate(z);
-        for (k, _) in self.net.active() {
-            self.cells.insert(k);
+        let mut moved = false;
+        for ((k, _), last) in self.state.active().zip(&mut self.last) {
+            moved |= k != *last;
+            *last = k;
         }
-        for (k, _) in self.state.active() {
-            self.state_cells.insert(k);
+        if moved {
+            // The active cells are a function of the state's: new ones only when it moved.
+            for (k, _) in self.state.active() {
+                self.state_cells.insert(k);
+            }
+            for (k, _) in self.net.active() {
+                self.cells.insert(k);
+            }
         }
-        self.strength_sq += self.net.strength_sq();
+        self.strength_sq += self.net.strength_sq_by_layer();
         self.samples += 1;
     }
 
@@ -229,7 +286,7 @@ impl<const N: usize> TermAccumulator<N> {
             .iter()
             .zip(rms)
             .map(|(&term, rms_a)| TermShare {
-                term,
+                term: term.to_string(),
                 rms_a,
                 share: if total > 0.0 { rms_a / total } else { 0.0 },
             })

@@ -186,3 +186,31 @@ proptest! {
         let _ = Scenario::from_token(&format!("xy1.{body}"));
     }
 }
+
+#[test]
+fn association_defaults_when_absent_and_a_bad_one_is_named() {
+    use xytune_core::cmac::Association;
+    let s = presets::reproduction();
+    let json = s.to_json();
+    // The default is left out, so every old file and token keeps its exact text.
+    assert!(!json.contains("association"), "{json}");
+    assert_eq!(
+        Scenario::from_json(&json)
+            .unwrap()
+            .gains
+            .cmac
+            .layout
+            .association,
+        Association::Neighbourhood
+    );
+    let mut active = s.clone();
+    active.gains.cmac.layout.association = Association::Active;
+    let text = active.to_json();
+    assert!(text.contains("\"association\""), "{text}");
+    assert_eq!(Scenario::from_json(&text).unwrap(), active);
+    assert_eq!(Scenario::from_token(&active.to_token()).unwrap(), active);
+    let bad = text.replace("\"active\"", "\"everything\"");
+    let e = Scenario::from_json(&bad).expect_err("unknown association");
+    assert_eq!(e.field, "gains.cmac.layout.association", "{e}");
+    assert!(e.message.contains("active"), "{e}");
+}

@@ -3,7 +3,7 @@
 
 use anyhow::Result;
 use serde::Serialize;
-use xytune_core::diagnostics::{AxisDiagnostics, Diagnostics};
+use xytune_core::diagnostics::Diagnostics;
 use xytune_core::hw::StageStats;
 use xytune_core::metrics::{Metrics, ScoringWindow};
 use xytune_core::nurbs::ContourPreset;
@@ -111,53 +111,11 @@ pub fn print_metrics(s: &Scenario, m: &Metrics, window: Option<ScoringWindow>) {
 /// Print the controller diagnostics as `xytune sim` does, two lines per axis at most.
 pub fn print_diagnostics(d: &Diagnostics) {
     for (name, a) in ["X", "Y"].into_iter().zip(d.axes()) {
-        if let Some(line) = network_line(a) {
+        if let Some(line) = a.network_summary() {
             println!("network {name}   {line}");
         }
-        println!("terms {name}     {}", terms_line(a));
+        println!("terms {name}     {}", a.terms_summary());
     }
-}
-
-/// `"visited 0.03 % of e, 1.2 % of ė range; 4 of 400 cells (4 held the state); Σξ² 4.00;
-/// |s|>Φ 0.0 %"`, for a CMAC controller.
-fn network_line(a: &AxisDiagnostics) -> Option<String> {
-    let n = a.network?;
-    Some(format!(
-        "visited {:.3} % of e, {:.3} % of ė range; {} of {} cells ({} held the state); \
-         mean Σξ² {:.3}; |s|>Φ {}",
-        100.0 * n.visited_e,
-        100.0 * n.visited_edot,
-        n.cells,
-        n.cells_total,
-        n.state_cells,
-        n.mean_strength_sq,
-        outside_text(a)
-    ))
-}
-
-fn outside_text(a: &AxisDiagnostics) -> String {
-    a.outside_boundary.map_or_else(
-        || "n/a (sgn)".to_string(),
-        |f| format!("{:.1} %", 100.0 * f),
-    )
-}
-
-/// `"adaptive 61.2 %, switching 38.8 % of Σ RMS (u 0.123 A rms)"`.
-fn terms_line(a: &AxisDiagnostics) -> String {
-    let terms: Vec<String> = a
-        .terms
-        .iter()
-        .map(|t| format!("{} {:.1} %", t.term, 100.0 * t.share))
-        .collect();
-    let boundary = match (a.network, a.outside_boundary) {
-        (None, Some(f)) => format!("; |s|>Φ {:.1} %", 100.0 * f),
-        _ => String::new(),
-    };
-    format!(
-        "{} of Σ RMS (u {:.4} A rms){boundary}",
-        terms.join(", "),
-        a.u_rms_a
-    )
 }
 
 /// Print the reproduction of the paper's Table 2 from `base`'s conditions and `rows`: for

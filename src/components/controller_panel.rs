@@ -5,7 +5,7 @@ use leptos::prelude::*;
 use xytune_core::control::{PidFf, Switching};
 use xytune_core::scenario::ControllerKind;
 
-use crate::fields::{CCC, CMAC, CMAC_PHI, PID_X, PID_Y, SMC};
+use crate::fields::{association_of, CCC, CMAC, CMAC_ASSOCIATIONS, CMAC_PHI, PID_X, PID_Y, SMC};
 use crate::state::AppState;
 use crate::widgets::number_field::NumberField;
 use crate::widgets::pair_table::PairTable;
@@ -35,6 +35,15 @@ pub fn ControllerPanel() -> impl IntoView {
             };
             Ok(())
         });
+    };
+    let association = Memo::new(move |_| st.scenario.with(|s| s.gains.cmac.layout.association));
+    let on_association = move |ev: leptos::ev::Event| {
+        if let Some(a) = association_of(&event_target_value(&ev)) {
+            st.edit(|s| {
+                s.gains.cmac.layout.association = a;
+                Ok(())
+            });
+        }
     };
     let ff_from_model = move |_| {
         st.edit(|s| {
@@ -75,6 +84,17 @@ pub fn ControllerPanel() -> impl IntoView {
                         </select>
                     </div>
                     <NumberField field=CMAC_PHI hidden=Signal::derive(move || !boundary.get()) />
+                    <div class="field" title="Which hypercubes the fuzzy network activates per layer; the binary network always activates one">
+                        <label for="cmac-association">"Fuzzy association"</label>
+                        <select id="cmac-association" data-testid="cmac-association" on:change=on_association>
+                            {CMAC_ASSOCIATIONS
+                                .into_iter()
+                                .map(|(value, label, a)| view! {
+                                    <option value=value prop:selected=move || association.get() == a>{label}</option>
+                                })
+                                .collect_view()}
+                        </select>
+                    </div>
                 </div>
             </fieldset>
             <fieldset hidden=move || kind.get() != ControllerKind::PidFf>

@@ -3,7 +3,7 @@
 use leptos::prelude::*;
 
 use crate::fields::format_sig;
-use crate::metric_display::{format_percent, improvement, INDICES};
+use crate::metric_display::{controller_lines, format_percent, improvement, INDICES};
 use crate::state::AppState;
 
 /// The metrics card.
@@ -20,6 +20,31 @@ pub fn MetricsPanel() -> impl IntoView {
                 format_sig(run.scenario.duration, 4)
             ),
             Err(e) => format!("The run failed: {e}"),
+        })
+    };
+    // Whether the network is doing anything, per axis (see `xytune_core::diagnostics`).
+    let controller = move || {
+        let d = st
+            .run
+            .with(|r| r.as_ref().ok().and_then(|run| run.diagnostics()))?;
+        let axes = controller_lines(&d)
+            .into_iter()
+            .map(|(id, label, network, terms)| {
+                view! {
+                    <div class="diag-axis" data-testid=format!("diagnostics-{id}")>
+                        <span class="diag-name">{label}</span>
+                        {network.map(|n| view! { <span class="diag-line">"network " {n}</span> })}
+                        <span class="diag-line">"terms " {terms}</span>
+                    </div>
+                }
+            })
+            .collect_view();
+        Some(view! {
+            <div class="diagnostics" data-testid="controller-diagnostics"
+                title="Visited share of the network's input range (z = e/e_range, ė/edot_range), distinct hypercubes activated, mean effective adaptation gain Σξ², samples outside the boundary layer, and each term's share of the summed RMS of the command terms">
+                <h3 class="diag-title">"Controller"</h3>
+                {axes}
+            </div>
         })
     };
     view! {
@@ -76,6 +101,7 @@ pub fn MetricsPanel() -> impl IntoView {
                     })
                     .collect_view()}
             </dl>
+            {controller}
         </section>
     }
 }

@@ -3,6 +3,7 @@
 //! `Scenario::validate` checks), an optional slider range, and how to read and write it.
 //! Pure data and parsing, so it is unit-tested without a browser.
 
+use xytune_core::cmac::Association;
 use xytune_core::control::Switching;
 use xytune_core::ranges::{self, FieldRange};
 use xytune_core::scenario::Scenario;
@@ -424,6 +425,29 @@ pub const CMAC: [Field; 11] = [
         |s, v| s.gains.cmac.leakage = v,
     ),
 ];
+
+/// The choices of `gains.cmac.layout.association` as the CMAC fields' select offers them:
+/// (option value, label, association), the default first.
+pub const CMAC_ASSOCIATIONS: [(&str, &str, Association); 2] = [
+    (
+        "neighbourhood",
+        "5 × 5 neighbourhood per layer",
+        Association::Neighbourhood,
+    ),
+    (
+        "active",
+        "one cell per layer (eq. 12 as written)",
+        Association::Active,
+    ),
+];
+
+/// The association an option value of the select names (`None` for an unknown value).
+pub fn association_of(value: &str) -> Option<Association> {
+    CMAC_ASSOCIATIONS
+        .iter()
+        .find(|(v, _, _)| *v == value)
+        .map(|&(_, _, a)| a)
+}
 
 /// Boundary-layer width of the CMAC controllers' switching term (when not `sgn`).
 pub const CMAC_PHI: Field = Field::new(

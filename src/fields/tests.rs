@@ -108,3 +108,14 @@ fn every_field_takes_its_range_from_the_core_table() {
         }
     }
 }
+
+#[test]
+fn association_select_names_each_choice_once_default_first() {
+    assert_eq!(CMAC_ASSOCIATIONS[0].2, Association::default());
+    for (value, _, a) in CMAC_ASSOCIATIONS {
+        assert_eq!(association_of(value), Some(a));
+        // The option value is the choice's JSON name.
+        assert_eq!(serde_json::to_string(&a).unwrap(), format!("\"{value}\""));
+    }
+    assert_eq!(association_of("all"), None);
+}

@@ -12,12 +12,14 @@
 //!    transferred `Float64Array`s, so a run in the worker is bit-identical to one on the
 //!    page; times are ms since the epoch;
 //! 2. after a run (not after an error), its scores: `{kind: "scores", id, metrics,
-//!    metrics_ms}`, the metrics as JSON (`float_roundtrip`).
+//!    diagnostics, metrics_ms}`, the metrics and the controller diagnostics as JSON
+//!    (`float_roundtrip`).
 
 use std::cell::RefCell;
 
 use js_sys::{Array, Float64Array, Object, Reflect};
 use wasm_bindgen::{JsCast as _, JsValue};
+use xytune_core::diagnostics::Diagnostics;
 use xytune_core::metrics::Metrics;
 use xytune_core::resume::Rerun;
 use xytune_core::scenario::Scenario;
@@ -35,10 +37,12 @@ pub struct Computed {
 }
 
 /// The scores of a run.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Scores {
     /// Performance indices.
     pub metrics: Metrics,
+    /// Controller diagnostics (`None` if they could not be computed or read).
+    pub diagnostics: Option<Diagnostics>,
     /// Duration of the metrics, ms.
     pub metrics_ms: f64,
 }
@@ -90,10 +94,12 @@ pub fn compute_with<R>(
         let r = f(trace, figures);
         let t1 = now_ms();
         let metrics = Metrics::of(trace, &curve);
+        let diagnostics = Diagnostics::of(s, trace).ok();
         Ok((
             r,
             Scores {
                 metrics,
+                diagnostics,
                 metrics_ms: now_ms() - t1,
             },
         ))
@@ -195,6 +201,10 @@ pub fn answer(request: &JsValue, mut post: impl FnMut(Object, Array)) {
             set(&msg, "id", &id);
             let metrics = serde_json::to_string(&scores.metrics).unwrap_or_default();
             set(&msg, "metrics", &metrics.into());
+            if let Some(d) = &scores.diagnostics {
+                let d = serde_json::to_string(d).unwrap_or_default();
+                set(&msg, "diagnostics", &d.into());
+            }
             set(&msg, "metrics_ms", &scores.metrics_ms.into());
             post(msg, Array::new());
         }
@@ -220,6 +230,9 @@ pub fn read(data: &JsValue) -> Option<Message> {
             let scores = serde_json::from_str(&metrics)
                 .map(|metrics| Scores {
                     metrics,
+                    diagnostics: get(data, "diagnostics")
+                        .as_string()
+                        .and_then(|d| serde_json::from_str(&d).ok()),
                     metrics_ms: get(data, "metrics_ms").as_f64().unwrap_or(0.0),
                 })
                 .map_err(|e| format!("the simulation worker sent bad metrics: {e}"));

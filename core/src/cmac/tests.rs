@@ -310,6 +310,26 @@ fn association_is_left_out_of_json_when_default_and_defaults_when_absent() {
 }
 
 #[test]
+fn strength_by_layer_equals_the_sum_over_hypercubes() {
+    let active = CmacLayout {
+        association: Association::Active,
+        ..CmacLayout::default()
+    };
+    for (layout, basis) in [
+        (CmacLayout::default(), Basis::Binary),
+        (CmacLayout::default(), Basis::Gaussian),
+        (active, Basis::Gaussian),
+    ] {
+        let mut c = Cmac::new(layout, basis);
+        for k in 0..100 {
+            c.associate([1.2 * (k as f64 * 0.37).sin(), 1.1 * (k as f64 * 0.23).cos()]);
+            let (a, b) = (c.strength_sq(), c.strength_sq_by_layer());
+            assert!((a - b).abs() <= 1e-14 * a, "{a} vs {b}");
+        }
+    }
+}
+
+#[test]
 fn recurrence_into_the_layers_equals_the_grid_and_gather_to_the_bit() {
     let shapes = [(4, 9), (1, 2), (3, 5), (16, 64), (16, 2), (7, 11)];
     for layout in layouts(&shapes, &[0.6, 1.0, 2.5]) {

@@ -164,7 +164,7 @@ fn pid_terms_add_up_to_the_recorded_feedback() {
     let n = inputs.len() as f64;
     let want = [sp, si, sd, sf].map(|v| (v / n).sqrt());
     let d = Diagnostics::of(&s, &trace).unwrap();
-    let names: Vec<&str> = d.x.terms.iter().map(|t| t.term).collect();
+    let names: Vec<&str> = d.x.terms.iter().map(|t| t.term.as_str()).collect();
     assert_eq!(names, ["p", "i", "d", "feedforward"]);
     for (t, w) in d.x.terms.iter().zip(want) {
         assert!((t.rms_a - w).abs() <= 1e-12 * w.max(1e-12), "{t:?} vs {w}");
@@ -184,7 +184,7 @@ fn the_shipped_preset_barely_moves_the_network_and_stays_in_the_boundary_layer()
     assert_eq!(n.mean_strength_sq, 4.0);
     assert!(n.state_cells <= 8, "{n:?}");
     assert_eq!(d.x.outside_boundary, Some(0.0));
-    let names: Vec<&str> = d.x.terms.iter().map(|t| t.term).collect();
+    let names: Vec<&str> = d.x.terms.iter().map(|t| t.term.as_str()).collect();
     assert_eq!(names, ["adaptive", "switching"]);
 }
 
@@ -199,7 +199,57 @@ fn cross_coupling_is_a_term_of_its_own_when_on() {
     let mut smc = short(ControllerKind::Smc);
     smc.gains.ccc = s.gains.ccc;
     let d = Diagnostics::of(&smc, &sim::run(&smc).unwrap()).unwrap();
-    let names: Vec<&str> = d.y.terms.iter().map(|t| t.term).collect();
+    let names: Vec<&str> = d.y.terms.iter().map(|t| t.term.as_str()).collect();
     assert_eq!(names, ["equivalent", "switching", "cross_coupling"]);
     assert!(d.y.outside_boundary.is_some());
+}
+
+#[test]
+fn summaries_read_as_documented() {
+    let a = AxisDiagnostics {
+        network: Some(NetworkDiagnostics {
+            visited_e: 0.00246,
+            visited_edot: 0.006,
+            cells: 100,
+            state_cells: 4,
+            cells_total: 400,
+            mean_strength_sq: 6.2838,
+        }),
+        outside_boundary: Some(0.0),
+        terms: vec![
+            TermShare {
+                term: "adaptive".into(),
+                rms_a: 0.269,
+                share: 0.994,
+            },
+            TermShare {
+                term: "switching".into(),
+                rms_a: 0.0017,
+                share: 0.006,
+            },
+        ],
+        u_rms_a: 0.269,
+        samples: 10,
+    };
+    assert_eq!(
+        a.network_summary().unwrap(),
+        "visited 0.246 % of e, 0.600 % of ė range; 100 of 400 cells (4 held the state); \
+         mean Σξ² 6.284; |s|>Φ 0.0 %"
+    );
+    assert_eq!(
+        a.terms_summary(),
+        "adaptive 99.4 %, switching 0.6 % of Σ RMS (u 0.2690 A rms)"
+    );
+    let sgn = AxisDiagnostics {
+        outside_boundary: None,
+        ..a.clone()
+    };
+    assert!(sgn.network_summary().unwrap().ends_with("|s|>Φ n/a (sgn)"));
+    let smc = AxisDiagnostics {
+        network: None,
+        outside_boundary: Some(0.25),
+        ..a
+    };
+    assert_eq!(smc.network_summary(), None);
+    assert!(smc.terms_summary().ends_with("; |s|>Φ 25.0 %"));
 }
