@@ -288,7 +288,11 @@ fn a_worker_request_answered_and_unpacked_is_the_run_itself() {
         "the scores are not a run"
     );
     match xytune_worker::read(&msgs[1].0) {
-        Some(xytune_worker::Message::Scores(7, Ok(scores))) => assert_eq!(scores.metrics, metrics),
+        Some(xytune_worker::Message::Scores(7, Ok(scores))) => {
+            assert_eq!(scores.metrics, metrics);
+            let d = xytune_core::diagnostics::Diagnostics::of(&s, &want).expect("valid");
+            assert_eq!(scores.diagnostics, Some(d), "the diagnostics, to the bit");
+        }
         other => panic!("the scores of run 7, not {other:?}"),
     }
 
@@ -444,6 +448,11 @@ async fn the_metrics_panel_keeps_the_last_indices_until_a_run_is_scored() {
     s.duration = 2.0;
     let scored = run::simulate(&s).expect("a run");
     let metrics = scored.metrics_untracked().expect("scored here");
+    let all_scores = scored.scores.get_untracked().expect("scored here");
+    assert!(
+        all_scores.diagnostics.is_some(),
+        "diagnostics with the scores"
+    );
     let pending = run::Run {
         scenario: scored.scenario.clone(),
         trace: scored.trace.clone(),
@@ -460,8 +469,15 @@ async fn the_metrics_panel_keeps_the_last_indices_until_a_run_is_scored() {
     );
     assert_eq!(panel.text("metric-ate"), before, "the last indices stay");
 
-    scores.set(Some(metrics));
+    scores.set(Some(all_scores));
     sleep(20).await;
+    let diag = panel.text("diagnostics-x");
+    assert!(
+        diag.contains("network visited")
+            && diag.contains("mean Σξ² 6.284")
+            && diag.contains("terms adaptive"),
+        "the controller block of a DFCMACSMC run: {diag}"
+    );
     let after = panel.text("metric-ate");
     assert_ne!(after, before, "the new run's indices");
     let exact: f64 = panel
