@@ -231,3 +231,33 @@ fn preset_help_and_errors_name_every_preset() {
         assert!(json.contains("\"version\""), "{name}");
     }
 }
+
+#[test]
+fn sim_gives_the_controller_diagnostics_after_the_indices() {
+    let f = short_circle("diag.json");
+    let (code, out, err) = xytune(&["sim", "--scenario", &f, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("json");
+    // The new key comes last, after `samples`: every key before it is where it was.
+    let at = |key: &str| out.find(&format!("\n  \"{key}\"")).expect(key);
+    assert!(at("samples") < at("diagnostics"), "{out}");
+    for axis in ["x", "y"] {
+        let d = &v["diagnostics"][axis];
+        assert_eq!(d["samples"], 300);
+        let n = &d["network"];
+        assert_eq!(n["cells_total"], 400);
+        assert!(n["visited_e"].as_f64().expect("number") < 0.05, "{n}");
+        assert!((n["mean_strength_sq"].as_f64().expect("number") - 6.284).abs() < 1e-3);
+        let shares: f64 = d["terms"]
+            .as_array()
+            .expect("terms")
+            .iter()
+            .map(|t| t["share"].as_f64().expect("share"))
+            .sum();
+        assert!((shares - 1.0).abs() < 1e-12, "{d}");
+    }
+    let (code, text, err) = xytune(&["sim", "--scenario", &f]);
+    assert_eq!(code, 0, "{err}");
+    assert!(text.contains("network X   visited"), "{text}");
+    assert!(text.contains("terms Y     adaptive"), "{text}");
+}
