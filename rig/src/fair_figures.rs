@@ -280,9 +280,15 @@ mod tests {
     #[test]
     fn a_table_renders_every_cell_from_the_json() {
         let out = render(&parse(JSON).unwrap());
-        assert!(out.contains("| controller | circle | star* | average |"), "{out}");
+        assert!(
+            out.contains("| controller | circle | star* | average |"),
+            "{out}"
+        );
         assert!(out.contains("| CMAC SMC | 1.23 / 5.00 | 2.00 / 7.00 | **1.62 / 6.00** |"));
-        assert!(out.contains("| CMAC SMC | ×3.04 | — | — | — | ≥ 200.0 mA |"), "{out}");
+        assert!(
+            out.contains("| CMAC SMC | ×3.04 | — | — | — | ≥ 200.0 mA |"),
+            "{out}"
+        );
         assert!(out.contains("cmac.r1 0.5000 → 0.6651"), "{out}");
     }
 
@@ -296,7 +302,10 @@ mod tests {
         let out = render(&two);
         assert_eq!(out.matches("| controller | circle |").count(), 1, "{out}");
         assert!(out.contains("| controller | seed 1 | seed 7 |"), "{out}");
-        assert!(out.contains("| CMAC SMC | 1.62 / 6.00 (2.00 star) | 9.50 / 6.00 (2.00 star) |"), "{out}");
+        assert!(
+            out.contains("| CMAC SMC | 1.62 / 6.00 (2.00 star) | 9.50 / 6.00 (2.00 star) |"),
+            "{out}"
+        );
     }
 
     #[test]

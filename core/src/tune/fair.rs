@@ -1,9 +1,10 @@
 //! The fair comparison (issue #16, item 6): every contender is tuned by the same
 //! optimiser with the same budget, seed, objective, training contours and plants, from the
-//! same base scenario; the two CMAC controllers over the identical free gains with
-//! identical bounds (they read the same `gains.cmac`, so they also start from the same
-//! point). Then each tuned scenario is scored on all four contours, those it was not
-//! trained on marked held-out.
+//! same base scenario; the three CMAC contenders (conventional, DFCMACSMC, and DFCMACSMC
+//! with the paper's association as written) over the identical free gains with identical
+//! bounds (they read the same `gains.cmac`, so they also start from the same point). Then
+//! each tuned scenario is scored on all four contours, those it was not trained on marked
+//! held-out.
 //!
 //! The ablation contender answers "is it the basis or the gain?": the conventional CMAC
 //! controller with *DFCMACSMC's tuned gains*, its learning rate r₁ scaled by the ratio of
@@ -17,6 +18,7 @@ use super::plants::PlantSet;
 use super::space::FreeParam;
 use super::spec::TuneSpec;
 use super::TuneError;
+use crate::cmac::Association;
 use crate::metrics::ScoringWindow;
 use crate::nurbs::ContourPreset;
 use crate::scenario::{ControllerKind, Scenario};
@@ -50,19 +52,28 @@ pub enum Contender {
     CmacSmc,
     /// DFCMACSMC (Gaussian basis, the 5 × 5 neighbourhood), tuned.
     Dfcmacsmc,
+    /// DFCMACSMC with the paper's association as written (eq. 12: one Gaussian-weighted
+    /// cell per layer, the binary network's cells), tuned.
+    DfcmacsmcActive,
     /// PID + FF, tuned.
     PidFf,
 }
 
 impl Contender {
     /// The tuned contenders, in table order.
-    pub const ALL: [Contender; 3] = [Contender::CmacSmc, Contender::Dfcmacsmc, Contender::PidFf];
+    pub const ALL: [Contender; 4] = [
+        Contender::CmacSmc,
+        Contender::Dfcmacsmc,
+        Contender::DfcmacsmcActive,
+        Contender::PidFf,
+    ];
 
     /// Identifier in JSON.
     pub fn id(self) -> &'static str {
         match self {
             Contender::CmacSmc => "cmac_smc",
             Contender::Dfcmacsmc => "dfcmacsmc",
+            Contender::DfcmacsmcActive => "dfcmacsmc_active",
             Contender::PidFf => "pid_ff",
         }
     }
@@ -72,6 +83,7 @@ impl Contender {
         match self {
             Contender::CmacSmc => "CMAC SMC",
             Contender::Dfcmacsmc => "DFCMACSMC",
+            Contender::DfcmacsmcActive => "DFCMACSMC, association as written",
             Contender::PidFf => "PID+FF",
         }
     }
@@ -80,7 +92,7 @@ impl Contender {
     pub fn controller(self) -> ControllerKind {
         match self {
             Contender::CmacSmc => ControllerKind::CmacSmc,
-            Contender::Dfcmacsmc => ControllerKind::Dfcmacsmc,
+            Contender::Dfcmacsmc | Contender::DfcmacsmcActive => ControllerKind::Dfcmacsmc,
             Contender::PidFf => ControllerKind::PidFf,
         }
     }
@@ -88,14 +100,19 @@ impl Contender {
     /// The paths it is tuned over.
     pub fn free_paths(self) -> &'static [&'static str] {
         match self {
-            Contender::CmacSmc | Contender::Dfcmacsmc => &CMAC_FREE,
+            Contender::CmacSmc | Contender::Dfcmacsmc | Contender::DfcmacsmcActive => &CMAC_FREE,
             Contender::PidFf => &PID_FREE,
         }
     }
 
-    /// `base` running this contender.
+    /// `base` running this contender (the CMAC contenders with their association).
     pub fn scenario(self, base: &Scenario) -> Scenario {
-        base.clone().with_controller(self.controller())
+        let mut s = base.clone().with_controller(self.controller());
+        s.gains.cmac.layout.association = match self {
+            Contender::DfcmacsmcActive => Association::Active,
+            _ => Association::Neighbourhood,
+        };
+        s
     }
 }
 
@@ -192,8 +209,14 @@ mod tests {
         let fair = FairSpec::default();
         let a = fair.tune_spec(Contender::CmacSmc, &base).unwrap();
         let b = fair.tune_spec(Contender::Dfcmacsmc, &base).unwrap();
+        let c = fair.tune_spec(Contender::DfcmacsmcActive, &base).unwrap();
         assert_eq!(a.free, b.free);
+        assert_eq!(a.free, c.free);
         assert_eq!(a.base.gains, b.base.gains);
+        let mut written = c.base.gains;
+        assert_eq!(written.cmac.layout.association, Association::Active);
+        written.cmac.layout.association = Association::Neighbourhood;
+        assert_eq!(written, b.base.gains);
         assert_eq!(a.budget, b.budget);
         assert_eq!(a.seed, b.seed);
         assert_eq!(a.base.controller, ControllerKind::CmacSmc);

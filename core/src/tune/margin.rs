@@ -209,13 +209,15 @@ mod tests {
     #[test]
     fn the_margin_brackets_the_first_doubling_of_the_error() {
         // PID+FF on the circle under backlash: the error grows with the play.
-        let s = short(presets::reproduction().with_controller(
-            crate::scenario::ControllerKind::PidFf,
-        ));
+        let s =
+            short(presets::reproduction().with_controller(crate::scenario::ControllerKind::PidFf));
         let m = margin(&s, &[], StopRule::default(), MarginAxis::Backlash);
         let f = m.fails.expect("0.2 A of play breaks PID+FF");
         // The bracket is tight after the bisection: 0.2 A / 8 / 2⁶.
-        assert!(f > m.passes && f - m.passes <= 0.2 / 8.0 / 64.0 + 1e-12, "{m:?}");
+        assert!(
+            f > m.passes && f - m.passes <= 0.2 / 8.0 / 64.0 + 1e-12,
+            "{m:?}"
+        );
         let ate0 = mean_ate(&s).unwrap();
         let at = |a: f64| mean_ate(&MarginAxis::Backlash.apply(&s, a));
         assert!(at(m.passes).unwrap() <= ATE_GROWTH * ate0, "{m:?}");

@@ -169,7 +169,9 @@ pub fn fair_table(
             .map_err(|e| InvalidInput(format!("{name}: {e}")))?;
         let mut tuner = Tuner::new(tspec.clone()).map_err(|e| InvalidInput(e.to_string()))?;
         let bar = progress_bar(spec.budget, &format!("{name}: {}", c.label()));
-        tuning::run_in_pool(&mut tuner, pool, |t| bar.set_position(t.evaluations() as u64));
+        tuning::run_in_pool(&mut tuner, pool, |t| {
+            bar.set_position(t.evaluations() as u64)
+        });
         bar.finish_and_clear();
         let first = tuner.history().first().map_or(f64::NAN, |p| p.best);
         let best = tuner.best().context("the tune evaluated nothing")?;
