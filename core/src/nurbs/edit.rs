@@ -1,51 +1,16 @@
-//! Editing a curve for the dashboard: insert, remove and move control points, set a
-//! weight. Every edit returns a new, validated curve.
+//! Editing a curve for the dashboard: remove and move control points, set a weight (adding
+//! one, by knot insertion, is in `insert`). Every edit returns a new, validated curve.
 
 use super::curve::Nurbs;
 use super::error::NurbsError;
-use super::limits::MAX_CONTROL_POINTS;
 use crate::Vec2;
 
 impl Nurbs {
-    /// Adds a control point midway between `points[after]` and `points[after + 1]` with the
-    /// mean of their weights (UI editor).
-    ///
-    /// Knot rule: every control point keeps its Greville parameter `ξ_i` of the current
-    /// knot vector, the new point gets `(ξ_after + ξ_after+1) / 2`, and the new knot vector
-    /// is rebuilt from these parameters by averaging (interior knot `j` = mean of
-    /// `ξ_j … ξ_{j+degree-1}`) with the same domain and clamped ends. The averaged interior
-    /// knots are strictly increasing, so the result is always valid (multiple knots of the
-    /// original, e.g. corners, become simple knots). The curve shape changes locally.
-    pub fn with_point_inserted(&self, after: usize) -> Result<Nurbs, NurbsError> {
-        let n = self.points().len();
-        if after + 1 >= n {
-            return Err(NurbsError::IndexOutOfRange {
-                index: after,
-                len: n,
-                what: "insert after needs a following point",
-            });
-        }
-        if n + 1 > MAX_CONTROL_POINTS {
-            return Err(NurbsError::TooManyPoints {
-                got: n + 1,
-                max: MAX_CONTROL_POINTS,
-            });
-        }
-        let mut xi = self.knot_vector().greville();
-        let mut points = self.points().to_vec();
-        let mut weights = self.weights().to_vec();
-        points.insert(after + 1, (points[after] + points[after + 1]) * 0.5);
-        weights.insert(after + 1, 0.5 * (weights[after] + weights[after + 1]));
-        xi.insert(after + 1, 0.5 * (xi[after] + xi[after + 1]));
-        let (a, b) = self.domain();
-        let knots = averaged_knots(self.degree(), &xi, a, b);
-        Nurbs::try_new(self.degree(), points, weights, knots)
-    }
-
     /// Removes `points[index]` (UI editor). Refuses with [`NurbsError::TooFewPoints`] if
-    /// fewer than `degree + 1` points would remain. Knots are rebuilt by the same Greville
-    /// averaging rule as [`Nurbs::with_point_inserted`] (the removed point's parameter is
-    /// dropped).
+    /// fewer than `degree + 1` points would remain. Every remaining point keeps its
+    /// Greville parameter and the knots are rebuilt from these by averaging (interior knot
+    /// `j` = mean of `ξ_j … ξ_{j+degree-1}`, same domain, clamped ends), so the result is
+    /// always valid; the shape changes locally (multiple knots become simple ones).
     pub fn with_point_removed(&self, index: usize) -> Result<Nurbs, NurbsError> {
         self.check_index(index, "remove")?;
         let n = self.points().len();

@@ -184,4 +184,24 @@ pub enum NurbsError {
         /// What the index was for.
         what: &'static str,
     },
+    /// A knot to insert is not strictly inside the domain.
+    #[error(
+        "a knot can only be inserted strictly inside the domain [{start}, {end}], not at {value}"
+    )]
+    KnotOutsideDomain {
+        /// The knot value given.
+        value: f64,
+        /// Start of the domain.
+        start: f64,
+        /// End of the domain.
+        end: f64,
+    },
+    /// A point to add on a polygon edge is not strictly between the edge's ends.
+    #[error(
+        "a point added on an edge must lie strictly between its ends, not at fraction {value}"
+    )]
+    EdgeFraction {
+        /// The fraction given.
+        value: f64,
+    },
 }

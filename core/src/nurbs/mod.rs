@@ -25,7 +25,8 @@
 //! The rules on the knots alone are those of [`KnotVector`], a type that can only hold a
 //! valid knot vector. Modules: `curve` (the curve and its serde form), `knots`, `basis`
 //! (basis functions), `eval` (point and derivatives), `closest` (closest point for the
-//! contour error), `length` (arc length), `edit` (the dashboard's edits), `contour_preset`
+//! contour error), `length` (arc length), `edit` and `insert` (the dashboard's edits; `insert` adds a point by Boehm's knot
+//! insertion, keeping the curve), `contour_preset`
 //! (the paper's four contours) and `error`.
 
 mod basis;
@@ -35,6 +36,7 @@ mod curve;
 mod edit;
 mod error;
 mod eval;
+mod insert;
 mod knots;
 mod length;
 mod limits;

@@ -30,6 +30,14 @@ fn line_points(n: usize) -> Vec<Vec2> {
         .collect()
 }
 
+/// `p` lies on the segment `a`–`b` (to rounding).
+fn on_segment(p: Vec2, a: Vec2, b: Vec2) -> bool {
+    let (ab, ap) = (b - a, p - a);
+    let t = ap.dot(&ab) / ab.norm_squared();
+    let cross = (ab.x * ap.y - ab.y * ap.x).abs();
+    (-1e-12..=1.0 + 1e-12).contains(&t) && cross <= 1e-12 * (1.0 + ab.norm_squared())
+}
+
 /// Interior knots of the presets and of `c`, for avoiding derivative jumps.
 fn near_knot(c: &Nurbs, u: f64, h: f64) -> bool {
     c.knots().iter().any(|k| (k - u).abs() < 3.0 * h)
@@ -750,7 +758,7 @@ fn editing_keeps_valid_curves() {
     let c = ContourPreset::Star.curve();
     let ins = c.with_point_inserted(5).unwrap();
     assert_eq!(ins.points().len(), 14);
-    assert_eq!(ins.points()[6], (c.points()[5] + c.points()[6]) * 0.5);
+    assert!(on_segment(ins.points()[6], c.points()[5], c.points()[6]));
     assert_eq!(ins.domain(), c.domain());
     let rem = c.with_point_removed(0).unwrap();
     assert_eq!(rem.points().len(), 12);
@@ -899,11 +907,18 @@ proptest! {
         let ins = c.with_point_inserted(after).unwrap();
         prop_assert_eq!(ins.points().len(), n + 1);
         prop_assert_eq!(ins.domain(), c.domain());
-        prop_assert_eq!(ins.points()[after + 1], (c.points()[after] + c.points()[after + 1]) * 0.5);
+        prop_assert!(on_segment(ins.points()[after + 1], c.points()[after], c.points()[after + 1]));
         prop_assert!(ins.to_spec().build().is_ok());
-        // And back down.
+        // The curve is unchanged (knot insertion), relative to its size.
+        let size = c.points().iter().map(|p| p.norm()).fold(1.0, f64::max);
+        let (a, b) = c.domain();
+        for i in 0..=200 {
+            let u = a + (b - a) * i as f64 / 200.0;
+            prop_assert!((ins.point(u) - c.point(u)).norm() < 1e-12 * size);
+        }
+        // And back down to as many points.
         let back = ins.with_point_removed(after + 1).unwrap();
-        prop_assert_eq!(back.points(), c.points());
+        prop_assert_eq!(back.points().len(), n);
     }
 
     #[test]
