@@ -19,19 +19,34 @@ pub const LIMIT: f64 = contour::PER_METRE;
 pub const MAX_WEIGHT: f64 = 100.0;
 
 impl AppState {
-    /// Move point `i` of the scenario's contour to `(x, y)` in [`contour::UNIT`] (clamped
-    /// to ±[`LIMIT`]).
+    /// Move point `i` of the scenario's contour to `(x, y)` in [`contour::UNIT`]. A
+    /// position beyond ±[`LIMIT`] is refused (the status line says so), not clamped.
     pub fn move_point(&self, i: usize, x: f64, y: f64) -> bool {
-        let (x, y) = (
-            x.clamp(-LIMIT, LIMIT) / contour::PER_METRE,
-            y.clamp(-LIMIT, LIMIT) / contour::PER_METRE,
-        );
+        if x.abs() > LIMIT || y.abs() > LIMIT {
+            self.say(format!(
+                "A control point must stay within ±{LIMIT} {}; it was not moved there.",
+                contour::UNIT
+            ));
+            return false;
+        }
+        let (x, y) = (x / contour::PER_METRE, y / contour::PER_METRE);
         self.edit_curve(|c| c.with_point_moved(i, Vec2::new(x, y)))
     }
 
-    /// Insert a point after `i` (midway to the next); it becomes the selection.
+    /// Insert a point on the polygon edge after `i` by knot insertion (the curve does not
+    /// change); it becomes the selection.
     pub fn insert_point_after(&self, i: usize) -> bool {
         let ok = self.edit_curve(|c| c.with_point_inserted(i));
+        if ok {
+            self.view.selected_point.set(Some(i + 1));
+        }
+        ok
+    }
+
+    /// Insert a point on the polygon edge from point `i` to point `i + 1`, at `fraction` of
+    /// its length, by knot insertion (the curve does not change); it becomes the selection.
+    pub fn insert_point_on_edge(&self, i: usize, fraction: f64) -> bool {
+        let ok = self.edit_curve(|c| c.with_point_inserted_on_edge(i, fraction));
         if ok {
             self.view.selected_point.set(Some(i + 1));
         }

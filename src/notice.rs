@@ -20,4 +20,18 @@ pub struct Notice {
     pub kind: NoticeKind,
     /// What happened and what the page did about it.
     pub text: String,
+    /// The `localStorage` key of text the user may want back (an unreadable saved
+    /// scenario kept aside); the banner offers to export it.
+    pub kept_as: Option<String>,
+}
+
+impl Notice {
+    /// A message with nothing to export.
+    pub fn new(kind: NoticeKind, text: String) -> Notice {
+        Notice {
+            kind,
+            text,
+            kept_as: None,
+        }
+    }
 }

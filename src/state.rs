@@ -56,7 +56,7 @@ pub struct RunProgress {
 pub struct Messages {
     /// The error banner.
     pub notice: RwSignal<Option<Notice>>,
-    /// A short status line (clamped values, copied links): polite, not an error.
+    /// A short status line (copied links, undo): polite, not an error.
     pub status: RwSignal<Option<String>>,
 }
 
@@ -182,27 +182,29 @@ impl AppState {
     /// Apply `change` to a copy of the scenario; if it succeeds and the result validates,
     /// it becomes the scenario. Otherwise the banner says why and nothing changes.
     pub fn edit(&self, change: impl FnOnce(&mut Scenario) -> Result<(), String>) -> bool {
-        let mut next = self.scenario.get_untracked();
-        if let Err(msg) = change(&mut next) {
-            self.report(
-                NoticeKind::Edit,
-                format!("{msg}. The edit was not applied."),
-            );
-            return false;
-        }
-        match next.validate() {
-            Ok(()) => {
-                self.commit(next, Some(Change::Edit));
-                true
-            }
-            Err(e) => {
+        match self.try_edit(change) {
+            Ok(()) => true,
+            Err(msg) => {
                 self.report(
                     NoticeKind::Edit,
-                    format!("{e}. The edit was not applied; the last good scenario is kept."),
+                    format!("{msg}. The edit was not applied; the last good scenario is kept."),
                 );
                 false
             }
         }
+    }
+
+    /// [`AppState::edit`] without the banner: why the edit was refused, for the caller to
+    /// show (a field shows it under itself).
+    pub fn try_edit(
+        &self,
+        change: impl FnOnce(&mut Scenario) -> Result<(), String>,
+    ) -> Result<(), String> {
+        let mut next = self.scenario.get_untracked();
+        change(&mut next)?;
+        next.validate().map_err(|e| e.to_string())?;
+        self.commit(next, Some(Change::Edit));
+        Ok(())
     }
 
     /// Edit the contour through one of the `Nurbs` editing methods (knots stay valid).
@@ -404,7 +406,7 @@ impl AppState {
 
     /// Show `text` in the error banner.
     pub fn report(&self, kind: NoticeKind, text: String) {
-        self.messages.notice.set(Some(Notice { kind, text }));
+        self.messages.notice.set(Some(Notice::new(kind, text)));
     }
 
     /// Restore the undo history that a reload of this tab kept ([`AppState::keep_history`]),

@@ -203,17 +203,22 @@ fn time_window_zoom_and_pan_stay_in_the_run() {
     assert!(full.zoom(10.0, 1.0, full).covers(full));
 }
 
+/// The opening scenario, an unreadable saved one being "moved" to `aside`.
+fn resolve(link: Option<&str>, stored: Option<&str>) -> Startup {
+    startup::resolve_startup(link, stored, |_| storage::KeptAside::Moved("aside".into()))
+}
+
 #[wasm_bindgen_test]
 fn startup_prefers_a_valid_link_then_storage_then_default() {
     let stored = presets::for_contour(ContourPreset::Heart);
     let linked = presets::for_contour(ContourPreset::Star);
     let json = stored.to_json();
 
-    let s = startup::resolve_startup(Some(&linked.to_token()), Some(&json));
+    let s = resolve(Some(&linked.to_token()), Some(&json));
     assert_eq!(s.scenario, linked);
     assert!(s.notice.is_none());
 
-    let s = startup::resolve_startup(Some("xy1.%%%not-base64"), Some(&json));
+    let s = resolve(Some("xy1.%%%not-base64"), Some(&json));
     assert_eq!(
         s.scenario, stored,
         "a bad link falls back to the saved scenario"
@@ -223,15 +228,18 @@ fn startup_prefers_a_valid_link_then_storage_then_default() {
     assert!(n.text.contains("base64"), "{}", n.text);
     assert!(n.text.contains("last saved"), "{}", n.text);
 
-    let s = startup::resolve_startup(Some("xy9.AAAA"), None);
+    let s = resolve(Some("xy9.AAAA"), None);
     assert_eq!(s.scenario, startup::default_scenario());
     assert!(s.notice.expect("reported").text.contains("version"));
 
-    let s = startup::resolve_startup(None, Some("{ not json"));
+    let s = resolve(None, Some("{ not json"));
     assert_eq!(s.scenario, startup::default_scenario());
-    assert_eq!(s.notice.expect("reported").kind, NoticeKind::Storage);
+    let n = s.notice.expect("reported");
+    assert_eq!(n.kind, NoticeKind::Storage);
+    assert_eq!(n.kept_as.as_deref(), Some("aside"));
+    assert!(n.text.contains("“aside”"), "{}", n.text);
 
-    let s = startup::resolve_startup(None, None);
+    let s = resolve(None, None);
     assert_eq!(s.scenario, startup::default_scenario());
     assert!(s.notice.is_none());
 }
@@ -252,7 +260,7 @@ fn hostile_tokens_name_their_problem() {
         ("xy1.".to_string() + "A".repeat(20).as_str(), "token"),
     ];
     for (token, needle) in cases {
-        let s = startup::resolve_startup(Some(&token), None);
+        let s = resolve(Some(&token), None);
         assert_eq!(s.scenario, startup::default_scenario());
         let text = s.notice.expect("reported").text;
         assert!(text.contains(needle), "{needle:?} in {text:?}");
@@ -426,7 +434,7 @@ async fn the_metrics_panel_keeps_the_last_indices_until_a_run_is_scored() {
     let shared: std::rc::Rc<std::cell::Cell<Option<state::AppState>>> = Default::default();
     let out = shared.clone();
     let handle = leptos::mount::mount_to(host.clone(), move || {
-        let st = state::AppState::new(startup::resolve_startup(None, None));
+        let st = state::AppState::new(resolve(None, None));
         provide_context(st);
         out.set(Some(st));
         view! { <xytune_web::components::metrics_panel::MetricsPanel /> }
@@ -516,38 +524,63 @@ async fn bad_token_shows_the_banner_and_keeps_the_default() {
 }
 
 #[wasm_bindgen_test]
-async fn invalid_edit_shows_banner_and_keeps_the_last_good_scenario() {
+async fn invalid_edit_is_refused_under_its_field_and_keeps_the_last_good_scenario() {
     clean_environment(None);
     let app = mount_app().await;
     let before = app.text("metric-ate");
     let c1 = app.input("field-gains.cmac.c1").value();
     app.change("field-gains.cmac.c1", "NaN");
     sleep(40).await;
-    let banner = app.text("error-banner");
-    assert!(banner.contains("gains.cmac.c1"), "{banner}");
-    assert!(banner.contains("not a finite number"), "{banner}");
+    let msg = app.text("msg-gains.cmac.c1");
+    assert!(msg.contains("Surface slope c₁"), "{msg}");
+    assert!(msg.contains("not a finite number"), "{msg}");
+    assert_eq!(
+        app.input("field-gains.cmac.c1").value(),
+        "NaN",
+        "what was typed stays"
+    );
+    assert_eq!(
+        app.input("field-gains.cmac.c1")
+            .get_attribute("aria-invalid")
+            .as_deref(),
+        Some("true")
+    );
+    assert!(
+        app.find("error-banner").is_none(),
+        "no banner: the message is at the field"
+    );
     assert_eq!(app.text("metric-ate"), before, "the run did not change");
-    // A relation only the core checks: stiction below Coulomb friction.
+    // A relation only the core checks: stiction below Coulomb friction, in the row's words.
     app.change("field-plant.x.stiction", "0.01");
     sleep(40).await;
-    assert!(app.text("error-banner").contains("plant.x.stiction"));
-    // A valid edit clears the edit error and re-runs.
+    let msg = app.text("msg-plant.x.stiction");
+    assert!(msg.contains("X axis: Static friction F_s"), "{msg}");
+    // A valid edit clears the message and re-runs.
     app.change("field-gains.cmac.c1", "150");
     sleep(60).await;
-    assert!(app.find("error-banner").is_none());
+    assert!(app.text("msg-gains.cmac.c1").starts_with("valid "));
+    assert_eq!(
+        app.input("field-gains.cmac.c1")
+            .get_attribute("aria-invalid")
+            .as_deref(),
+        Some("false")
+    );
     assert_ne!(app.input("field-gains.cmac.c1").value(), c1);
     assert_ne!(app.text("metric-ate"), before);
 }
 
 #[wasm_bindgen_test]
-async fn out_of_range_values_are_clamped() {
+async fn out_of_range_values_are_refused_not_clamped() {
     clean_environment(None);
     let app = mount_app().await;
+    let before = app.text("metric-ate");
     app.change("field-plant.mismatch.mass", "50");
     sleep(40).await;
-    assert_eq!(app.input("field-plant.mismatch.mass").value(), "10");
-    assert!(app.text("status").contains("clamped"));
-    assert!(app.find("error-banner").is_none());
+    assert_eq!(app.input("field-plant.mismatch.mass").value(), "50");
+    let msg = app.text("msg-plant.mismatch.mass");
+    assert!(msg.starts_with("Mass mismatch must be at most"), "{msg}");
+    assert!(!app.text("status").contains("clamped"));
+    assert_eq!(app.text("metric-ate"), before);
 }
 
 #[wasm_bindgen_test]
@@ -580,7 +613,8 @@ async fn keyboard_moves_inserts_and_removes_points() {
     assert_eq!(app.text("point-count"), "6 control points");
     app.change("point-weight", "-1");
     sleep(30).await;
-    assert!(app.text("error-banner").contains("weights"));
+    assert_eq!(app.text("point-msg"), "weight must be greater than 0");
+    assert_eq!(app.input("point-weight").value(), "-1");
 }
 
 #[wasm_bindgen_test]

@@ -7,6 +7,7 @@ use leptos::prelude::*;
 
 use crate::notice::NoticeKind;
 use crate::state::AppState;
+use crate::{io, storage};
 
 fn kind_id(k: NoticeKind) -> &'static str {
     match k {
@@ -17,10 +18,30 @@ fn kind_id(k: NoticeKind) -> &'static str {
     }
 }
 
-/// The banner; absent when there is nothing to report.
+/// Offer the text under `key` of `localStorage` as a download.
+fn export_kept(st: AppState, key: &str) {
+    let Some(text) = storage::load_key(key) else {
+        st.say(format!("Nothing is stored under “{key}” any more."));
+        return;
+    };
+    let name = format!("{key}.txt");
+    match io::download_text(&name, "text/plain", &text) {
+        Ok(()) => st.say(format!("“{key}” exported as {name}.")),
+        Err(e) => st.say(format!("“{key}” could not be exported: {e}")),
+    }
+}
+
+/// The banner; absent when there is nothing to report. Escape closes it (unless a field
+/// takes the Escape first, to put its value back).
 #[component]
 pub fn ErrorBanner() -> impl IntoView {
     let st = expect_context::<AppState>();
+    let escape = window_event_listener(leptos::ev::keydown, move |ev| {
+        if ev.key() == "Escape" && st.messages.notice.get_untracked().is_some() {
+            st.messages.notice.set(None);
+        }
+    });
+    on_cleanup(move || escape.remove());
     view! {
         <div class="banner-slot">
             {move || {
@@ -36,11 +57,23 @@ pub fn ErrorBanner() -> impl IntoView {
                             >
                                 <span class="banner-icon" aria-hidden="true">"!"</span>
                                 <p class="banner-text">{n.text}</p>
+                                {n.kept_as.map(|key| {
+                                    view! {
+                                        <button
+                                            type="button"
+                                            class="banner-action"
+                                            data-testid="export-kept"
+                                            on:click=move |_| export_kept(st, &key)
+                                        >
+                                            "Export it as text"
+                                        </button>
+                                    }
+                                })}
                                 <button
                                     type="button"
                                     class="ghost banner-close"
                                     data-testid="dismiss-error"
-                                    aria-label="Dismiss the message"
+                                    aria-label="Dismiss the message (Escape)"
                                     on:click=move |_| st.messages.notice.set(None)
                                 >
                                     "✕"
@@ -53,7 +86,7 @@ pub fn ErrorBanner() -> impl IntoView {
     }
 }
 
-/// Transient, non-error messages ("link copied", "value clamped").
+/// Transient, non-error messages ("link copied", "undone").
 #[component]
 pub fn StatusLine() -> impl IntoView {
     let st = expect_context::<AppState>();

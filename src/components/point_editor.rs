@@ -4,8 +4,8 @@
 use leptos::prelude::*;
 
 use crate::contour_edits::{LIMIT, MAX_WEIGHT, NUDGE};
-use crate::fields::{format_number, parse_number};
-use crate::notice::NoticeKind;
+use crate::fields::format_number;
+use crate::fields::typed::parse_number;
 use crate::plots::contour::{PER_METRE, UNIT};
 use crate::state::AppState;
 
@@ -26,23 +26,32 @@ pub fn PointEditor() -> impl IntoView {
             ))
         })
     });
-    let bad = move |what: &str, msg: String| {
-        st.report(
-            NoticeKind::Edit,
-            format!("{what}: {msg}. The edit was not applied; the last good scenario is kept."),
-        );
-    };
+    // Why the last value typed in input 0 (x), 1 (y) or 2 (weight) was refused; the
+    // input keeps the text, marked, and the point keeps its last valid value.
+    let error = RwSignal::new(None::<(usize, String)>);
+    Effect::new(move |prev: Option<()>| {
+        point.track();
+        if prev.is_some() {
+            error.set(None);
+        }
+    });
+    let refuse = move |input: usize, msg: String| error.set(Some((input, msg)));
+    let invalid = move |input: usize| error.with(|e| e.as_ref().is_some_and(|e| e.0 == input));
     let set_coord = move |axis: usize, text: String| {
         let Some((i, x, y, _)) = point.get_untracked() else {
             return;
         };
-        let key = format!("contour.points[{i}][{axis}]");
+        let name = if axis == 0 { "x" } else { "y" };
         match parse_number(&text) {
-            Err(e) => bad(&key, e),
-            Ok(v) if v.abs() > LIMIT => bad(&key, format!("{v} {UNIT} is beyond ±{LIMIT} {UNIT}")),
+            Err(e) => refuse(axis, format!("{name}: {e}")),
+            Ok(v) if v.abs() > LIMIT => {
+                refuse(axis, format!("{name} must be within ±{LIMIT} {UNIT}"))
+            }
             Ok(v) => {
                 let (nx, ny) = if axis == 0 { (v, y) } else { (x, v) };
-                st.move_point(i, nx, ny);
+                if st.move_point(i, nx, ny) {
+                    error.set(None);
+                }
             }
         }
     };
@@ -50,18 +59,18 @@ pub fn PointEditor() -> impl IntoView {
         let Some((i, ..)) = point.get_untracked() else {
             return;
         };
-        let key = format!("contour.weights[{i}]");
         match parse_number(&text) {
-            Err(e) => bad(&key, e),
-            Ok(w) if w <= 0.0 || w > MAX_WEIGHT => bad(
-                &key,
-                format!("{w} must be positive and at most {MAX_WEIGHT}"),
-            ),
+            Err(e) => refuse(2, format!("weight: {e}")),
+            Ok(w) if w <= 0.0 => refuse(2, "weight must be greater than 0".into()),
+            Ok(w) if w > MAX_WEIGHT => refuse(2, format!("weight must be at most {MAX_WEIGHT}")),
             Ok(w) => {
-                st.set_point_weight(i, w);
+                if st.set_point_weight(i, w) {
+                    error.set(None);
+                }
             }
         }
     };
+    let hint = format!("valid: x and y within ±{LIMIT} {UNIT}; weight more than 0 to {MAX_WEIGHT}");
     let nudge = move |dx: f64, dy: f64| {
         if let Some((i, x, y, _)) = point.get_untracked() {
             st.move_point(i, x + dx, y + dy);
@@ -107,6 +116,8 @@ pub fn PointEditor() -> impl IntoView {
                         type="text"
                         inputmode="decimal"
                         data-testid="point-x"
+                        aria-describedby="point-msg"
+                        aria-invalid=move || invalid(0).to_string()
                         disabled=move || point.get().is_none()
                         prop:value=move || point.get().map(|p| format_number(p.1)).unwrap_or_default()
                         on:change=move |ev| set_coord(0, event_target_value(&ev))
@@ -118,6 +129,8 @@ pub fn PointEditor() -> impl IntoView {
                         type="text"
                         inputmode="decimal"
                         data-testid="point-y"
+                        aria-describedby="point-msg"
+                        aria-invalid=move || invalid(1).to_string()
                         disabled=move || point.get().is_none()
                         prop:value=move || point.get().map(|p| format_number(p.2)).unwrap_or_default()
                         on:change=move |ev| set_coord(1, event_target_value(&ev))
@@ -129,12 +142,23 @@ pub fn PointEditor() -> impl IntoView {
                         type="text"
                         inputmode="decimal"
                         data-testid="point-weight"
+                        aria-describedby="point-msg"
+                        aria-invalid=move || invalid(2).to_string()
                         disabled=move || point.get().is_none()
                         prop:value=move || point.get().map(|p| format_number(p.3)).unwrap_or_default()
                         on:change=move |ev| set_weight(event_target_value(&ev))
                     />
                 </label>
             </div>
+            <small
+                id="point-msg"
+                class="hint field-msg"
+                class:error=move || error.with(Option::is_some)
+                aria-live="polite"
+                data-testid="point-msg"
+            >
+                {move || error.get().map(|e| e.1).unwrap_or_else(|| hint.clone())}
+            </small>
             <div class="button-row">
                 <button
                     type="button"
@@ -142,7 +166,7 @@ pub fn PointEditor() -> impl IntoView {
                     disabled=move || {
                         point.get().is_none_or(|p| p.0 + 1 >= count.get())
                     }
-                    title="Add a point midway to the next one"
+                    title="Add a point on the edge to the next one; the curve keeps its shape"
                     on:click=move |_| {
                         if let Some((i, ..)) = point.get_untracked() {
                             st.insert_point_after(i);

@@ -28,11 +28,24 @@ pub fn TimeLawEditor() -> impl IntoView {
         st.edit(|s| {
             let length = plan.get_untracked().map(|p| p.1).unwrap_or(0.15);
             s.time_law = match (v.as_str(), &s.time_law) {
-                ("feedrate", TimeLaw::Paper { period }) => TimeLaw::Feedrate {
-                    feed: (length / period.max(1e-3)).clamp(1e-4, 10.0),
-                    accel: 0.2,
-                    jerk: 5.0,
-                },
+                ("feedrate", TimeLaw::Paper { period }) => {
+                    // The new law starts at the old one's mean speed, or, said aloud, at
+                    // the nearest feed the range allows.
+                    let mean = length / period.max(1e-3);
+                    let feed = mean.clamp(1e-4, 10.0);
+                    if feed != mean {
+                        st.say(format!(
+                            "The feed starts at {} mm/s, the valid value nearest the paper law's mean speed of {} mm/s.",
+                            crate::fields::format_number(feed * 1e3),
+                            crate::fields::format_number(mean * 1e3)
+                        ));
+                    }
+                    TimeLaw::Feedrate {
+                        feed,
+                        accel: 0.2,
+                        jerk: 5.0,
+                    }
+                }
                 ("paper", TimeLaw::Feedrate { .. }) => TimeLaw::Paper { period: s.duration },
                 _ => return Ok(()),
             };

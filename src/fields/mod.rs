@@ -8,6 +8,8 @@ use xytune_core::ranges::{self, FieldRange};
 use xytune_core::scenario::Scenario;
 use xytune_core::timelaw::TimeLaw;
 
+pub mod typed;
+
 /// One editable number of a [`Scenario`].
 #[derive(Debug, Clone, Copy)]
 pub struct Field {
@@ -85,24 +87,6 @@ pub fn round_sig(v: f64, digits: i32) -> f64 {
     (v * p).round() / p
 }
 
-/// What committing a typed value gives.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Committed {
-    /// The value as typed, SI.
-    Exact(f64),
-    /// The typed value was outside the valid range and was clamped to this SI value.
-    Clamped(f64),
-}
-
-impl Committed {
-    /// The SI value.
-    pub fn value(self) -> f64 {
-        match self {
-            Committed::Exact(v) | Committed::Clamped(v) => v,
-        }
-    }
-}
-
 impl Field {
     /// A field with its key and valid range from the core's range table.
     const fn new(
@@ -120,7 +104,7 @@ impl Field {
             scale,
             min: range.min.value,
             // No field has a finite open upper bound (a test checks); an unbounded side is
-            // the largest finite number, which committing clamps to.
+            // the largest finite number.
             max: if range.max.value < f64::MAX {
                 range.max.value
             } else {
@@ -152,59 +136,6 @@ impl Field {
     /// The value in display units.
     pub fn display_value(&self, s: &Scenario) -> f64 {
         (self.get)(s) / self.scale
-    }
-
-    /// The valid range in display units, as text for the hint under the input.
-    pub fn range_text(&self) -> String {
-        let lo = format_number(self.min / self.scale);
-        let hi = if self.max >= 1e300 {
-            "∞".to_string()
-        } else {
-            format_number(self.max / self.scale)
-        };
-        let open = if self.min_exclusive { "(" } else { "[" };
-        format!("{open}{lo}, {hi}]")
-    }
-
-    /// Parse text typed in display units, check it and clamp it into the valid range.
-    /// Errors name the field and say what is wrong.
-    pub fn commit(&self, text: &str) -> Result<Committed, String> {
-        let v = parse_number(text).map_err(|m| format!("{}: {m}", self.key))?;
-        let si = if self.integer { v.round() } else { v } * self.scale;
-        if !si.is_finite() {
-            return Err(format!("{}: {text:?} is too large", self.key));
-        }
-        if self.min_exclusive && si <= self.min {
-            return Err(format!(
-                "{}: {} {} must be greater than {} {}",
-                self.key,
-                format_number(v),
-                self.unit,
-                format_number(self.min / self.scale),
-                self.unit
-            ));
-        }
-        if si < self.min {
-            Ok(Committed::Clamped(self.min))
-        } else if si > self.max {
-            Ok(Committed::Clamped(self.max))
-        } else {
-            Ok(Committed::Exact(si))
-        }
-    }
-}
-
-/// Parse a number typed by a person: decimal or exponent notation, `,` accepted as the
-/// decimal mark; NaN and infinities are refused.
-pub fn parse_number(text: &str) -> Result<f64, String> {
-    let t = text.trim().replace(',', ".").replace('−', "-");
-    if t.is_empty() {
-        return Err("the field is empty; type a number".into());
-    }
-    match t.parse::<f64>() {
-        Ok(v) if v.is_finite() => Ok(v),
-        Ok(_) => Err(format!("{:?} is not a finite number", text.trim())),
-        Err(_) => Err(format!("{:?} is not a number", text.trim())),
     }
 }
 

@@ -1,24 +1,124 @@
 //! Unit tests of `fields`.
 
-#![allow(clippy::unwrap_used)]
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use super::typed::parse_number;
 use super::*;
 use xytune_core::presets;
 
 #[test]
 fn parse_and_format() {
-    assert_eq!(parse_number(" 1,5 ").unwrap(), 1.5);
+    assert_eq!(parse_number(" 1.5 ").unwrap(), 1.5);
     assert_eq!(parse_number("2e-3").unwrap(), 0.002);
-    assert!(parse_number("NaN").is_err());
-    assert!(parse_number("inf").is_err());
-    assert!(parse_number("abc").is_err());
-    assert!(parse_number("").is_err());
+    assert_eq!(parse_number("-.5").unwrap(), -0.5);
+    assert_eq!(parse_number("+3.").unwrap(), 3.0);
+    assert_eq!(parse_number("−7E+2").unwrap(), -700.0);
     assert_eq!(format_number(0.5), "0.5");
     assert_eq!(format_number(20_000.0), "20000");
     assert_eq!(format_number(1.0 / 3.0), "0.333333");
     assert_eq!(format_number(1e-7), "1e-7");
 }
 
+#[test]
+fn ambiguous_and_non_numbers_are_refused() {
+    for (text, why) in [
+        ("1,000", "comma"),
+        ("1,5", "comma"),
+        ("1 000", "separator"),
+        ("1\u{202f}000", "separator"),
+        ("1_000", "separator"),
+        ("1.2.3", "not a number"),
+        ("", "empty"),
+        ("   ", "empty"),
+        ("NaN", "not a finite number"),
+        ("-nan", "not a finite number"),
+        ("inf", "not a finite number"),
+        ("-Infinity", "not a finite number"),
+        ("1e400", "too large"),
+        ("abc", "not a number"),
+        ("0x10", "not a number"),
+        ("1e", "not a number"),
+        ("e5", "not a number"),
+        (".", "not a number"),
+        ("--1", "not a number"),
+        ("5m", "not a number"),
+    ] {
+        let e = parse_number(text).expect_err(text);
+        assert!(e.contains(why), "{text:?}: {e}");
+    }
+}
+
+#[test]
+fn out_of_range_values_are_refused_in_the_labels_words() {
+    let c1 = CMAC[0];
+    assert_eq!(c1.check("60").unwrap(), 60.0);
+    assert_eq!(
+        c1.check("-5").unwrap_err(),
+        "Surface slope c₁ must be at least 0 1/s"
+    );
+    assert_eq!(
+        c1.check("1e12").unwrap_err(),
+        format!(
+            "Surface slope c₁ must be at most {} 1/s",
+            format_number(c1.max)
+        )
+    );
+    assert_eq!(
+        c1.check("NaN").unwrap_err(),
+        "Surface slope c₁: “NaN” is not a finite number"
+    );
+    let kp = PID_X[0];
+    let e = kp.check("1,000").unwrap_err();
+    assert!(e.starts_with("Kp: “1,000” has a comma"), "{e}");
+    let ff1 = PID_X[3];
+    let e = ff1.check("-5000").unwrap_err();
+    assert!(e.starts_with("Velocity FF1 must be at least -"), "{e}");
+    let mass = AXIS_X[1];
+    assert_eq!(mass.check("3").unwrap(), 3e-3);
+    assert_eq!(
+        mass.check("0").unwrap_err(),
+        "Moving mass M must be greater than 0 g"
+    );
+    let layers = CMAC[5];
+    assert_eq!(
+        layers.check("1.5").unwrap_err(),
+        "Layers must be a whole number"
+    );
+    assert_eq!(layers.check("4").unwrap(), 4.0);
+    // The error range's bounds typed in µm are the bounds, despite 1e-6 rounding.
+    let e_range = CMAC[3];
+    let hi = format_number(e_range.max / e_range.scale);
+    assert_eq!(e_range.check(&hi).unwrap(), e_range.max, "{hi}");
+}
+
+#[test]
+fn every_fields_bounds_as_shown_are_accepted_and_beyond_refused() {
+    for f in all() {
+        let lo = f.min / f.scale;
+        if f.min_exclusive {
+            assert!(f.check(&format_number(lo)).is_err(), "{}", f.key);
+        } else {
+            assert_eq!(f.check(&format_number(lo)), Ok(f.min), "{}", f.key);
+            let below = lo - lo.abs().max(1.0);
+            assert!(f.check(&format!("{below:e}")).is_err(), "{} {below}", f.key);
+        }
+        if f.max < 1e300 {
+            let hi = f.max / f.scale;
+            let text = format_number(hi);
+            // format_number keeps 6 significant digits; use the bound itself if exact.
+            if parse_number(&text).unwrap() == hi {
+                assert_eq!(f.check(&text), Ok(f.max), "{}", f.key);
+            }
+            let above = hi + hi.abs().max(1.0);
+            assert!(f.check(&format!("{above:e}")).is_err(), "{} {above}", f.key);
+        }
+        assert!(!f.range_hint().is_empty());
+    }
+    assert_eq!(
+        AXIS_X[1].range_hint(),
+        format!("more than 0 to {} g", format_number(AXIS_X[1].max / 1e-3))
+    );
+}
 #[test]
 fn sliders_round_trip() {
     let sl = Slider {
@@ -35,17 +135,6 @@ fn sliders_round_trip() {
         "zero sits at the left end of a log slider"
     );
     assert_eq!(round_sig(123.456, 3), 123.0);
-}
-
-#[test]
-fn commit_clamps_and_refuses() {
-    let c1 = CMAC[0];
-    assert_eq!(c1.commit("60").unwrap(), Committed::Exact(60.0));
-    assert_eq!(c1.commit("-5").unwrap(), Committed::Clamped(0.0));
-    assert!(c1.commit("NaN").unwrap_err().contains("gains.cmac.c1"));
-    let mass = AXIS_X[1];
-    assert_eq!(mass.commit("3").unwrap(), Committed::Exact(3e-3));
-    assert!(mass.commit("0").is_err(), "mass must be > 0");
 }
 
 #[test]

@@ -1,12 +1,13 @@
-//! A numeric input for one scenario field: display unit, valid range, clamping, a slider
-//! where it helps, ArrowUp/ArrowDown steps. Bad input shows the error banner and leaves
-//! the scenario untouched.
+//! A numeric input for one scenario field: display unit, valid range shown under it, a
+//! slider where it helps, ArrowUp/ArrowDown steps. Typed text is read strictly
+//! ([`Field::check`]); refused text stays in the input, marked invalid, with the reason
+//! under it in the field's own words, and the scenario keeps its last valid value. Nothing
+//! is clamped. Escape in the input puts the current value back.
 
 use leptos::html;
 use leptos::prelude::*;
 
-use crate::fields::{format_number, Committed, Field, Slider};
-use crate::notice::NoticeKind;
+use crate::fields::{format_number, Field, Slider};
 use crate::state::AppState;
 
 /// One step of ArrowUp/ArrowDown for `field` at display value `v`.
@@ -25,22 +26,51 @@ fn step_of(field: &Field, v: f64) -> f64 {
     }
 }
 
+/// The message of a refused edit of `field`, in its label's words: the core names the
+/// field by its path, which the label replaces.
+fn refusal(field: &Field, core_message: &str) -> String {
+    match core_message
+        .strip_prefix(field.key)
+        .and_then(|m| m.strip_prefix(": "))
+    {
+        Some(m) => format!("{}: {m}", field.label),
+        None => format!("{}: not applied, {core_message}", field.label),
+    }
+}
+
+/// The id of the message line under `field`'s input (hint, or why a value was refused).
+pub fn message_id(field: &Field) -> String {
+    format!("f-{}-msg", field.key.replace('.', "-"))
+}
+
 /// The input of `field`. `compact` drops the visible label (tables of X/Y pairs) and uses
-/// `label` as its accessible name instead.
+/// `label` as its accessible name instead; a compact field shows its message in `error`,
+/// which its table draws under the row as the element `described_by`.
 #[component]
 pub fn NumberField(
     field: Field,
     #[prop(optional)] compact: bool,
     #[prop(optional, into)] label: Option<String>,
     #[prop(optional, into)] hidden: Option<Signal<bool>>,
+    #[prop(optional)] error: Option<RwSignal<Option<String>>>,
+    #[prop(optional, into)] described_by: Option<String>,
 ) -> impl IntoView {
     let st = expect_context::<AppState>();
     let id = format!("f-{}", field.key.replace('.', "-"));
-    let hint_id = format!("{id}-hint");
+    let msg_id = described_by.unwrap_or_else(|| message_id(&field));
     let input_ref = NodeRef::<html::Input>::new();
-    let invalid = RwSignal::new(false);
+    let error = error.unwrap_or_else(|| RwSignal::new(None));
+    let invalid = move || error.with(Option::is_some);
     let value = Memo::new(move |_| st.scenario.with(|s| field.display_value(s)));
     let hidden = move || hidden.map(|h| h.get()).unwrap_or(false);
+    // A new value from elsewhere (undo, a preset, a link) replaces refused text.
+    Effect::new(move |prev: Option<f64>| {
+        let v = value.get();
+        if prev.is_some() {
+            error.set(None);
+        }
+        v
+    });
 
     let show_current = move || {
         if let Some(el) = input_ref.get_untracked() {
@@ -48,31 +78,24 @@ pub fn NumberField(
         }
     };
     let apply = move |si: f64| -> bool {
-        let ok = st.edit(|s| {
+        match st.try_edit(|s| {
             (field.set)(s, si);
             Ok(())
-        });
-        invalid.set(!ok);
-        ok
-    };
-    let commit = move |raw: String| match field.commit(&raw) {
-        Err(msg) => {
-            invalid.set(true);
-            st.report(
-                NoticeKind::Edit,
-                format!("{msg}. The edit was not applied; the last good scenario is kept."),
-            );
+        }) {
+            Ok(()) => {
+                error.set(None);
+                true
+            }
+            Err(e) => {
+                error.set(Some(refusal(&field, &e)));
+                false
+            }
         }
-        Ok(c) => {
-            if apply(c.value()) {
-                if let Committed::Clamped(v) = c {
-                    st.say(format!(
-                        "{} was clamped to the valid range: {} {}",
-                        field.label,
-                        format_number(v / field.scale),
-                        field.unit
-                    ));
-                }
+    };
+    let commit = move |raw: String| match field.check(&raw) {
+        Err(msg) => error.set(Some(msg)),
+        Ok(si) => {
+            if apply(si) {
                 show_current();
             }
         }
@@ -81,6 +104,14 @@ pub fn NumberField(
         let dir = match ev.key().as_str() {
             "ArrowUp" => 1.0,
             "ArrowDown" => -1.0,
+            "Escape" => {
+                if invalid() {
+                    ev.stop_propagation();
+                    error.set(None);
+                    show_current();
+                }
+                return;
+            }
             _ => return,
         };
         ev.prevent_default();
@@ -90,6 +121,9 @@ pub fn NumberField(
             step *= 10.0;
         }
         let next = format_number(v + dir * step);
+        if let Some(el) = input_ref.get_untracked() {
+            el.set_value(&next);
+        }
         commit(next);
     };
 
@@ -120,16 +154,11 @@ pub fn NumberField(
     });
     let unit = (!field.unit.is_empty()).then(|| view! { <span class="unit">{field.unit}</span> });
     let label_text = label.unwrap_or_else(|| field.label.to_string());
-    let title = format!(
-        "{} — valid {} {}",
-        field.label,
-        field.range_text(),
-        field.unit
-    );
+    let title = format!("{} — valid {}", field.label, field.range_hint());
 
     if compact {
         view! {
-            <div class="cell" class:invalid=move || invalid.get() hidden=hidden>
+            <div class="cell" class:invalid=invalid hidden=hidden>
                 <input
                     id=id
                     node_ref=input_ref
@@ -139,7 +168,8 @@ pub fn NumberField(
                     spellcheck="false"
                     title=title
                     aria-label=label_text
-                    aria-invalid=move || invalid.get().to_string()
+                    aria-describedby=msg_id
+                    aria-invalid=move || invalid().to_string()
                     data-testid=field.testid()
                     prop:value=move || format_number(value.get())
                     on:change=move |ev| commit(event_target_value(&ev))
@@ -150,8 +180,9 @@ pub fn NumberField(
         }
         .into_any()
     } else {
+        let hint = format!("valid {}", field.range_hint());
         view! {
-            <div class="field" class:invalid=move || invalid.get() hidden=hidden>
+            <div class="field" class:invalid=invalid hidden=hidden>
                 <label for=id.clone()>{label_text}</label>
                 <div class="field-row">
                     <div class="field-input">
@@ -162,8 +193,8 @@ pub fn NumberField(
                             inputmode="decimal"
                             autocomplete="off"
                             spellcheck="false"
-                            aria-describedby=hint_id.clone()
-                            aria-invalid=move || invalid.get().to_string()
+                            aria-describedby=msg_id.clone()
+                            aria-invalid=move || invalid().to_string()
                             data-testid=field.testid()
                             prop:value=move || format_number(value.get())
                             on:change=move |ev| commit(event_target_value(&ev))
@@ -173,8 +204,14 @@ pub fn NumberField(
                     </div>
                     {slider}
                 </div>
-                <small id=hint_id class="hint">
-                    {format!("valid {} {}", field.range_text(), field.unit)}
+                <small
+                    id=msg_id
+                    class="hint field-msg"
+                    class:error=invalid
+                    aria-live="polite"
+                    data-testid=format!("msg-{}", field.key)
+                >
+                    {move || error.get().unwrap_or_else(|| hint.clone())}
                 </small>
             </div>
         }

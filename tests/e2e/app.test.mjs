@@ -348,14 +348,14 @@ test('corrupted and hostile links show the error banner and a working page', asy
   await page.close();
 });
 
-test('a typed NaN shows the banner and never replaces the last good scenario', async () => {
+test('a typed NaN is refused under its field and never replaces the last good scenario', async () => {
   const { page, errors } = await open('', { clearStorage: true });
   const ate = await text(page, 'metric-ate');
   const hash = await page.evaluate(() => location.hash);
   await page.fill('[data-testid="field-gains.cmac.c1"]', 'NaN');
   await page.press('[data-testid="field-gains.cmac.c1"]', 'Enter');
-  await page.waitForSelector('[data-testid=error-banner]');
-  assert.match(await text(page, 'error-banner'), /gains\.cmac\.c1.*not a finite number/);
+  await page.waitForFunction(() => /finite/.test(document.querySelector('[data-testid="msg-gains.cmac.c1"]').textContent));
+  assert.match(await text(page, 'msg-gains.cmac.c1'), /^Surface slope c₁: “NaN” is not a finite number$/);
   await page.waitForTimeout(400);
   assert.equal(await text(page, 'metric-ate'), ate);
   assert.equal(await page.evaluate(() => location.hash), hash, 'the URL keeps the last good scenario');
@@ -912,6 +912,222 @@ test('the browser and the native command give bit-identical metrics for the same
       assert.equal(Number(await page.getAttribute('[data-testid=metric-tesd]', 'data-value')), edited.tesd_um);
     }
     assert.deepEqual(errors, []);
+    await page.close();
+  }
+});
+
+// ---- strict input, shape-preserving insertion, an unreadable saved scenario (#22) ----
+
+/** The scenario of the page's URL. */
+const scenarioOf = async (page) => decodeToken(tokenOf(await page.evaluate(() => location.href)));
+
+/** Point of the NURBS `c` (the scenario's contour spec) at `u`: de Boor in homogeneous coordinates. */
+function nurbsPoint(c, u) {
+  const { degree: p, knots: t, points: P, weights: w } = c;
+  const n = P.length;
+  let k = p;
+  while (k < n - 1 && t[k + 1] <= u) k++;
+  const d = [];
+  for (let j = 0; j <= p; j++) {
+    const i = j + k - p;
+    d.push([P[i][0] * w[i], P[i][1] * w[i], w[i]]);
+  }
+  for (let r = 1; r <= p; r++) {
+    for (let j = p; j >= r; j--) {
+      const i = j + k - p;
+      const a = (u - t[i]) / (t[i + p - r + 1] - t[i]);
+      for (let m = 0; m < 3; m++) d[j][m] = (1 - a) * d[j - 1][m] + a * d[j][m];
+    }
+  }
+  return [d[p][0] / d[p][2], d[p][1] / d[p][2]];
+}
+
+/** Largest distance (m) between two contours at 10 001 evenly spaced parameters. */
+function contourGap(a, b) {
+  const t0 = a.knots[a.degree], t1 = a.knots[a.points.length];
+  let worst = 0;
+  for (let i = 0; i <= 10000; i++) {
+    const u = t0 + ((t1 - t0) * i) / 10000;
+    const [x0, y0] = nurbsPoint(a, u), [x1, y1] = nurbsPoint(b, u);
+    worst = Math.max(worst, Math.hypot(x1 - x0, y1 - y0));
+  }
+  return worst;
+}
+
+const count = (xs, v) => xs.filter((x) => x === v).length;
+
+test('typing "1,000" into Kp is refused under the field; the run keeps the previous value', async () => {
+  const { page, errors } = await open('', { clearStorage: true });
+  await page.selectOption('[data-testid=controller-kind]', 'pid_ff');
+  await settled(page);
+  const hash = await settledFragment(page, '');
+  const ate = await text(page, 'metric-ate');
+  const kp = '[data-testid="field-gains.pid_x.kp"]';
+  const kpBefore = (await scenarioOf(page)).gains.pid_x.kp;
+  const msg = '[data-testid="msg-gains.pid_x.kp"]';
+  assert.match(await page.textContent(msg), /^valid \d/, 'the range is shown before any error');
+  const below = await page.locator('[data-testid="field-gains.pid_x.ki"]').boundingBox();
+  await page.fill(kp, '1,000');
+  await page.press(kp, 'Enter');
+  await page.waitForFunction((s) => /comma/.test(document.querySelector(s).textContent), msg);
+  assert.match(await page.textContent(msg), /X axis: Kp: “1,000” has a comma/);
+  assert.equal(await page.inputValue(kp), '1,000', 'what was typed stays');
+  assert.equal(await page.getAttribute(kp, 'aria-invalid'), 'true');
+  const describedBy = await page.getAttribute(kp, 'aria-describedby');
+  assert.equal(await page.getAttribute(msg, 'id'), describedBy, 'the message describes the input');
+  assert.deepEqual(await page.locator('[data-testid="field-gains.pid_x.ki"]').boundingBox(), below,
+    'the message does not move the layout');
+  assert.equal(await page.locator('[data-testid=error-banner]').count(), 0, 'no banner: the message is at the field');
+  await page.waitForTimeout(400);
+  assert.equal(await page.evaluate(() => location.hash), hash, 'the scenario is unchanged');
+  assert.equal((await scenarioOf(page)).gains.pid_x.kp, kpBefore);
+  assert.equal(await text(page, 'metric-ate'), ate, 'the run keeps the previous value');
+  // "1 000" and "1.2.3" too; a plain 1000 is taken.
+  for (const typed of ['1 000', '1.2.3', '']) {
+    await page.fill(kp, typed);
+    await page.press(kp, 'Enter');
+    await page.waitForTimeout(100);
+    assert.equal(await page.getAttribute(kp, 'aria-invalid'), 'true', typed);
+    assert.equal((await scenarioOf(page)).gains.pid_x.kp, kpBefore, typed);
+  }
+  await page.fill(kp, '1000');
+  await page.press(kp, 'Enter');
+  await settledFragment(page, hash);
+  assert.equal((await scenarioOf(page)).gains.pid_x.kp, 1000);
+  assert.equal(await page.getAttribute(kp, 'aria-invalid'), 'false');
+  assert.match(await page.textContent(msg), /^valid /);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('an out-of-range value is kept as typed, marked, with a message; nothing is clamped', async () => {
+  const { page, errors } = await open('', { clearStorage: true });
+  const hash = await page.evaluate(() => location.hash);
+  const ate = await text(page, 'metric-ate');
+  const c1 = '[data-testid="field-gains.cmac.c1"]';
+  const msg = '[data-testid="msg-gains.cmac.c1"]';
+  const before = (await scenarioOf(page)).gains.cmac.c1;
+  const next = await page.locator('[data-testid="field-gains.cmac.eta"]').boundingBox();
+  for (const [typed, re] of [['-5', /^Surface slope c₁ must be at least 0 1\/s$/], ['1e12', /^Surface slope c₁ must be at most \d+ 1\/s$/]]) {
+    await page.fill(c1, typed);
+    await page.press(c1, 'Enter');
+    await page.waitForFunction((s) => /must be/.test(document.querySelector(s).textContent), msg);
+    assert.match(await page.textContent(msg), re, typed);
+    assert.equal(await page.inputValue(c1), typed, 'what was typed stays');
+    assert.equal(await page.getAttribute(c1, 'aria-invalid'), 'true');
+    assert.equal(await page.getAttribute(c1, 'aria-describedby'), await page.getAttribute(msg, 'id'));
+    assert.deepEqual(await page.locator('[data-testid="field-gains.cmac.eta"]').boundingBox(), next, 'no layout shift');
+    await page.waitForTimeout(300);
+    assert.equal(await page.evaluate(() => location.hash), hash, `${typed}: not applied`);
+    assert.equal((await scenarioOf(page)).gains.cmac.c1, before);
+    assert.equal(await text(page, 'metric-ate'), ate);
+    assert.doesNotMatch(await text(page, 'status'), /clamp/);
+  }
+  // Escape in the field puts the current value back.
+  await page.press(c1, 'Escape');
+  assert.equal(await page.inputValue(c1), String(before));
+  assert.equal(await page.getAttribute(c1, 'aria-invalid'), 'false');
+  await shot(page, 'field-refused.png');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('adding a point keeps the heart and its cusp; a double-click off the polygon adds none', async () => {
+  const { page, errors } = await open('', { clearStorage: true });
+  await page.selectOption('[data-testid=preset-select]', 'heart');
+  await page.waitForFunction(() => document.querySelector('[data-testid=point-count]').textContent === '7 control points');
+  let hash = await settledFragment(page, '');
+  const heart = (await scenarioOf(page)).contour;
+  assert.equal(count(heart.knots, 0.5), 2, 'the heart has a double knot (its cusp)');
+  // "Insert after" on each of two points, then a double-click on a polygon edge.
+  const p = await handle(page, 1);
+  await page.mouse.click(p.x, p.y);
+  await page.click('[data-testid=point-insert]');
+  hash = await settledFragment(page, hash);
+  let c = (await scenarioOf(page)).contour;
+  assert.equal(c.points.length, 8);
+  assert.ok(contourGap(heart, c) < 1e-12, `Insert after: the curve moved by ${contourGap(heart, c)} m`);
+  assert.equal(count(c.knots, 0.5), 2, `the cusp's double knot stays: ${c.knots}`);
+  const [a, b] = [await handle(page, 4), await handle(page, 5)];
+  await page.mouse.dblclick((a.x + b.x) / 2, (a.y + b.y) / 2);
+  hash = await settledFragment(page, hash);
+  c = (await scenarioOf(page)).contour;
+  assert.equal(c.points.length, 9);
+  assert.ok(contourGap(heart, c) < 1e-12, `double-click: the curve moved by ${contourGap(heart, c)} m`);
+  assert.equal(count(c.knots, 0.5), 2);
+  assert.ok(c.knots.every((k, i) => i === 0 || k >= c.knots[i - 1]), 'knots non-decreasing');
+  // The new point is where the double-click was (on the edge), and selected.
+  const q = await handle(page, 5);
+  assert.ok(Math.hypot(q.x - (a.x + b.x) / 2, q.y - (a.y + b.y) / 2) < 2, 'the new point is under the pointer');
+  // Far from the polygon (the middle of the heart, 1 cm or more from every edge): nothing.
+  const box = await page.locator('[data-testid=contour-canvas]').boundingBox();
+  const pts = [];
+  for (let i = 0; i < 9; i++) pts.push(await handle(page, i));
+  const seg = (p0, p1, x, y) => {
+    const dx = p1.x - p0.x, dy = p1.y - p0.y;
+    const t = Math.max(0, Math.min(1, ((x - p0.x) * dx + (y - p0.y) * dy) / (dx * dx + dy * dy)));
+    return Math.hypot(x - p0.x - t * dx, y - p0.y - t * dy);
+  };
+  let far = null;
+  for (let gx = 0.2; gx <= 0.8 && !far; gx += 0.05) {
+    for (let gy = 0.2; gy <= 0.8 && !far; gy += 0.05) {
+      const x = box.x + box.width * gx, y = box.y + box.height * gy;
+      const d = Math.min(...pts.slice(1).map((p1, i) => seg(pts[i], p1, x, y)));
+      if (d > 30) far = { x, y };
+    }
+  }
+  assert.ok(far, 'a spot away from the polygon');
+  await page.mouse.dblclick(far.x, far.y);
+  await page.waitForTimeout(500);
+  assert.equal(await text(page, 'point-count'), '9 control points', 'no point added away from the polygon');
+  assert.equal(await page.evaluate(() => location.hash), hash);
+  assert.match(await text(page, 'status'), /control polygon/);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('an unreadable saved scenario is kept aside, named in the banner, exportable; Escape closes the banner', async () => {
+  const first = await open('', { clearStorage: true });
+  const bad = await scenarioOf(first.page);
+  await first.page.close();
+  bad.gains.cmac.c1 = NaN; // null in JSON, as serde writes it
+  const nan = JSON.stringify(bad);
+  const cases = [
+    ['garbage', 'hello, this is not a scenario', /unknown token version/i],
+    ['NaN in a field', nan, /gains\.cmac\.c1 is not a finite number/],
+    ['oversized', 'x'.repeat(4 * 1024 * 1024), /longer than \d+ characters/],
+  ];
+  for (const [what, value, reason] of cases) {
+    const setup = await ctx.newPage();
+    await clearStorageOf(setup);
+    await setup.evaluate(([k, v]) => {
+      localStorage.setItem(k, v);
+      localStorage.setItem(k + '.unreadable', 'an earlier one');
+    }, ['xytune.scenario.v1', value]);
+    await setup.close();
+    const { page, errors } = await open('');
+    const banner = await page.waitForSelector('[data-testid=error-banner]', { timeout: 5000 });
+    const msg = await banner.textContent();
+    assert.match(msg, /xytune\.scenario\.v1\.unreadable\.2/, `${what}: the key is named: ${msg}`);
+    assert.match(msg, reason, `${what}: the reason: ${msg}`);
+    assert.equal(await text(page, 'point-count'), '7 control points', `${what}: the default is shown`);
+    const kept = await page.evaluate(() => [localStorage.getItem('xytune.scenario.v1.unreadable'), localStorage.getItem('xytune.scenario.v1.unreadable.2')]);
+    assert.equal(kept[0], 'an earlier one', `${what}: an earlier one is not overwritten`);
+    assert.ok(kept[1] === value, `${what}: kept unchanged`);
+    if (what === 'garbage') {
+      await shot(page, 'storage-kept-aside.png');
+      const file = await download(page, 'export-kept');
+      assert.equal(fs.readFileSync(file, 'utf8'), value, 'exported as text');
+    }
+    // An edit saves the working scenario; the kept text stays.
+    await page.fill('[data-testid="field-gains.cmac.c1"]', '90');
+    await page.press('[data-testid="field-gains.cmac.c1"]', 'Enter');
+    await settled(page);
+    await page.waitForTimeout(400);
+    assert.ok(await page.evaluate((v) => localStorage.getItem('xytune.scenario.v1.unreadable.2') === v, value), `${what}: still kept after a save`);
+    await page.keyboard.press('Escape');
+    await page.waitForSelector('[data-testid=error-banner]', { state: 'detached', timeout: 2000 });
+    assert.deepEqual(errors, [], what);
     await page.close();
   }
 });

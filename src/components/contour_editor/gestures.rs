@@ -55,16 +55,22 @@ fn touch_at(touches: &Touches, id: i32) -> Option<(f64, f64)> {
     touches.iter().find(|t| t.0 == id).map(|t| t.1)
 }
 
-/// Distance from `p` to the segment `a`–`b` (any units).
-pub fn segment_distance(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
+/// How far from the control polygon a double-click may be and still add a point, CSS px.
+pub const POLYGON_REACH: f64 = 6.0;
+
+/// Distance from `p` to the segment `a`–`b` (any units) and the fraction of the way from
+/// `a` to `b` of the segment's point nearest to `p`.
+pub fn segment_distance(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
     let len2 = dx * dx + dy * dy;
     let t = if len2 > 0.0 {
+        // The nearest point of the segment, not of its line: a projection onto the
+        // segment, not a change of any value.
         (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / len2).clamp(0.0, 1.0)
     } else {
         0.0
     };
-    (p.0 - a.0 - t * dx).hypot(p.1 - a.1 - t * dy)
+    ((p.0 - a.0 - t * dx).hypot(p.1 - a.1 - t * dy), t)
 }
 
 /// The state of the editor's gestures. `Copy`: it holds only handles.
@@ -373,15 +379,16 @@ impl Gestures {
                 let b = t.to_pixel(w[1].0, w[1].1);
                 (i, segment_distance((px, py), a, b))
             })
-            .min_by(|a, b| a.1.total_cmp(&b.1));
-        if let Some((i, _)) = best {
-            let (x, y) = t.to_data(px, py);
-            // Added and placed: one step of the history.
-            st.begin_gesture();
-            if st.insert_point_after(i) {
-                st.move_point(i + 1, x, y);
+            .min_by(|a, b| a.1 .0.total_cmp(&b.1 .0));
+        match best {
+            // The fraction along the edge on screen is the fraction in the plane: the view
+            // maps the plane affinely.
+            Some((i, (d, fraction))) if d <= POLYGON_REACH => {
+                st.insert_point_on_edge(i, fraction);
             }
-            st.end_gesture();
+            _ => st.say(format!(
+                "Double-click on the control polygon (within {POLYGON_REACH} px of its dashed lines) to add a point there."
+            )),
         }
     }
 
