@@ -49,13 +49,13 @@ pub fn resolve_startup(
         let (text, key) = match kept {
             KeptAside::Moved(key) => (
                 format!(
-                    "The saved scenario{size} could not be read: {e}. It is kept, unchanged, under the key “{key}” of this site's storage (nothing overwrites it); export it below."
+                    "The saved scenario{size} could not be read: {e}. It is kept, unchanged, under the key “{key}” of this site's storage (nothing overwrites it); “Export it as text” downloads it."
                 ),
                 key,
             ),
             KeptAside::Stayed(why) => (
                 format!(
-                    "The saved scenario{size} could not be read: {e}. It could not be moved aside ({why}), so it stays under the key “{STORAGE_KEY}” and this page will not save over it; export it below."
+                    "The saved scenario{size} could not be read: {e}. It could not be moved aside ({why}), so it stays under the key “{STORAGE_KEY}” and this page will not save over it; “Export it as text” downloads it."
                 ),
                 STORAGE_KEY.to_string(),
             ),

@@ -558,7 +558,7 @@ async fn invalid_edit_is_refused_under_its_field_and_keeps_the_last_good_scenari
     // A valid edit clears the message and re-runs.
     app.change("field-gains.cmac.c1", "150");
     sleep(60).await;
-    assert!(app.text("msg-gains.cmac.c1").starts_with("valid "));
+    assert!(app.text("msg-gains.cmac.c1").starts_with("valid: "));
     assert_eq!(
         app.input("field-gains.cmac.c1")
             .get_attribute("aria-invalid")

@@ -70,7 +70,7 @@ pub fn PointEditor() -> impl IntoView {
             }
         }
     };
-    let hint = format!("valid: x and y within ±{LIMIT} {UNIT}; weight more than 0 to {MAX_WEIGHT}");
+    let hint = format!("valid: x and y within ±{LIMIT} {UNIT}; weight above 0, up to {MAX_WEIGHT}");
     let nudge = move |dx: f64, dy: f64| {
         if let Some((i, x, y, _)) = point.get_untracked() {
             st.move_point(i, x + dx, y + dy);

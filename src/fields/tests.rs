@@ -116,9 +116,14 @@ fn every_fields_bounds_as_shown_are_accepted_and_beyond_refused() {
     }
     assert_eq!(
         AXIS_X[1].range_hint(),
-        format!("more than 0 to {} g", format_number(AXIS_X[1].max / 1e-3))
+        format!("above 0, up to {} g", format_number(AXIS_X[1].max / 1e-3))
+    );
+    assert_eq!(
+        CMAC[5].range_hint(),
+        format!("1 to {}, whole", format_number(CMAC[5].max))
     );
 }
+
 #[test]
 fn sliders_round_trip() {
     let sl = Slider {

@@ -115,7 +115,7 @@ impl Field {
     }
 
     /// The valid range in words for the hint under the input, before any error:
-    /// "0 to 100000 1/s", "more than 0 g", "at least 0 N".
+    /// "0 to 100000 1/s", "above 0, up to 3600 s", "at least 0 N", "above 0 g".
     pub fn range_hint(&self) -> String {
         let lo = format_number(self.min / self.scale);
         let unit = if self.unit.is_empty() {
@@ -125,12 +125,15 @@ impl Field {
         };
         let whole = if self.integer { ", whole" } else { "" };
         match (self.max >= 1e300, self.min_exclusive) {
-            (true, true) => format!("more than {lo}{unit}{whole}"),
+            (true, true) => format!("above {lo}{unit}{whole}"),
             (true, false) => format!("at least {lo}{unit}{whole}"),
             (false, open) => {
                 let hi = format_number(self.max / self.scale);
-                let from = if open { "more than " } else { "" };
-                format!("{from}{lo} to {hi}{unit}{whole}")
+                if open {
+                    format!("above {lo}, up to {hi}{unit}{whole}")
+                } else {
+                    format!("{lo} to {hi}{unit}{whole}")
+                }
             }
         }
     }

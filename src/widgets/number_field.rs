@@ -154,7 +154,7 @@ pub fn NumberField(
     });
     let unit = (!field.unit.is_empty()).then(|| view! { <span class="unit">{field.unit}</span> });
     let label_text = label.unwrap_or_else(|| field.label.to_string());
-    let title = format!("{} — valid {}", field.label, field.range_hint());
+    let title = format!("{} — valid: {}", field.label, field.range_hint());
 
     if compact {
         view! {
@@ -180,7 +180,7 @@ pub fn NumberField(
         }
         .into_any()
     } else {
-        let hint = format!("valid {}", field.range_hint());
+        let hint = format!("valid: {}", field.range_hint());
         view! {
             <div class="field" class:invalid=invalid hidden=hidden>
                 <label for=id.clone()>{label_text}</label>

@@ -32,7 +32,7 @@ pub fn PairTable(
                     let name = format!("{}{unit}", fx.label);
                     let (ex, ey) = (RwSignal::new(None::<String>), RwSignal::new(None::<String>));
                     let msg_id = message_id(fx);
-                    let hint = format!("valid {}", fx.range_hint());
+                    let hint = format!("valid: {}", fx.range_hint());
                     let text = move || {
                         let parts: Vec<String> = [("X", ex), ("Y", ey)]
                             .into_iter()

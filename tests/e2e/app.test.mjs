@@ -956,6 +956,12 @@ function contourGap(a, b) {
 
 const count = (xs, v) => xs.filter((x) => x === v).length;
 
+/** Where the element `sel` is on the page (not the viewport: typing scrolls), CSS px. */
+const pageBox = (page, sel) => page.evaluate((s) => {
+  const r = document.querySelector(s).getBoundingClientRect();
+  return { x: r.x + window.scrollX, y: r.y + window.scrollY, width: r.width, height: r.height };
+}, sel);
+
 test('typing "1,000" into Kp is refused under the field; the run keeps the previous value', async () => {
   const { page, errors } = await open('', { clearStorage: true });
   await page.selectOption('[data-testid=controller-kind]', 'pid_ff');
@@ -965,17 +971,18 @@ test('typing "1,000" into Kp is refused under the field; the run keeps the previ
   const kp = '[data-testid="field-gains.pid_x.kp"]';
   const kpBefore = (await scenarioOf(page)).gains.pid_x.kp;
   const msg = '[data-testid="msg-gains.pid_x.kp"]';
-  assert.match(await page.textContent(msg), /^valid \d/, 'the range is shown before any error');
-  const below = await page.locator('[data-testid="field-gains.pid_x.ki"]').boundingBox();
+  const below = await pageBox(page, '[data-testid="field-gains.pid_x.ki"]');
   await page.fill(kp, '1,000');
   await page.press(kp, 'Enter');
-  await page.waitForFunction((s) => /comma/.test(document.querySelector(s).textContent), msg);
+  await page.waitForTimeout(400);
+  assert.equal((await scenarioOf(page)).gains.pid_x.kp, kpBefore, '"1,000" is not run as 1 (nor as 1000)');
+  await page.waitForFunction((s) => /comma/.test(document.querySelector(s)?.textContent), msg);
   assert.match(await page.textContent(msg), /X axis: Kp: “1,000” has a comma/);
   assert.equal(await page.inputValue(kp), '1,000', 'what was typed stays');
   assert.equal(await page.getAttribute(kp, 'aria-invalid'), 'true');
   const describedBy = await page.getAttribute(kp, 'aria-describedby');
   assert.equal(await page.getAttribute(msg, 'id'), describedBy, 'the message describes the input');
-  assert.deepEqual(await page.locator('[data-testid="field-gains.pid_x.ki"]').boundingBox(), below,
+  assert.deepEqual(await pageBox(page, '[data-testid="field-gains.pid_x.ki"]'), below,
     'the message does not move the layout');
   assert.equal(await page.locator('[data-testid=error-banner]').count(), 0, 'no banner: the message is at the field');
   await page.waitForTimeout(400);
@@ -990,12 +997,15 @@ test('typing "1,000" into Kp is refused under the field; the run keeps the previ
     assert.equal(await page.getAttribute(kp, 'aria-invalid'), 'true', typed);
     assert.equal((await scenarioOf(page)).gains.pid_x.kp, kpBefore, typed);
   }
+  // Escape puts the value back; the range is shown before any error.
+  await page.press(kp, 'Escape');
+  assert.match(await page.textContent(msg), /^valid: \d/);
   await page.fill(kp, '1000');
   await page.press(kp, 'Enter');
   await settledFragment(page, hash);
   assert.equal((await scenarioOf(page)).gains.pid_x.kp, 1000);
   assert.equal(await page.getAttribute(kp, 'aria-invalid'), 'false');
-  assert.match(await page.textContent(msg), /^valid /);
+  assert.match(await page.textContent(msg), /^valid: /);
   assert.deepEqual(errors, []);
   await page.close();
 });
@@ -1007,27 +1017,31 @@ test('an out-of-range value is kept as typed, marked, with a message; nothing is
   const c1 = '[data-testid="field-gains.cmac.c1"]';
   const msg = '[data-testid="msg-gains.cmac.c1"]';
   const before = (await scenarioOf(page)).gains.cmac.c1;
-  const next = await page.locator('[data-testid="field-gains.cmac.eta"]').boundingBox();
+  const next = await pageBox(page, '[data-testid="field-gains.cmac.eta"]');
   for (const [typed, re] of [['-5', /^Surface slope c₁ must be at least 0 1\/s$/], ['1e12', /^Surface slope c₁ must be at most \d+ 1\/s$/]]) {
     await page.fill(c1, typed);
     await page.press(c1, 'Enter');
-    await page.waitForFunction((s) => /must be/.test(document.querySelector(s).textContent), msg);
+    await page.waitForTimeout(300);
+    assert.equal((await scenarioOf(page)).gains.cmac.c1, before, `${typed}: not clamped into the run`);
+    await page.waitForFunction((s) => /must be/.test(document.querySelector(s)?.textContent), msg);
     assert.match(await page.textContent(msg), re, typed);
     assert.equal(await page.inputValue(c1), typed, 'what was typed stays');
     assert.equal(await page.getAttribute(c1, 'aria-invalid'), 'true');
     assert.equal(await page.getAttribute(c1, 'aria-describedby'), await page.getAttribute(msg, 'id'));
-    assert.deepEqual(await page.locator('[data-testid="field-gains.cmac.eta"]').boundingBox(), next, 'no layout shift');
+    assert.deepEqual(await pageBox(page, '[data-testid="field-gains.cmac.eta"]'), next, 'no layout shift');
     await page.waitForTimeout(300);
     assert.equal(await page.evaluate(() => location.hash), hash, `${typed}: not applied`);
     assert.equal((await scenarioOf(page)).gains.cmac.c1, before);
     assert.equal(await text(page, 'metric-ate'), ate);
     assert.doesNotMatch(await text(page, 'status'), /clamp/);
   }
+  await page.locator(c1).scrollIntoViewIfNeeded();
+  await shot(page, 'field-refused.png');
   // Escape in the field puts the current value back.
   await page.press(c1, 'Escape');
   assert.equal(await page.inputValue(c1), String(before));
   assert.equal(await page.getAttribute(c1, 'aria-invalid'), 'false');
-  await shot(page, 'field-refused.png');
+  assert.match(await page.textContent(msg), /^valid: 0 to \d+ 1\/s$/, 'the range, before any error');
   assert.deepEqual(errors, []);
   await page.close();
 });
@@ -1094,18 +1108,22 @@ test('an unreadable saved scenario is kept aside, named in the banner, exportabl
   const nan = JSON.stringify(bad);
   const cases = [
     ['garbage', 'hello, this is not a scenario', /unknown token version/i],
-    ['NaN in a field', nan, /gains\.cmac\.c1 is not a finite number/],
+    ['NaN in a field', nan, /gains\.cmac\.c1: not a finite number/],
     ['oversized', 'x'.repeat(4 * 1024 * 1024), /longer than \d+ characters/],
   ];
   for (const [what, value, reason] of cases) {
-    const setup = await ctx.newPage();
-    await clearStorageOf(setup);
-    await setup.evaluate(([k, v]) => {
+    // Stored and opened in one page: a 4 MB write reaches another page's renderer late.
+    const page = await ctx.newPage();
+    const errors = [];
+    page.on('pageerror', (e) => errors.push(String(e)));
+    page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+    await clearStorageOf(page);
+    await page.evaluate(([k, v]) => {
       localStorage.setItem(k, v);
       localStorage.setItem(k + '.unreadable', 'an earlier one');
     }, ['xytune.scenario.v1', value]);
-    await setup.close();
-    const { page, errors } = await open('');
+    await page.goto(srv.base);
+    await page.waitForSelector('[data-testid=contour-canvas]', { timeout: 20000 });
     const banner = await page.waitForSelector('[data-testid=error-banner]', { timeout: 5000 });
     const msg = await banner.textContent();
     assert.match(msg, /xytune\.scenario\.v1\.unreadable\.2/, `${what}: the key is named: ${msg}`);
