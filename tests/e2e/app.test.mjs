@@ -1035,7 +1035,7 @@ test('an out-of-range value is kept as typed, marked, with a message; nothing is
     assert.equal(await text(page, 'metric-ate'), ate);
     assert.doesNotMatch(await text(page, 'status'), /clamp/);
   }
-  await page.locator(c1).scrollIntoViewIfNeeded();
+  await page.locator(msg).scrollIntoViewIfNeeded();
   await shot(page, 'field-refused.png');
   // Escape in the field puts the current value back.
   await page.press(c1, 'Escape');
