@@ -228,6 +228,15 @@ impl AppState {
         Ok(())
     }
 
+    /// Make a tune's result the scenario, as one step of the history of its own (undo
+    /// brings back the scenario tuned), if it validates. The view is kept: a tune changes
+    /// gains, not the contour.
+    pub fn apply_tuned(&self, next: Scenario) -> Result<(), String> {
+        next.validate().map_err(|e| e.to_string())?;
+        self.commit(next, Some(Change::Replacement));
+        Ok(())
+    }
+
     /// Go back one step of [`AppState::history`]; false when there is none, or while a
     /// point is dragged (the drag's next move would make a new step at once).
     pub fn undo(&self) -> bool {

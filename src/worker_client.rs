@@ -221,7 +221,8 @@ fn on_message(ev: MessageEvent) {
                 scored(scores);
             }
         }
-        None => {}
+        // Evaluations go to the tuning pool's workers only (`crate::tune_pool`).
+        Some(Message::Evaluation(..)) | None => {}
     }
 }
 

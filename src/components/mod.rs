@@ -14,3 +14,4 @@ pub mod point_editor;
 pub mod run_panel;
 pub mod settings_tabs;
 pub mod time_law;
+pub mod tune_panel;

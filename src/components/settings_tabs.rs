@@ -1,4 +1,4 @@
-//! The settings tabs: controller, plant, disturbance, run (WAI-ARIA tabs pattern: arrow
+//! The settings tabs: controller, plant, disturbance, run, tune (WAI-ARIA tabs pattern: arrow
 //! keys move between tabs).
 
 use leptos::prelude::*;
@@ -7,12 +7,14 @@ use crate::components::controller_panel::ControllerPanel;
 use crate::components::disturbance_panel::DisturbancePanel;
 use crate::components::plant_panel::PlantPanel;
 use crate::components::run_panel::RunPanel;
+use crate::components::tune_panel::TunePanel;
 
-const TABS: [(&str, &str); 4] = [
+const TABS: [(&str, &str); 5] = [
     ("controller", "Controller"),
     ("plant", "Plant"),
     ("disturbance", "Disturbance"),
     ("run", "Run"),
+    ("tune", "Tune"),
 ];
 
 fn focus_tab(i: usize) {
@@ -79,6 +81,9 @@ pub fn SettingsTabs() -> impl IntoView {
             </div>
             <div role="tabpanel" id="panel-run" aria-labelledby="tab-run" hidden=move || tab.get() != 3>
                 <RunPanel />
+            </div>
+            <div role="tabpanel" id="panel-tune" aria-labelledby="tab-tune" hidden=move || tab.get() != 4>
+                <TunePanel />
             </div>
         </section>
     }

@@ -13,6 +13,10 @@
 //!    page; times are ms since the epoch;
 //! 2. after a run (not after an error), its scores: `{kind: "scores", id, metrics,
 //!    metrics_ms}`, the metrics as JSON (`float_roundtrip`).
+//!
+//! The same binary evaluates the candidates of a tune for the dashboard's tuning pool:
+//! `{kind: "evaluate", ...}` requests, answered by `{kind: "evaluation", ...}` (see
+//! [`evaluation`]).
 
 use std::cell::RefCell;
 
@@ -22,6 +26,10 @@ use xytune_core::metrics::Metrics;
 use xytune_core::resume::Rerun;
 use xytune_core::scenario::Scenario;
 use xytune_core::sim::Trace;
+use xytune_core::tune::Evaluation;
+
+pub mod evaluation;
+pub use evaluation::{evaluate_request, evaluate_texts};
 
 /// A simulated scenario, with how long it took (ms).
 #[derive(Debug)]
@@ -65,6 +73,8 @@ pub enum Message {
     Run(Unpacking),
     /// The scores of run `id`, or why they could not be read.
     Scores(u32, Result<Scores, String>),
+    /// The evaluation of tuning candidate `id`, or why there is none.
+    Evaluation(u32, Result<Evaluation, String>),
 }
 
 thread_local! {
@@ -136,11 +146,11 @@ fn performance() -> Option<web_sys::Performance> {
         .map(|p| p.unchecked_into::<web_sys::Performance>())
 }
 
-fn get(obj: &JsValue, key: &str) -> JsValue {
+pub(crate) fn get(obj: &JsValue, key: &str) -> JsValue {
     Reflect::get(obj, &JsValue::from_str(key)).unwrap_or(JsValue::UNDEFINED)
 }
 
-fn set(obj: &Object, key: &str, value: &JsValue) {
+pub(crate) fn set(obj: &Object, key: &str, value: &JsValue) {
     let _ = Reflect::set(obj, &JsValue::from_str(key), value);
 }
 
@@ -159,6 +169,10 @@ pub fn request(id: u32, s: &Scenario) -> Object {
 /// Answer a request: `post` gets each message of the answer with the buffers to transfer
 /// with it, first the run (at once when the simulation ends), then its scores.
 pub fn answer(request: &JsValue, mut post: impl FnMut(Object, Array)) {
+    if evaluation::is_evaluate(request) {
+        post(evaluation::answer_evaluate(request), Array::new());
+        return;
+    }
     let received = epoch_ms();
     let id = get(request, "id");
     let reply = Object::new();
@@ -225,6 +239,7 @@ pub fn read(data: &JsValue) -> Option<Message> {
                 .map_err(|e| format!("the simulation worker sent bad metrics: {e}"));
             Some(Message::Scores(id, scores))
         }
+        "evaluation" => evaluation::read_evaluation(data).map(|(id, e)| Message::Evaluation(id, e)),
         _ => None,
     }
 }
