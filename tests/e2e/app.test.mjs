@@ -799,7 +799,7 @@ test('axe-core finds no accessibility violations in either theme, any tab, a com
     const v = await axeViolations(on);
     if (v.length) found[state] = v;
   };
-  for (const tab of ['controller', 'plant', 'disturbance', 'run']) {
+  for (const tab of ['controller', 'plant', 'disturbance', 'run', 'tune']) {
     await page.click(`[data-testid=tab-${tab}]`);
     await audit(`light, ${tab} tab`);
   }
