@@ -31,7 +31,7 @@ pub enum Status {
     /// An evaluation failed: why (the scenario is as it was).
     Failed(String),
     /// Finished.
-    Done(Summary),
+    Done(Box<Summary>),
 }
 
 impl Status {
@@ -253,11 +253,11 @@ impl TuneSession {
             Some(tuned) if unchanged => self.apply(tuned.clone()),
             _ => false,
         };
-        self.status.set(Status::Done(Summary {
+        self.status.set(Status::Done(Box::new(Summary {
             outcome,
             base,
             applied,
-        }));
+        })));
     }
 
     fn apply(&self, tuned: Scenario) -> bool {

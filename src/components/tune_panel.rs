@@ -117,7 +117,7 @@ fn progress_text(p: &ProgressView) -> String {
 }
 
 /// What a finished tune found.
-fn summary_view(st: AppState, ts: TuneSession, s: Summary) -> impl IntoView {
+fn summary_view(ts: TuneSession, s: Summary) -> impl IntoView {
     let o = &s.outcome;
     let verdict = match (&o.tuned, s.applied) {
         (Some(_), true) => "Applied as one step: undo brings the gains back.".to_string(),
@@ -132,7 +132,6 @@ fn summary_view(st: AppState, ts: TuneSession, s: Summary) -> impl IntoView {
         .map(|t| gain_changes(&s.base, t))
         .unwrap_or_default();
     let can_apply = o.tuned.is_some() && !s.applied;
-    let _ = st;
     view! {
         <div class="tune-result" data-testid="tune-result">
             <p>
@@ -395,7 +394,7 @@ pub fn TunePanel() -> impl IntoView {
                 </div>
             </div>
             {move || match ts.status.get() {
-                Status::Done(s) => Some(summary_view(st, ts, s)),
+                Status::Done(s) => Some(summary_view(ts, *s)),
                 _ => None,
             }}
         </div>
