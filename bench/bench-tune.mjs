@@ -40,8 +40,9 @@ async function open(cores) {
     await page.press('[data-testid="field-duration"]', 'Enter');
   }
   await page.click('[data-testid=tab-tune]');
-  for (const g of ['gains.cmac.r1', 'gains.cmac.e_range', 'gains.cmac.edot_range']) {
-    await page.uncheck(`[data-testid="tune-free-${g}"]`);
+  const free = await page.$$eval('[data-testid^=tune-free-]', (els) => els.map((e) => e.dataset.testid));
+  for (const id of free) {
+    if (!/cmac\.(c1|eta)$/.test(id)) await page.uncheck(`[data-testid="${id}"]`);
   }
   return page;
 }

@@ -51,15 +51,20 @@ test('a tune runs in the pool with progress; cancel leaves the scenario, a finis
   await page.click('[data-testid=tab-run]');
   await page.fill('[data-testid="field-duration"]', '1');
   await page.press('[data-testid="field-duration"]', 'Enter');
+  // De-tuned: the surface slope c₁ an eighth of the paper's, so a small tune can improve it.
+  await page.click('[data-testid=tab-controller]');
+  const paper = Number(await value(page, 'field-gains.cmac.c1'));
+  await page.fill('[data-testid="field-gains.cmac.c1"]', String(paper / 8));
+  await page.press('[data-testid="field-gains.cmac.c1"]', 'Enter');
   const start = await steadyFragment(page);
   await page.click('[data-testid=tab-tune]');
   const c1Before = await page.evaluate(() => document.querySelector('[data-testid="field-gains.cmac.c1"]').value);
 
   // Bad settings are refused in the panel, not started.
-  for (const g of ['gains.cmac.r1', 'gains.cmac.eta', 'gains.cmac.e_range', 'gains.cmac.edot_range']) {
-    await page.uncheck(`[data-testid="tune-free-${g}"]`);
-  }
-  await page.uncheck('[data-testid="tune-free-gains.cmac.c1"]');
+  // Every gain of the controller (DFCMACSMC with the boundary layer: Φ too) made fixed.
+  const free = await page.$$eval('[data-testid^=tune-free-]', (els) => els.map((e) => e.dataset.testid));
+  assert.ok(free.includes('tune-free-gains.cmac.switching.phi') && free.length === 6, free.join(' '));
+  for (const id of free) await page.uncheck(`[data-testid="${id}"]`);
   await page.click('[data-testid=tune-start]');
   assert.equal(await state(page), 'refused');
   assert.match(await page.textContent('[data-testid=tune-status]'), /no gain is free/);
