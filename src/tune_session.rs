@@ -14,7 +14,7 @@ use xytune_core::tune::Evaluation;
 
 use crate::state::AppState;
 use crate::tune_pool;
-use crate::tuning::{eta_s, Driver, Job, Next, Outcome, TuneSettings};
+use crate::tuning::{eta_s, extend_curve, Driver, Job, Next, Outcome, TuneSettings};
 use crate::worker_client::now_ms;
 
 /// Where the tune is.
@@ -70,8 +70,10 @@ pub struct ProgressView {
     pub best: Option<f64>,
     /// Seconds left at the rate so far.
     pub eta: Option<f64>,
-    /// `(evaluations, best objective)` after each evaluation.
+    /// The best objective against evaluations, where it changes ([`extend_curve`]).
     pub curve: Vec<(f64, f64)>,
+    /// Entries of the tuner's history in `curve`.
+    pub seen: usize,
     /// Where the evaluations happen (`workers`, `starting`, `page`) and how many workers.
     pub place: (&'static str, usize),
 }
@@ -213,26 +215,23 @@ impl TuneSession {
 
     fn show_progress(&self) {
         let elapsed = now_ms() - self.started.get_value();
-        let view = self.driver.with_value(|d| {
-            d.as_ref().map(|d| {
-                let (done, budget) = d.evaluations();
-                ProgressView {
-                    done,
-                    budget,
-                    best: d.best().map(|b| b.objective),
-                    eta: eta_s(elapsed, done, budget),
-                    curve: d
-                        .history()
-                        .iter()
-                        .map(|p| (p.evaluations as f64, p.best))
-                        .collect(),
-                    place: (tune_pool::mode(), tune_pool::workers_ready()),
-                }
-            })
+        let place = (tune_pool::mode(), tune_pool::workers_ready());
+        let progress = self.progress;
+        self.driver.with_value(|d| {
+            let Some(d) = d.as_ref() else { return };
+            let (done, budget) = d.evaluations();
+            let history = d.history();
+            progress.update(|v| {
+                let seen = v.seen.min(history.len());
+                extend_curve(&mut v.curve, &history[seen..]);
+                v.seen = history.len();
+                v.done = done;
+                v.budget = budget;
+                v.best = d.best().map(|b| b.objective);
+                v.eta = eta_s(elapsed, done, budget);
+                v.place = place;
+            });
         });
-        if let Some(v) = view {
-            self.progress.set(v);
-        }
     }
 
     fn finish(&self) {

@@ -387,6 +387,29 @@ pub fn objective_text(v: f64) -> String {
     }
 }
 
+/// Extend the best-so-far curve `curve` (`(evaluations, best)`) with `new` points of the
+/// tuner's history, keeping only where the best changes: a step at each improvement, and
+/// the last evaluation. The curve stays short however long the tune.
+pub fn extend_curve(curve: &mut Vec<(f64, f64)>, new: &[Progress]) {
+    for p in new {
+        let n = p.evaluations as f64;
+        match curve.last().copied() {
+            None => curve.push((n, p.best)),
+            Some((_, b)) if b == p.best => {
+                // The same best: move the curve's end along.
+                if curve.len() >= 2 && curve[curve.len() - 2].1 == b {
+                    curve.pop();
+                }
+                curve.push((n, b));
+            }
+            Some((_, b)) => {
+                curve.push((n, b));
+                curve.push((n, p.best));
+            }
+        }
+    }
+}
+
 /// Seconds left at the rate so far (`None` before the first evaluation).
 pub fn eta_s(elapsed_ms: f64, done: usize, budget: usize) -> Option<f64> {
     (done > 0).then(|| elapsed_ms / 1000.0 / done as f64 * budget.saturating_sub(done) as f64)

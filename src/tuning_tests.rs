@@ -267,3 +267,36 @@ fn objectives_read_as_micrometres_or_penalties_and_the_eta_is_the_rate_so_far() 
     assert_eq!(eta_s(2000.0, 4, 10), Some(3.0));
     assert_eq!(eta_s(2000.0, 10, 10), Some(0.0));
 }
+
+#[test]
+fn the_curve_keeps_the_steps_of_the_best_only() {
+    let h: Vec<Progress> = [5.0, 5.0, 3.0, 3.0, 3.0, 2.0, 2.0]
+        .iter()
+        .enumerate()
+        .map(|(k, &best)| Progress {
+            evaluations: k + 1,
+            best,
+        })
+        .collect();
+    let mut whole = Vec::new();
+    extend_curve(&mut whole, &h);
+    assert_eq!(
+        whole,
+        [
+            (1.0, 5.0),
+            (2.0, 5.0),
+            (3.0, 5.0),
+            (3.0, 3.0),
+            (5.0, 3.0),
+            (6.0, 3.0),
+            (6.0, 2.0),
+            (7.0, 2.0)
+        ]
+    );
+    // Extended a point at a time, the same curve.
+    let mut parts = Vec::new();
+    for p in h.chunks(1) {
+        extend_curve(&mut parts, p);
+    }
+    assert_eq!(parts, whole);
+}

@@ -200,14 +200,25 @@ pub fn TunePanel() -> impl IntoView {
     let running = move || ts.running();
     let set = move |f: Box<dyn FnOnce(&mut crate::tuning::TuneSettings)>| ts.settings.update(f);
 
+    // At most one redraw per frame, however fast the evaluations come back.
+    let frame_pending = StoredValue::new(false);
     Effect::new(move |_| {
         st.view.layout_tick.track();
-        let pal = Palette::of(st.theme.current.get());
-        let p = ts.progress.get();
-        if p.budget == 0 {
+        st.theme.current.track();
+        ts.progress.track();
+        if frame_pending.get_value() {
             return;
         }
-        request_animation_frame(move || draw_curve(canvas, &p, &pal));
+        frame_pending.set_value(true);
+        request_animation_frame(move || {
+            frame_pending.set_value(false);
+            let pal = Palette::of(st.theme.current.get_untracked());
+            ts.progress.with_untracked(|p| {
+                if p.budget > 0 {
+                    draw_curve(canvas, p, &pal);
+                }
+            });
+        });
     });
 
     let status_text = move || match ts.status.get() {
