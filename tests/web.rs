@@ -841,3 +841,98 @@ async fn feedrate_time_law_replans_the_run() {
     sleep(60).await;
     assert!(is_micrometres(&app.text("metric-ate")));
 }
+
+// ---- the Tune tab ------------------------------------------------------------------------
+
+#[wasm_bindgen_test]
+fn an_evaluate_request_answered_in_wasm_is_the_core_evaluation() {
+    use xytune_core::tune::{evaluate, FreeParam, Scale, TuneSpec};
+    let mut base = presets::reproduction();
+    base.duration = 0.3;
+    let spec = TuneSpec::new(
+        base.clone(),
+        vec![FreeParam::bounded(
+            "gains.cmac.c1",
+            Scale::Log,
+            30.0,
+            3000.0,
+        )],
+    );
+    let mut candidate = base;
+    candidate.gains.cmac.c1 = 77.7;
+    let request = xytune_worker::evaluate_request(
+        3,
+        &serde_json::to_string(&spec).unwrap(),
+        &serde_json::to_string(&candidate).unwrap(),
+    );
+    let msgs = answered(&request.into());
+    assert_eq!(msgs.len(), 1, "one reply");
+    match xytune_worker::read(&msgs[0].0) {
+        Some(xytune_worker::Message::Evaluation(3, Ok(e))) => {
+            let here = evaluate(&spec, &candidate);
+            assert_eq!(e, here);
+            assert_eq!(e.objective.to_bits(), here.objective.to_bits());
+        }
+        other => panic!("not an evaluation: {other:?}"),
+    }
+}
+
+#[wasm_bindgen_test]
+async fn a_tune_without_workers_runs_on_the_page_and_is_one_undo_step() {
+    clean_environment(None);
+    let mut s = presets::reproduction();
+    s.duration = 0.2;
+    s.gains.cmac.c1 /= 8.0; // de-tuned, so that a short tune improves it
+    let app = mount_with(Startup {
+        scenario: s,
+        notice: None,
+    })
+    .await;
+    let before = app.input("share-url").value();
+    app.click("tab-tune");
+    let paths = xytune_web::tuning::free_paths(&presets::reproduction());
+    assert_eq!(paths.len(), 6);
+    for p in paths.iter().filter(|p| **p != "gains.cmac.c1") {
+        let i = app.input(&format!("tune-free-{p}"));
+        assert!(i.checked(), "{p} free by default");
+        i.set_checked(false);
+        i.dispatch_event(&web_sys::Event::new("change").unwrap())
+            .unwrap();
+    }
+    app.change("tune-budget", "12");
+    app.click("tune-start");
+    let state = || app.get("tune-status").get_attribute("data-state").unwrap();
+    for _ in 0..200 {
+        if state() != "running" {
+            break;
+        }
+        sleep(100).await;
+    }
+    assert_eq!(state(), "done", "{}", app.text("tune-status"));
+    assert!(
+        app.text("tune-progress-text").contains("on the page"),
+        "{}",
+        app.text("tune-progress-text")
+    );
+    assert!(app
+        .text("tune-progress-text")
+        .starts_with("12 / 12 evaluations"));
+    assert!(
+        app.text("tune-verdict").starts_with("Applied as one step"),
+        "{}",
+        app.text("tune-verdict")
+    );
+    sleep(400).await; // the link follows after its debounce
+    assert_ne!(
+        app.input("share-url").value(),
+        before,
+        "the link holds the tune"
+    );
+    app.click("undo");
+    sleep(400).await;
+    assert_eq!(
+        app.input("share-url").value(),
+        before,
+        "one undo restores it"
+    );
+}
