@@ -900,7 +900,9 @@ async fn a_tune_without_workers_runs_on_the_page_and_is_one_undo_step() {
             .unwrap();
     }
     app.change("tune-budget", "12");
+    sleep(60).await;
     app.click("tune-start");
+    sleep(60).await;
     let state = || app.get("tune-status").get_attribute("data-state").unwrap();
     for _ in 0..200 {
         if state() != "running" {
