@@ -14,7 +14,8 @@ use xytune_core::tune::{
     Scale, TuneSpec, Tuner,
 };
 
-use crate::fields::{self, format_number, parse_number, Field};
+use crate::fields::typed::parse_number;
+use crate::fields::{self, format_number, Field};
 
 /// Largest budget the panel accepts (evaluations).
 pub const MAX_BUDGET: usize = 100_000;
