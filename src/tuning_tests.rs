@@ -59,6 +59,13 @@ fn the_settings_become_a_spec_in_si_units() {
         c.max = "2,5e3".into();
         c.scale = Scale::Linear;
     });
+    // A comma is ambiguous (decimal mark or thousands separator): refused, never guessed.
+    let refused = t.spec(&s).unwrap_err();
+    assert!(refused.contains("comma"), "{refused}");
+    t.update(&e, &s, |c| {
+        c.max = "2.5e3".into();
+        c.scale = Scale::Linear;
+    });
     t.contours = [false, true, false, true];
     t.plants = PlantSet::Robust;
     t.index = Index::ContourMax;
@@ -249,9 +256,14 @@ fn a_tune_no_better_than_the_base_applies_nothing_and_strays_are_refused() {
     assert!(d.outcome().is_none());
     // The base scores better than anything.
     assert_eq!(d.record(BASE, 0.0).unwrap(), Next::Wait);
+    // Every candidate (the start point's generation, then the optimiser's) scores worse.
+    let mut queue: Vec<usize> = jobs[1..].iter().map(|j| j.index).collect();
     let mut last = Next::Wait;
-    for j in &jobs[1..] {
-        last = d.record(j.index, 1e-6).unwrap();
+    while let Some(i) = queue.pop() {
+        last = d.record(i, 1e-6).unwrap();
+        if let Next::Evaluate(more) = &last {
+            queue.extend(more.iter().map(|j| j.index));
+        }
     }
     assert_eq!(last, Next::Done);
     let out = d.outcome().unwrap();
