@@ -113,12 +113,20 @@ test('every preset renders and changes the point count and the run', async () =>
   const { page, errors } = await open('', { clearStorage: true });
   const counts = { circle: 7, bowknot: 7, heart: 7, star: 13 };
   const ates = new Set();
+  let last = await page.getAttribute('[data-testid=metric-ate]', 'data-value');
   for (const name of ['bowknot', 'heart', 'star', 'circle']) {
     await page.selectOption('[data-testid=preset-select]', name);
     await page.waitForFunction((n) => document.querySelector('[data-testid=point-count]').textContent === `${n} control points`, counts[name]);
     const inked = await inkedPixels(page, 'contour-canvas');
     assert.ok(inked > 500, `${name}: only ${inked} inked pixels`);
-    ates.add(await text(page, 'metric-ate'));
+    // The exact value (at two decimals bowknot and heart both read 1.64 µm), once this
+    // preset's run has replaced the previous one's.
+    await page.waitForFunction((prev) => {
+      const v = document.querySelector('[data-testid=metric-ate]')?.dataset.value;
+      return v && v !== prev;
+    }, last);
+    last = await page.getAttribute('[data-testid=metric-ate]', 'data-value');
+    ates.add(last);
     await shot(page, `preset-${name}.png`);
   }
   assert.equal(ates.size, 4, `each preset has its own ATE: ${[...ates]}`);
