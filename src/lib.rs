@@ -10,6 +10,8 @@ pub mod bench_timing;
 pub mod components;
 pub mod contour_edits;
 pub mod csv;
+pub mod fair;
+pub mod fair_session;
 pub mod fields;
 pub mod history;
 pub mod io;

@@ -71,6 +71,17 @@ struct Pool {
 
 thread_local! {
     static POOL: RefCell<Pool> = RefCell::new(Pool::default());
+    static TICKETS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+/// A ticket no tune on this page has had: the Tune button's tunes and the fair
+/// comparison's share the pool, so their tickets (what [`cancel`] drops) must differ.
+pub fn new_ticket() -> u64 {
+    TICKETS.with(|t| {
+        let n = t.get() + 1;
+        t.set(n);
+        n
+    })
 }
 
 /// The pool's size on this machine: `min(hardwareConcurrency − 1, 4)`, at least 1.
@@ -171,6 +182,20 @@ pub fn submit(
         }
     });
     dispatch();
+}
+
+/// [`submit`] with the scenarios still to be written as JSON.
+pub fn submit_scenarios(
+    ticket: u64,
+    spec: &Arc<str>,
+    jobs: impl IntoIterator<Item = (usize, xytune_core::scenario::Scenario)>,
+    reply: Rc<dyn Fn(usize, Result<Evaluation, String>)>,
+) {
+    let jobs = jobs
+        .into_iter()
+        .map(|(i, s)| (i, serde_json::to_string(&s).unwrap_or_default()))
+        .collect();
+    submit(ticket, spec, jobs, reply);
 }
 
 /// Drop tune `ticket`'s jobs: those queued are not evaluated, and the results of those

@@ -132,7 +132,7 @@ impl TuneSession {
                 return;
             }
         };
-        let ticket = self.ticket.get_value() + 1;
+        let ticket = tune_pool::new_ticket();
         self.ticket.set_value(ticket);
         let spec = tune_pool::spec_json(driver.spec());
         let (_, budget) = driver.evaluations();
@@ -159,7 +159,7 @@ impl TuneSession {
 
     fn stop(&self) {
         tune_pool::cancel(self.ticket.get_value());
-        self.ticket.update_value(|t| *t += 1);
+        self.ticket.set_value(tune_pool::new_ticket());
         self.driver.set_value(None);
         self.spec.set_value(None);
     }
@@ -172,16 +172,8 @@ impl TuneSession {
         let reply = Rc::new(move |index: usize, r: Result<Evaluation, String>| {
             me.receive(ticket, index, r);
         });
-        let jobs = jobs
-            .into_iter()
-            .map(|j| {
-                (
-                    j.index,
-                    serde_json::to_string(&j.scenario).unwrap_or_default(),
-                )
-            })
-            .collect();
-        tune_pool::submit(ticket, &spec, jobs, reply);
+        let jobs = jobs.into_iter().map(|j| (j.index, j.scenario));
+        tune_pool::submit_scenarios(ticket, &spec, jobs, reply);
     }
 
     /// Evaluation `index` of tune `ticket` came back.

@@ -9,6 +9,7 @@ use std::collections::BTreeMap;
 use xytune_core::control::Switching;
 use xytune_core::nurbs::ContourPreset;
 use xytune_core::scenario::{ControllerKind, Scenario};
+use xytune_core::tune::fair::FairSpec;
 use xytune_core::tune::{
     objective::COMPLETED_CAP, Aggregate, Best, Candidate, FreeParam, Index, PlantSet, Progress,
     Scale, TuneSpec, Tuner,
@@ -190,6 +191,23 @@ impl TuneSettings {
         if free.is_empty() {
             return Err("no gain is free: tick at least one".into());
         }
+        let contours = self.train()?;
+        let (budget, seed) = self.budget_seed()?;
+        let mut spec = TuneSpec::new(base.clone(), free);
+        spec.contours = contours;
+        spec.plants = self.plants;
+        spec.objective.index = self.index;
+        spec.objective.aggregate = self.aggregate;
+        spec.budget = budget;
+        spec.seed = seed;
+        // The core's own check (the paths' valid ranges, the base scenario), naming the
+        // gain by its path.
+        spec.search_space().map_err(|e| e.to_string())?;
+        Ok(spec)
+    }
+
+    /// The training contours ticked (an error if none is).
+    pub fn train(&self) -> Result<Vec<ContourPreset>, String> {
         let contours: Vec<ContourPreset> = ContourPreset::ALL
             .into_iter()
             .zip(self.contours)
@@ -198,6 +216,11 @@ impl TuneSettings {
         if contours.is_empty() {
             return Err("no training contour: tick at least one".into());
         }
+        Ok(contours)
+    }
+
+    /// The budget and the seed, checked.
+    pub fn budget_seed(&self) -> Result<(usize, u64), String> {
         let budget = match self.budget.trim().parse::<usize>() {
             Ok(0) => return Err("budget: must be at least 1 evaluation".into()),
             Ok(b) if b > MAX_BUDGET => {
@@ -216,16 +239,24 @@ impl TuneSettings {
             .trim()
             .parse::<u64>()
             .map_err(|_| format!("seed: {:?} is not a whole number ≥ 0", self.seed.trim()))?;
-        let mut spec = TuneSpec::new(base.clone(), free);
-        spec.contours = contours;
-        spec.plants = self.plants;
+        Ok((budget, seed))
+    }
+
+    /// The fair comparison these settings describe: the budget (per controller), seed,
+    /// objective, training contours and plants; the free gains are the comparison's own
+    /// ([`xytune_core::tune::fair`]), not the panel's ticks.
+    pub fn fair_spec(&self) -> Result<FairSpec, String> {
+        let train = self.train()?;
+        let (budget, seed) = self.budget_seed()?;
+        let mut spec = FairSpec {
+            budget,
+            seed,
+            train,
+            plants: self.plants,
+            ..FairSpec::default()
+        };
         spec.objective.index = self.index;
         spec.objective.aggregate = self.aggregate;
-        spec.budget = budget;
-        spec.seed = seed;
-        // The core's own check (the paths' valid ranges, the base scenario), naming the
-        // gain by its path.
-        spec.search_space().map_err(|e| e.to_string())?;
         Ok(spec)
     }
 }

@@ -988,3 +988,31 @@ async fn a_tune_without_workers_runs_on_the_page_and_is_one_undo_step() {
         "one undo restores it"
     );
 }
+
+#[wasm_bindgen_test]
+fn a_fair_scoring_request_answered_in_wasm_is_the_core_evaluation() {
+    // The scoring spec never stops a run: its stop rule holds f64::MAX and u32::MAX, which
+    // must survive the JSON to the worker.
+    use xytune_core::tune::evaluate;
+    use xytune_core::tune::fair::{contour_scores, scoring_spec, FairSpec};
+    let mut base = presets::reproduction();
+    base.duration = 0.2;
+    let fair = FairSpec::default();
+    let spec = scoring_spec(&fair, &base);
+    let request = xytune_worker::evaluate_request(
+        4,
+        &serde_json::to_string(&spec).unwrap(),
+        &serde_json::to_string(&base).unwrap(),
+    );
+    let msgs = answered(&request.into());
+    match xytune_worker::read(&msgs[0].0) {
+        Some(xytune_worker::Message::Evaluation(4, Ok(e))) => {
+            let here = evaluate(&spec, &base);
+            assert_eq!(e, here);
+            let scores = contour_scores(&fair, &e);
+            assert_eq!(scores.len(), 4);
+            assert!(scores.iter().all(|c| c.ate.is_finite()));
+        }
+        other => panic!("not an evaluation: {other:?}"),
+    }
+}

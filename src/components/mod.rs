@@ -5,6 +5,7 @@ pub mod contour_editor;
 pub mod controller_panel;
 pub mod disturbance_panel;
 pub mod error_banner;
+pub mod fair_panel;
 pub mod header;
 pub mod metrics_panel;
 pub mod plant_panel;

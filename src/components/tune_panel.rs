@@ -9,6 +9,8 @@ use leptos::prelude::*;
 use xytune_core::nurbs::ContourPreset;
 use xytune_core::tune::{objective::COMPLETED_CAP, Aggregate, PlantSet, Scale};
 
+use crate::components::fair_panel::FairSection;
+use crate::fair_session::FairSession;
 use crate::fields::{format_number, format_sig, Field};
 use crate::plots::canvas_size;
 use crate::plots::palette::Palette;
@@ -195,9 +197,11 @@ fn draw_curve(canvas: NodeRef<html::Canvas>, p: &ProgressView, pal: &Palette) {
 pub fn TunePanel() -> impl IntoView {
     let st = expect_context::<AppState>();
     let ts = TuneSession::new(st);
+    let fs = FairSession::new(st);
     let canvas = NodeRef::<html::Canvas>::new();
     let paths = Memo::new(move |_| st.scenario.with(free_paths));
     let running = move || ts.running();
+    let busy = move || ts.running() || fs.running();
     let set = move |f: Box<dyn FnOnce(&mut crate::tuning::TuneSettings)>| ts.settings.update(f);
 
     // At most one redraw per frame, however fast the evaluations come back.
@@ -370,7 +374,7 @@ pub fn TunePanel() -> impl IntoView {
                 </div>
             </fieldset>
             <div class="button-row">
-                <button type="button" class="primary" data-testid="tune-start" disabled=running on:click=move |_| ts.start()>
+                <button type="button" class="primary" data-testid="tune-start" disabled=busy on:click=move |_| ts.start()>
                     "Start"
                 </button>
                 <button type="button" data-testid="tune-cancel" disabled=move || !running() on:click=move |_| ts.cancel()>
@@ -408,6 +412,7 @@ pub fn TunePanel() -> impl IntoView {
                 Status::Done(s) => Some(summary_view(ts, *s)),
                 _ => None,
             }}
+            <FairSection ts=ts fs=fs />
         </div>
     }
 }

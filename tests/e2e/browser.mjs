@@ -71,3 +71,39 @@ export async function axeViolations(page) {
   );
   return violations.map((v) => `${v.id}: ${v.help} (${v.nodes.slice(0, 3).join(', ')}${v.nodes.length > 3 ? ', …' : ''})`);
 }
+
+/** Wait until the live run has settled (no run in flight). */
+export const settled = (page) =>
+  page.waitForSelector('[data-testid=run-status][data-running=false]', { state: 'attached', timeout: 20000 });
+
+/** The URL fragment once it has stopped changing (the URL write is debounced). */
+export async function steadyFragment(page) {
+  let hash = await page.evaluate(() => location.hash);
+  for (;;) {
+    await settled(page);
+    await page.waitForTimeout(600);
+    const now = await page.evaluate(() => location.hash);
+    if (now === hash) return hash;
+    hash = now;
+  }
+}
+
+/** A new page of `ctx` that collects page errors and console errors into the array it returns. */
+export async function pageWithErrors(ctx) {
+  const page = await ctx.newPage();
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(String(e)));
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  return { page, errors };
+}
+
+/** Open the dashboard at `base` with empty storage, once its first run is shown. */
+export async function openFresh(page, base) {
+  await page.goto(base + 'blank');
+  await page.evaluate(() => localStorage.clear());
+  await page.goto(base);
+  await page.waitForFunction(
+    () => /µm$/.test(document.querySelector('[data-testid=metric-ate]')?.textContent ?? ''),
+    null, { timeout: 20000 },
+  );
+}

@@ -4,7 +4,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import path from 'node:path';
 import { serveDist } from './serve.mjs';
-import { launch, axeViolations, ARTIFACTS } from './browser.mjs';
+import { launch, axeViolations, ARTIFACTS, steadyFragment, pageWithErrors, openFresh } from './browser.mjs';
 
 let srv, ctx;
 before(async () => {
@@ -16,37 +16,13 @@ after(async () => {
   srv?.server.close();
 });
 
-const settled = (page) =>
-  page.waitForSelector('[data-testid=run-status][data-running=false]', { state: 'attached', timeout: 20000 });
-
-/** The URL fragment once it has stopped changing (the URL write is debounced). */
-async function steadyFragment(page) {
-  let hash = await page.evaluate(() => location.hash);
-  for (;;) {
-    await settled(page);
-    await page.waitForTimeout(600);
-    const now = await page.evaluate(() => location.hash);
-    if (now === hash) return hash;
-    hash = now;
-  }
-}
-
 const value = (page, testid) => page.inputValue(`[data-testid="${testid}"]`);
 const state = (page) => page.getAttribute('[data-testid=tune-status]', 'data-state');
 const done = async (page) => Number(await page.getAttribute('[data-testid=tune-progress]', 'data-done'));
 
 test('a tune runs in the pool with progress; cancel leaves the scenario, a finished one is one undo step', async () => {
-  const page = await ctx.newPage();
-  const errors = [];
-  page.on('pageerror', (e) => errors.push(String(e)));
-  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
-  await page.goto(srv.base + 'blank');
-  await page.evaluate(() => localStorage.clear());
-  await page.goto(srv.base);
-  await page.waitForFunction(
-    () => /µm$/.test(document.querySelector('[data-testid=metric-ate]')?.textContent ?? ''),
-    null, { timeout: 20000 },
-  );
+  const { page, errors } = await pageWithErrors(ctx);
+  await openFresh(page, srv.base);
   // A short scenario: 1 s of the circle.
   await page.click('[data-testid=tab-run]');
   await page.fill('[data-testid="field-duration"]', '1');

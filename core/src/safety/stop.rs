@@ -156,7 +156,7 @@ pub struct StopEvent {
     pub category: StopCategory,
     /// Why.
     pub reason: StopReason,
-    /// Supervisor cycle (0 = the first [`Supervisor::supervise`] call).
+    /// Supervisor cycle (0 = the first [`Supervisor::supervise`](super::Supervisor::supervise) call).
     pub cycle: u64,
 }
 

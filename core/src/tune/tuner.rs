@@ -21,7 +21,7 @@ pub struct Candidate {
     pub unit: Vec<f64>,
     /// The free fields' values, in [`TuneSpec::free`] order.
     pub values: Vec<f64>,
-    /// The base scenario with those values: what [`evaluate`] runs.
+    /// The base scenario with those values: what [`evaluate`](super::evaluate) runs.
     pub scenario: Scenario,
 }
 

@@ -10,14 +10,12 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
-use xytune_core::diagnostics::Diagnostics;
 use xytune_core::nurbs::ContourPreset;
 use xytune_core::presets;
 use xytune_core::scenario::Scenario;
-use xytune_core::sim;
-use xytune_core::tune::fair::{ablation, Contender, FairSpec};
+use xytune_core::tune::fair::{Contender, FairRun, FairSpec, GainChange, Phase, Row};
 use xytune_core::tune::margin::{margin, Margin, MarginAxis, ATE_GROWTH};
-use xytune_core::tune::{PlantSet, StopRule, Tuner};
+use xytune_core::tune::{PlantSet, StopRule, TuneSpec};
 
 use crate::input::{load_scenario, InvalidInput};
 use crate::report;
@@ -67,17 +65,6 @@ pub struct FairRow {
     pub margins: Vec<Margin>,
     /// The tuned scenario, as a share token.
     pub token: String,
-}
-
-/// A gain before and after.
-#[derive(Debug, Serialize)]
-pub struct GainChange {
-    /// Dotted path.
-    pub path: String,
-    /// SI value at the start.
-    pub start: f64,
-    /// SI value tuned.
-    pub tuned: f64,
 }
 
 /// A row's score on one contour.
@@ -155,138 +142,98 @@ pub fn fair(args: &FairArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Tune every contender of `base`, score it, add the ablation and the margins.
+/// Tune every contender of `base`, score it, add the ablation and the margins: the steps
+/// of [`FairRun`] (the dashboard's "Fair comparison" runs the same), each batch evaluated
+/// in `pool`.
 pub fn fair_table(
     name: &str,
     base: &Scenario,
     spec: &FairSpec,
     pool: &rayon::ThreadPool,
 ) -> Result<FairTable> {
-    let mut tuned = Vec::new();
-    for c in Contender::ALL {
-        let tspec = spec
-            .tune_spec(c, base)
-            .map_err(|e| InvalidInput(format!("{name}: {e}")))?;
-        let mut tuner = Tuner::new(tspec.clone()).map_err(|e| InvalidInput(e.to_string()))?;
-        let bar = progress_bar(spec.budget, &format!("{name}: {}", c.label()));
-        tuning::run_in_pool(&mut tuner, pool, |t| {
-            bar.set_position(t.evaluations() as u64)
-        });
-        bar.finish_and_clear();
-        let first = tuner.history().first().map_or(f64::NAN, |p| p.best);
-        let best = tuner.best().context("the tune evaluated nothing")?;
-        let gains = tuner
-            .space()
-            .dimensions()
-            .iter()
-            .zip(tuner.space().initial_values())
-            .zip(&best.candidate.values)
-            .map(|((d, start), &tuned)| GainChange {
-                path: d.path.clone(),
-                start,
-                tuned,
-            })
+    let mut run =
+        FairRun::new(spec.clone(), base).map_err(|e| InvalidInput(format!("{name}: {e}")))?;
+    let mut bar: Option<(Phase, ProgressBar)> = None;
+    while !run.is_done() {
+        let phase = run.phase();
+        if bar.as_ref().map(|b| b.0) != Some(phase) {
+            if let Some((_, b)) = bar.take() {
+                b.finish_and_clear();
+            }
+            let what = match phase {
+                Phase::Tune(c) => format!("{name}: {}", c.label()),
+                _ => format!("{name}: scoring every row on the four contours"),
+            };
+            let len = match phase {
+                Phase::Tune(_) => spec.budget,
+                _ => Contender::ALL.len() + 1,
+            };
+            bar = Some((phase, progress_bar(len, &what)));
+        }
+        let jobs = run.ask();
+        let work: Vec<(TuneSpec, Scenario)> = jobs
+            .into_iter()
+            .map(|j| (run.spec().clone(), j.scenario))
             .collect();
-        tuned.push((
-            c.id().to_string(),
-            c.label().to_string(),
-            gains,
-            first,
-            best.objective,
-            best.candidate.scenario.clone(),
-        ));
+        let evals = tuning::evaluate_all(pool, &work);
+        run.tell(&evals)
+            .with_context(|| format!("{name}: the fair comparison stopped"))?;
+        if let (Some((_, b)), Some(t)) = (&bar, run.tuner()) {
+            b.set_position(t.evaluations() as u64);
+        }
     }
-    let dfc = tuned
-        .iter()
-        .find(|t| t.0 == Contender::Dfcmacsmc.id())
-        .map(|t| t.5.clone())
-        .context("no DFCMACSMC row")?;
-    let gain_ratio = adaptation_gain_ratio(&dfc)?;
-    let abl = ablation(&dfc, gain_ratio);
-    let r1 = |s: &Scenario| s.gains.cmac.r1;
-    tuned.push((
-        "ablation".into(),
-        format!("CMAC SMC at DFCMACSMC's gains, r1 x{gain_ratio:.3}"),
-        vec![GainChange {
-            path: "gains.cmac.r1".into(),
-            start: r1(&dfc),
-            tuned: r1(&abl),
-        }],
-        f64::NAN,
-        f64::NAN,
-        abl,
-    ));
+    if let Some((_, b)) = bar {
+        b.finish_and_clear();
+    }
+    let table = run
+        .outcome()
+        .context("the fair comparison ended without a table")?;
     let rows = pool.install(|| {
-        tuned
+        table
+            .rows
             .into_par_iter()
-            .map(|(id, label, gains, start, after, s)| {
-                score_row(id, label, gains, start, after, &s, spec)
-            })
-            .collect::<Result<Vec<_>>>()
-    })?;
+            .map(|r| report_row(r, &ContourPreset::ALL))
+            .collect::<Vec<_>>()
+    });
     Ok(FairTable {
         base: name.to_string(),
         spec: spec.clone(),
-        gain_ratio,
+        gain_ratio: table.gain_ratio,
         rows,
     })
 }
 
-fn score_row(
-    id: String,
-    label: String,
-    gains: Vec<GainChange>,
-    start: f64,
-    after: f64,
-    s: &Scenario,
-    spec: &FairSpec,
-) -> Result<FairRow> {
-    let mut contours = Vec::new();
-    for p in ContourPreset::ALL {
-        let on = s.clone().with_contour(p);
-        let m = report::metrics(&on, &sim::run(&on)?, spec.window)?;
-        contours.push(ContourScore {
-            contour: p.name(),
-            held_out: spec.held_out(p),
-            ate_um: m.ate * 1e6,
-            tesd_um: m.tesd * 1e6,
-            contour_max_um: m.contour_max * 1e6,
-        });
-    }
-    let n = contours.len() as f64;
+/// A row in the report's units (µm), with its stability margins and share token.
+fn report_row(r: Row, contours: &[ContourPreset]) -> FairRow {
     let stop = StopRule::default();
     let margins = MarginAxis::ALL
         .par_iter()
-        .map(|&a| margin(s, &ContourPreset::ALL, stop, a))
+        .map(|&a| margin(&r.scenario, contours, stop, a))
         .collect();
-    Ok(FairRow {
-        id,
-        label,
-        gains,
-        objective_start_um: start * 1e6,
-        objective_tuned_um: after * 1e6,
+    let contours: Vec<ContourScore> = r
+        .scores
+        .iter()
+        .map(|c| ContourScore {
+            contour: c.contour.name(),
+            held_out: c.held_out,
+            ate_um: c.ate * 1e6,
+            tesd_um: c.tesd * 1e6,
+            contour_max_um: c.contour_max * 1e6,
+        })
+        .collect();
+    let n = contours.len() as f64;
+    FairRow {
         average_ate_um: contours.iter().map(|c| c.ate_um).sum::<f64>() / n,
         average_tesd_um: contours.iter().map(|c| c.tesd_um).sum::<f64>() / n,
         contours,
+        id: r.id,
+        label: r.label,
+        gains: r.gains,
+        objective_start_um: r.objective_start.map_or(f64::NAN, |v| v * 1e6),
+        objective_tuned_um: r.objective_tuned.map_or(f64::NAN, |v| v * 1e6),
         margins,
-        token: s.to_token(),
-    })
-}
-
-/// DFCMACSMC's mean effective adaptation gain Σξ² over its run on the circle (both axes'
-/// mean), divided by the binary network's (one cell per layer at strength 1: Σξ² = layers).
-fn adaptation_gain_ratio(dfc: &Scenario) -> Result<f64> {
-    let on = dfc.clone().with_contour(ContourPreset::Circle);
-    let trace = sim::run(&on)?;
-    let d = Diagnostics::of(&on, &trace)?;
-    let layers = on.gains.cmac.layout.layers as f64;
-    let g: Vec<f64> = d
-        .axes()
-        .iter()
-        .filter_map(|a| a.network.as_ref().map(|n| n.mean_strength_sq))
-        .collect();
-    anyhow::ensure!(!g.is_empty(), "DFCMACSMC's run has no network diagnostics");
-    Ok(g.iter().sum::<f64>() / g.len() as f64 / layers)
+        token: r.scenario.to_token(),
+    }
 }
 
 fn progress_bar(len: usize, what: &str) -> ProgressBar {
