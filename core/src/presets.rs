@@ -83,6 +83,7 @@ pub fn reproduction() -> Scenario {
         control_period: 1e-3,
         substep: 1e-4,
         integrator: Integrator::Exact,
+        loop_delay: 0,
         duration: 10.0,
         seed: 1,
     }

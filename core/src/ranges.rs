@@ -363,11 +363,15 @@ pub const SUBSTEP: FieldRange = FieldRange::positive("substep", "s", CONTROL_PER
 /// Run length, s (also at most [`MAX_STEPS`] control periods).
 pub const DURATION: FieldRange =
     FieldRange::positive("duration", "s", MAX_STEPS * CONTROL_PERIOD.max.value);
+/// Largest loop delay, control periods.
+pub const MAX_LOOP_DELAY: u32 = 4;
+/// Loop delay, control periods (an integer).
+pub const LOOP_DELAY: FieldRange = FieldRange::integer("loop_delay", 0.0, MAX_LOOP_DELAY as f64);
 /// Seed of every random source: any `u64`.
 pub const SEED: FieldRange = FieldRange::integer("seed", 0.0, u64::MAX as f64);
 
 /// Every numeric scenario field's range.
-pub const ALL: [FieldRange; 76] = {
+pub const ALL: [FieldRange; 77] = {
     let (px, py, gx, gy) = (PLANT_X.all(), PLANT_Y.all(), PID_X.all(), PID_Y.all());
     [
         TIME_LAW_PERIOD,
@@ -444,6 +448,7 @@ pub const ALL: [FieldRange; 76] = {
         gy[8],
         CONTROL_PERIOD,
         SUBSTEP,
+        LOOP_DELAY,
         DURATION,
         SEED,
     ]

@@ -126,10 +126,21 @@ pub struct Scenario {
     /// out when it is Euler, so such scenarios also keep their JSON and share tokens.
     #[serde(default, skip_serializing_if = "Integrator::is_euler")]
     pub integrator: Integrator,
+    /// Loop delay, control periods: the command computed from the position sampled at period
+    /// k acts on the stage from period k + `loop_delay` (0, the ideal drive that applies it
+    /// the instant the position is sampled; 1, a drive that samples at its servo tick and
+    /// applies the command that arrived during the previous period). Absent in scenarios
+    /// written before it existed, which read as 0 and keep their runs; not written when 0.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub loop_delay: u32,
     /// Run length, s.
     pub duration: f64,
     /// Seed of every random source.
     pub seed: u64,
+}
+
+fn is_zero(v: &u32) -> bool {
+    *v == 0
 }
 
 /// Why a scenario was rejected: which field, and what is wrong with it.
@@ -253,6 +264,7 @@ impl Scenario {
             }
         }
         c.range(&ranges::SUBSTEP, self.substep);
+        c.range(&ranges::LOOP_DELAY, f64::from(self.loop_delay));
         if c.finite("duration", self.duration) {
             if self.duration <= 0.0 {
                 c.fail("duration", format!("{} s must be positive", self.duration));

@@ -318,6 +318,7 @@ pub fn stage_at_start(scenario: &Scenario, plan: &ReferencePlan) -> SimStage {
         [start[0], start[1]],
     )
     .with_integrator(scenario.integrator)
+    .with_loop_delay(scenario.loop_delay)
 }
 
 /// The simulated stage of `scenario` at rest at the start of its reference, as

@@ -3,6 +3,7 @@
 //! integration sub-step of the chosen [`Integrator`], cross-axis coupling, disturbances and the encoder.
 
 use core::fmt;
+use std::collections::VecDeque;
 
 use serde::{Deserialize, Serialize};
 
@@ -91,6 +92,9 @@ pub struct SimStage {
     faulted: bool,
     stats: StageStats,
     last_force: [f64; AXES],
+    /// Commands written and not yet acting, oldest first ([`SimStage::with_loop_delay`]).
+    pending: VecDeque<[f64; AXES]>,
+    loop_delay: usize,
 }
 
 impl SimStage {
@@ -137,7 +141,23 @@ impl SimStage {
             faulted: false,
             stats: StageStats::default(),
             last_force: [0.0; AXES],
+            pending: VecDeque::new(),
+            loop_delay: 0,
         }
+    }
+
+    /// The same stage with a loop delay of `periods` control periods: a command written
+    /// acts from the `periods`-th period after it (0, the default: at once). Until then the
+    /// drive applies the commands written before it, and zero current before the first.
+    pub fn with_loop_delay(mut self, periods: u32) -> Self {
+        self.loop_delay = periods as usize;
+        self.pending = std::iter::repeat_n([0.0; AXES], self.loop_delay).collect();
+        self
+    }
+
+    /// The loop delay, control periods.
+    pub fn loop_delay(&self) -> u32 {
+        self.loop_delay as u32
     }
 
     /// The same stage integrated by `integrator` (a new stage uses [`Integrator::Euler`]).
@@ -258,10 +278,18 @@ impl Stage for SimStage {
                     // latched fault, cleared only by a reset with the axes disabled.
                     self.faulted = true;
                     self.stats.errors += 1;
+                    self.pending.iter_mut().for_each(|c| *c = [0.0; AXES]);
                     self.advance([0.0; AXES]);
                     return Err(SimStageError(ErrorKind::InvalidCommand));
                 }
                 *c = want.clamp(-self.current_limit, self.current_limit);
+            }
+        }
+        if self.loop_delay > 0 {
+            self.pending.push_back(current);
+            current = self.pending.pop_front().unwrap_or([0.0; AXES]);
+            if self.latched() {
+                current = [0.0; AXES];
             }
         }
         self.advance(current);
@@ -273,6 +301,8 @@ impl Stage for SimStage {
         // stop when force is to be removed (0, 1). Category 2 holds under host control.
         if category != StopCategory::Cat2 {
             self.stopped = true;
+            // Commands still in flight are dropped with the force.
+            self.pending.iter_mut().for_each(|c| *c = [0.0; AXES]);
         }
         Ok(())
     }

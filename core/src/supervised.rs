@@ -239,6 +239,7 @@ mod tests {
             [start[0], start[1]],
         )
         .with_integrator(s.integrator)
+        .with_loop_delay(s.loop_delay)
     }
 
     #[test]

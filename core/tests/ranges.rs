@@ -82,6 +82,10 @@ fn load(r: &FieldRange, v: Value) -> Result<Scenario, String> {
     let s = base_for(r.path);
     s.validate().expect("the base scenario is valid");
     let mut json = serde_json::to_value(&s).unwrap();
+    if !r.path.contains('.') && json.get(r.path).is_none() {
+        // A top-level field not written at its default (loop_delay).
+        json[r.path] = Value::Null;
+    }
     set(&mut json, r.path, v.clone());
     if let (true, Some(ts)) = (r.path == "control_period", v.as_f64()) {
         // Sub-step and run length follow the period (at most it; at most MAX_STEPS of it).

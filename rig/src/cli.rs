@@ -29,6 +29,11 @@ pub enum Command {
         /// the run) are left out of every index, and `samples` counts the scored ones.
         #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
         skip: Option<f64>,
+        /// Run every scenario with this many control periods of loop delay (0 to 4; the
+        /// command computed at period k acts from period k + N), in place of the scenario's
+        /// own `loop_delay`.
+        #[arg(long, value_name = "PERIODS")]
+        loop_delay: Option<u32>,
         /// The fair comparison: tune every controller with the same optimiser, budget,
         /// seed and training contours (the two CMAC controllers over the same six gains in
         /// the same box), score each on all four contours, add the ablation at equal
@@ -174,9 +179,9 @@ pub struct TuneArgs {
     /// Held-out validation contours, comma-separated (not used by the search).
     #[arg(long)]
     pub validate: Option<String>,
-    /// Plants each candidate runs on: the scenario's (nominal) or it and six perturbed
+    /// Plants each candidate runs on: the scenario's (nominal) or it and seven perturbed
     /// variants (robust: exact model, mass ×1.5, friction ×1.3, K_t ×0.9, all three,
-    /// +0.02 A backlash).
+    /// +0.02 A backlash, one more period of loop delay).
     #[arg(long, value_enum, default_value = "nominal")]
     pub plants: PlantsArg,
     /// The index each run is scored by.
@@ -213,7 +218,7 @@ pub struct TuneArgs {
 pub enum PlantsArg {
     /// The scenario's plant.
     Nominal,
-    /// The scenario's plant and six perturbed variants.
+    /// The scenario's plant and seven perturbed variants.
     Robust,
 }
 

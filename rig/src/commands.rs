@@ -22,6 +22,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
             json,
             scenario,
             skip,
+            loop_delay,
             fair: true,
             budget,
             seed,
@@ -36,14 +37,16 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
             plants: plants.into(),
             jobs,
             skip,
+            loop_delay,
             json,
         }),
         Command::Reproduce {
             json,
             scenario,
             skip,
+            loop_delay,
             ..
-        } => reproduce::reproduce(scenario.as_deref(), json, skip),
+        } => reproduce::reproduce(scenario.as_deref(), json, skip, loop_delay),
         Command::Sim {
             scenario,
             csv,

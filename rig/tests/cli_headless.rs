@@ -263,3 +263,51 @@ fn sim_gives_the_controller_diagnostics_after_the_indices() {
     assert!(text.contains("network X   visited"), "{text}");
     assert!(text.contains("terms Y     adaptive"), "{text}");
 }
+
+#[test]
+fn loop_delay_overrides_the_scenarios_and_a_bad_one_exits_2() {
+    let f = short_circle("delay.json");
+    let rows = |extra: &[&str]| -> Vec<serde_json::Value> {
+        let mut args = vec!["reproduce", "--json", "--scenario", &f];
+        args.extend_from_slice(extra);
+        let (code, out, err) = xytune(&args);
+        assert_eq!(code, 0, "{err}");
+        serde_json::from_str(&out).expect("json array")
+    };
+    let none = rows(&[]);
+    assert_eq!(
+        none,
+        rows(&["--loop-delay", "0"]),
+        "0 is the scenario's own"
+    );
+    let one = rows(&["--loop-delay", "1"]);
+    assert_eq!(one.len(), none.len());
+    for (a, b) in none.iter().zip(&one) {
+        assert_ne!(
+            a["ate_um"], b["ate_um"],
+            "a delay changes {}",
+            a["controller"]
+        );
+    }
+    // The same as a scenario file that holds the delay.
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&f).expect("read")).expect("json");
+    v["loop_delay"] = serde_json::json!(1);
+    let g = tmp("delay1.json");
+    std::fs::write(&g, v.to_string()).expect("write");
+    let (_, out, _) = xytune(&[
+        "reproduce",
+        "--json",
+        "--scenario",
+        g.to_str().expect("utf8"),
+    ]);
+    assert_eq!(
+        one,
+        serde_json::from_str::<Vec<serde_json::Value>>(&out).expect("json")
+    );
+    for bad in ["--loop-delay=5", "--loop-delay=-1", "--loop-delay=1.5"] {
+        let (code, _, err) = xytune(&["reproduce", "--scenario", &f, bad]);
+        assert_eq!(code, 2, "{bad:?}: {err}");
+        assert!(err.contains("--loop-delay"), "{err}");
+    }
+}

@@ -313,7 +313,7 @@ pub fn TunePanel() -> impl IntoView {
                     >
                         <option value="nominal" prop:selected=move || ts.settings.with(|t| t.plants == PlantSet::Nominal)>"nominal"</option>
                         <option value="robust" prop:selected=move || ts.settings.with(|t| t.plants == PlantSet::Robust)>
-                            "robust (nominal + 6 variants)"
+                            "robust (nominal + 7 variants)"
                         </option>
                     </select>
                 </div>

@@ -755,7 +755,7 @@ pub const DISTURBANCE: [Field; 9] = [
 ];
 
 /// Run timing and seed.
-pub const RUN: [Field; 4] = [
+pub const RUN: [Field; 5] = [
     Field::new(
         ranges::CONTROL_PERIOD,
         "Control period Ts",
@@ -781,6 +781,14 @@ pub const RUN: [Field; 4] = [
         |s, v| s.duration = v,
     )
     .log_slider(0.5, 200.0),
+    Field::new(
+        ranges::LOOP_DELAY,
+        "Loop delay",
+        "periods",
+        1.0,
+        |s| f64::from(s.loop_delay),
+        |s, v| s.loop_delay = v as u32,
+    ),
     Field::new(
         ranges::SEED,
         "Random seed",

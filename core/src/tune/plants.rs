@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::ranges::MAX_LOOP_DELAY;
 use crate::scenario::Scenario;
 
 /// Which plants a candidate is scored on.
@@ -31,10 +32,8 @@ impl PlantSet {
 /// relative to the base: "mass ×1.5" multiplies the base's plant/model mismatch in mass
 /// by 1.5 (so on the robustness preset, already at ×1.5, it gives ×2.25), "+0.02 A
 /// backlash" adds to each axis's backlash.
-///
-/// One period of loop delay (a drive that samples when the command arrives, under which
-/// the shipped DFCMACSMC trips at cycle 13) belongs here as well, but the simulation has
-/// no loop delay yet (issue #12); it will be a variant once it does.
+/// "+1 period loop delay" adds one control period to the base's `loop_delay` (a drive that
+/// samples at its servo tick and applies the command that arrived in the period before).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PlantVariant {
@@ -52,11 +51,13 @@ pub enum PlantVariant {
     Combined,
     /// +0.02 A input backlash on each axis.
     Backlash,
+    /// One more control period of loop delay (at most [`MAX_LOOP_DELAY`]).
+    LoopDelay,
 }
 
 impl PlantVariant {
     /// The robust set, in scoring order.
-    pub const ROBUST: [PlantVariant; 7] = [
+    pub const ROBUST: [PlantVariant; 8] = [
         PlantVariant::Nominal,
         PlantVariant::ExactModel,
         PlantVariant::Mass,
@@ -64,6 +65,7 @@ impl PlantVariant {
         PlantVariant::ForceConstant,
         PlantVariant::Combined,
         PlantVariant::Backlash,
+        PlantVariant::LoopDelay,
     ];
 
     /// A short name for reports.
@@ -76,6 +78,7 @@ impl PlantVariant {
             PlantVariant::ForceConstant => "K_t x0.9",
             PlantVariant::Combined => "mass x1.5, friction x1.3, K_t x0.9",
             PlantVariant::Backlash => "+0.02 A backlash",
+            PlantVariant::LoopDelay => "+1 period loop delay",
         }
     }
 
@@ -99,6 +102,7 @@ impl PlantVariant {
                 s.plant.x.backlash += 0.02;
                 s.plant.y.backlash += 0.02;
             }
+            PlantVariant::LoopDelay => s.loop_delay = (s.loop_delay + 1).min(MAX_LOOP_DELAY),
         }
         s
     }
@@ -114,7 +118,7 @@ mod tests {
     fn variants_change_the_plant_relative_to_the_base() {
         let base = presets::robustness();
         assert_eq!(PlantSet::Nominal.variants(), &[PlantVariant::Nominal]);
-        assert_eq!(PlantSet::Robust.variants().len(), 7);
+        assert_eq!(PlantSet::Robust.variants().len(), 8);
         assert_eq!(PlantVariant::Nominal.apply(&base), base);
         let exact = PlantVariant::ExactModel.apply(&base);
         assert_eq!(exact.plant.mismatch, crate::plant::Mismatch::default());
@@ -127,6 +131,7 @@ mod tests {
         let b = PlantVariant::Backlash.apply(&base);
         assert_eq!(b.plant.x.backlash, 0.04);
         assert_eq!(b.plant.y.backlash, 0.04);
+        assert_eq!(PlantVariant::LoopDelay.apply(&base).loop_delay, 1);
         for v in PlantVariant::ROBUST {
             v.apply(&base).validate().unwrap();
         }

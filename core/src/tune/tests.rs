@@ -79,19 +79,21 @@ fn penalties_rank_below_every_completed_run_and_later_failures_rank_better() {
 
 #[test]
 fn runs_cover_contours_times_plants_and_aggregate_by_mean_or_worst() {
+    // PID+FF: the shipped CMAC gains diverge under the loop-delay variant.
     let mut spec = TuneSpec::new(
-        short(0.3),
-        vec![FreeParam::new("gains.cmac.c1", Scale::Linear)],
+        short(0.3).with_controller(crate::scenario::ControllerKind::PidFf),
+        vec![FreeParam::new("gains.pid_x.kp", Scale::Linear)],
     );
     spec.contours = vec![ContourPreset::Circle, ContourPreset::Star];
     spec.plants = PlantSet::Robust;
     let mean = evaluate(&spec, &spec.base);
     assert!(mean.failure.is_none(), "{:?}", mean.failure);
-    assert_eq!(mean.runs.len(), 14);
+    assert_eq!(mean.runs.len(), 16);
     assert_eq!(mean.runs[0].contour, Some(ContourPreset::Circle));
-    assert_eq!(mean.runs[13].plant, PlantVariant::Backlash);
+    assert_eq!(mean.runs[15].plant, PlantVariant::LoopDelay);
+    assert_eq!(mean.runs[15].contour, Some(ContourPreset::Star));
     let scores: Vec<f64> = mean.runs.iter().map(|r| r.score).collect();
-    let avg = scores.iter().sum::<f64>() / 14.0;
+    let avg = scores.iter().sum::<f64>() / 16.0;
     assert!(
         (mean.objective - avg).abs() <= 1e-18,
         "{} {avg}",

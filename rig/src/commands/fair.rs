@@ -38,6 +38,8 @@ pub struct FairArgs {
     pub jobs: Option<usize>,
     /// Scoring window.
     pub skip: Option<f64>,
+    /// Loop delay in place of each base scenario's, control periods.
+    pub loop_delay: Option<u32>,
     /// JSON output.
     pub json: bool,
 }
@@ -104,6 +106,20 @@ pub fn fair(args: &FairArgs) -> Result<ExitCode> {
             ("robustness preset".into(), presets::robustness()),
         ],
     };
+    let bases = bases
+        .into_iter()
+        .map(|(name, s)| {
+            let s = crate::commands::reproduce::with_loop_delay(s, args.loop_delay)?;
+            let name = match args.loop_delay {
+                Some(d) => format!(
+                    "{name}, {d} period{} of loop delay",
+                    if d == 1 { "" } else { "s" }
+                ),
+                None => name,
+            };
+            Ok((name, s))
+        })
+        .collect::<Result<Vec<_>>>()?;
     if args.jobs == Some(0) {
         return Err(InvalidInput("--jobs 0: must be at least 1 thread".into()).into());
     }
@@ -266,16 +282,16 @@ fn print_table(t: &FairTable) {
     print!("{:<44}", "ATE / TESD µm (* held out)");
     for p in ContourPreset::ALL {
         let mark = if s.held_out(p) { "*" } else { "" };
-        print!("{:>16}", format!("{}{mark}", p.name()));
+        print!(" {:>17}", format!("{}{mark}", p.name()));
     }
-    println!("{:>16}", "average");
+    println!(" {:>17}", "average");
     for r in &t.rows {
         print!("{:<44}", r.label);
         for c in &r.contours {
-            print!("{:>16}", format!("{:.2} / {:.2}", c.ate_um, c.tesd_um));
+            print!(" {:>17}", format!("{:.2} / {:.2}", c.ate_um, c.tesd_um));
         }
         println!(
-            "{:>16}",
+            " {:>17}",
             format!("{:.2} / {:.2}", r.average_ate_um, r.average_tesd_um)
         );
     }
@@ -289,7 +305,7 @@ fn print_table(t: &FairTable) {
                 format!("{short} {:.4e} -> {:.4e}", g.start, g.tuned)
             })
             .collect();
-        println!("  {:<12} {}", r.id, g.join(", "));
+        println!("  {:<17} {}", r.id, g.join(", "));
     }
     println!(
         "\nStability margins, all four contours (largest change that passes; fails: contour error over {:.0} mm, {} periods saturated, or mean ATE over {}x the unchanged plant's):",
@@ -298,11 +314,11 @@ fn print_table(t: &FairTable) {
         ATE_GROWTH
     );
     println!(
-        "  {:<12} {:>12} {:>12} {:>12} {:>12} {:>12}",
+        "  {:<17} {:>12} {:>12} {:>12} {:>12} {:>12}",
         "", "mass up", "mass down", "friction up", "K_t down", "backlash"
     );
     for r in &t.rows {
-        print!("  {:<12}", r.id);
+        print!("  {:<17}", r.id);
         for m in &r.margins {
             let v = match m.axis {
                 MarginAxis::Backlash => format!("{:.4} A", m.passes),

@@ -11,17 +11,23 @@ use xytune_core::presets;
 use xytune_core::scenario::{ControllerKind, Scenario};
 use xytune_core::sim;
 
-use crate::input::{load_scenario, scoring_window};
+use crate::input::{load_scenario, scoring_window, InvalidInput};
 use crate::report::{self, MetricsReport};
 
 /// `xytune reproduce`: run the twelve scenarios from `scenario` (default: the reproduction
 /// preset) and print the table (a JSON array with `json`), scored from `skip` seconds on if
 /// given.
-pub fn reproduce(scenario: Option<&str>, json: bool, skip: Option<f64>) -> Result<ExitCode> {
+pub fn reproduce(
+    scenario: Option<&str>,
+    json: bool,
+    skip: Option<f64>,
+    loop_delay: Option<u32>,
+) -> Result<ExitCode> {
     let base = match scenario {
         Some(s) => load_scenario(s)?,
         None => presets::reproduction(),
     };
+    let base = with_loop_delay(base, loop_delay)?;
     let window = scoring_window(skip, &base)?;
     let rows = table_rows(&base, window)?;
     if json {
@@ -73,4 +79,19 @@ fn table_rows(base: &Scenario, window: Option<ScoringWindow>) -> Result<Vec<Metr
             .collect()
     });
     results.into_iter().collect()
+}
+
+/// `s` with `--loop-delay` applied, if given (checked: an error names the flag).
+pub fn with_loop_delay(mut s: Scenario, loop_delay: Option<u32>) -> Result<Scenario> {
+    if let Some(d) = loop_delay {
+        if d > xytune_core::ranges::MAX_LOOP_DELAY {
+            return Err(InvalidInput(format!(
+                "--loop-delay {d}: at most {} control periods",
+                xytune_core::ranges::MAX_LOOP_DELAY
+            ))
+            .into());
+        }
+        s.loop_delay = d;
+    }
+    Ok(s)
 }
