@@ -2,6 +2,7 @@
 //! shown in µm, currents in A.
 
 use xytune_core::diagnostics::Diagnostics;
+use xytune_core::health::{Health, HealthState};
 use xytune_core::metrics::Metrics;
 
 /// How one index is shown.
@@ -146,6 +147,52 @@ pub fn format_percent(p: f64) -> String {
 pub fn improvement(base: f64, new: f64) -> Option<f64> {
     (base.abs() > f64::MIN_POSITIVE && base.is_finite() && new.is_finite())
         .then(|| (base - new) / base * 100.0)
+}
+
+/// A run's health as the metrics strip shows it: the state's words, and what was measured.
+pub fn health_summary(h: &Health) -> (&'static str, String) {
+    let mut why = vec![format!("largest error {}", format_length_um(h.max_error))];
+    if h.saturated_time > 0.0 {
+        why.push(format!(
+            "{} s at the current limit",
+            crate::fields::format_sig(h.saturated_time, 3)
+        ));
+    }
+    if let Some(u) = h.weight_use {
+        why.push(format!(
+            "weights at {:.0} % of their bound",
+            u[0].max(u[1]) * 100.0
+        ));
+    }
+    if let Some(c) = h.integrator_clamped {
+        let c = c[0].max(c[1]);
+        if c > 0.0 {
+            why.push(format!("integrator clamped {:.1} % of the time", c * 100.0));
+        }
+    }
+    let state = if h.flags.is_empty() {
+        "ok".to_string()
+    } else {
+        h.flags
+            .iter()
+            .map(|f| f.label())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    (h.state.id(), format!("{state}: {}", why.join(" · ")))
+}
+
+fn format_length_um(m: f64) -> String {
+    if m >= 1e-3 {
+        format!("{} mm", crate::fields::format_sig(m * 1e3, 3))
+    } else {
+        format!("{} µm", crate::fields::format_sig(m * 1e6, 3))
+    }
+}
+
+/// Whether a run's health says it diverged (a run not yet scored has not).
+pub fn diverged(h: Option<&Health>) -> bool {
+    h.is_some_and(|h| h.state == HealthState::Diverged)
 }
 
 /// The metrics panel's "Controller" block, one entry per axis: the axis' id (`"x"`, `"y"`),

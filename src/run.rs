@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use leptos::prelude::*;
 use xytune_core::diagnostics::Diagnostics;
+use xytune_core::health::Health;
 use xytune_core::metrics::Metrics;
 use xytune_core::nurbs::Nurbs;
 use xytune_core::scenario::{ControllerKind, Scenario};
@@ -40,6 +41,8 @@ pub struct Scored {
     pub metrics: Metrics,
     /// Controller diagnostics, when the worker could compute them.
     pub diagnostics: Option<Arc<Diagnostics>>,
+    /// Whether the controller held together, when the worker could compute it.
+    pub health: Option<Arc<Health>>,
 }
 
 impl Run {
@@ -52,6 +55,18 @@ impl Run {
     pub fn metrics_untracked(&self) -> Option<Metrics> {
         self.scores
             .with_untracked(|s| s.as_ref().map(|s| s.metrics))
+    }
+
+    /// The run's health, once scored (tracked).
+    pub fn health(&self) -> Option<Arc<Health>> {
+        self.scores
+            .with(|s| s.as_ref().and_then(|s| s.health.clone()))
+    }
+
+    /// [`Run::health`], untracked.
+    pub fn health_untracked(&self) -> Option<Arc<Health>> {
+        self.scores
+            .with_untracked(|s| s.as_ref().and_then(|s| s.health.clone()))
     }
 
     /// The run's controller diagnostics, once scored (tracked).
@@ -109,6 +124,7 @@ pub fn record_scores(
     cell.set(Some(Scored {
         metrics: scores.metrics,
         diagnostics: scores.diagnostics.map(Arc::new),
+        health: scores.health.map(|h| Arc::new(*h)),
     }));
     Ok(())
 }

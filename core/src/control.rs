@@ -143,6 +143,11 @@ impl CmacSmc {
     pub fn network(&self) -> &Cmac {
         &self.net
     }
+
+    /// The gains.
+    pub fn gains(&self) -> &CmacSmcGains {
+        &self.gains
+    }
 }
 
 impl Controller for CmacSmc {
@@ -225,6 +230,16 @@ pub struct PidFf {
 }
 
 impl PidFf {
+    /// The integrator's state, A (within ±`i_limit`).
+    pub fn integral(&self) -> f64 {
+        self.integral
+    }
+
+    /// The gains.
+    pub fn gains(&self) -> &PidGains {
+        &self.gains
+    }
+
     /// A PID controller with zero integrator.
     pub fn new(gains: PidGains) -> Self {
         PidFf {

@@ -104,6 +104,11 @@ pub struct ControlLoop {
 }
 
 impl ControlLoop {
+    /// The axes' controllers, X first (their state after the cycles computed so far).
+    pub fn controllers(&self) -> &[AxisController; AXES] {
+        &self.controllers
+    }
+
     /// A loop for `scenario` (validated here).
     pub fn new(scenario: &Scenario) -> Result<Self, ScenarioError> {
         scenario.validate()?;

@@ -56,7 +56,32 @@ pub struct Row {
     pub tesd_um: f64,
     /// Mean contour error, µm.
     pub contour_mean_um: f64,
+    /// The run's health (absent in output from before it existed: read as ok).
+    #[serde(default)]
+    pub health: Option<RowHealth>,
 }
+
+/// The part of a row's `health` the tables use.
+#[derive(Debug, Clone, Deserialize)]
+pub struct RowHealth {
+    /// `ok`, `diverged`, ….
+    pub state: String,
+}
+
+impl Row {
+    fn diverged(&self) -> bool {
+        self.health.as_ref().is_some_and(|h| h.state == "diverged")
+    }
+
+    /// "ATE / TESD", marked † when the run diverged.
+    fn ate_tesd(&self) -> String {
+        let mark = if self.diverged() { " †" } else { "" };
+        format!("{:.2} / {:.2}{mark}", self.ate_um, self.tesd_um)
+    }
+}
+
+/// The note under a table with a diverged run.
+const DIVERGED_NOTE: &str = "† diverged: the tracking error went over 1 mm or is still growing at the end (the run's `health` in `xytune sim --json`); no improvement is claimed between runs that diverged.";
 
 /// What went wrong while regenerating a page.
 #[derive(Debug, Error)]
@@ -248,6 +273,7 @@ fn reproduce_table(rows: &[Row], args: &str) -> Result<String, FiguresError> {
          |---|---|---|---|---|---|\n",
     );
     let mut sums = [[0.0; 2]; 3];
+    let mut any_diverged = false;
     let n = PAPER_TABLE2.len() as f64;
     for (contour, conv, dfc) in PAPER_TABLE2 {
         let mut cells = Vec::with_capacity(3);
@@ -255,41 +281,69 @@ fn reproduce_table(rows: &[Row], args: &str) -> Result<String, FiguresError> {
             let r = cell(rows, contour, id, args)?;
             sums[k][0] += r.ate_um / n;
             sums[k][1] += r.tesd_um / n;
+            any_diverged |= r.diverged();
             cells.push(r);
         }
         let _ = writeln!(
             t,
-            "| {contour} | {:.2} / {:.2} | {:.2} / {:.2} | {:.2} / {:.2} | {} | {:.2} / {:.2} — {:.2} / {:.2} |",
-            cells[0].ate_um,
-            cells[0].tesd_um,
-            cells[1].ate_um,
-            cells[1].tesd_um,
-            cells[2].ate_um,
-            cells[2].tesd_um,
-            change(cells[0].ate_um, cells[1].ate_um),
+            "| {contour} | {} | {} | {} | {} | {:.2} / {:.2} — {:.2} / {:.2} |",
+            cells[0].ate_tesd(),
+            cells[1].ate_tesd(),
+            cells[2].ate_tesd(),
+            compared(cells[0], cells[1]),
             conv[0],
             conv[1],
             dfc[0],
             dfc[1],
         );
     }
+    let cmac_diverged = rows
+        .iter()
+        .any(|r| r.diverged() && r.controller != "pid_ff");
     let (conv, dfc) = PAPER_TABLE2_AVERAGE;
+    let mark = |k: usize| {
+        let id = CONTROLLERS[k].0;
+        if rows.iter().any(|r| r.controller == id && r.diverged()) {
+            " †"
+        } else {
+            ""
+        }
+    };
     let _ = writeln!(
         t,
-        "| **average** | **{:.2} / {:.2}** | **{:.2} / {:.2}** | **{:.2} / {:.2}** | {} | {:.2} / {:.2} — {:.2} / {:.2} |",
+        "| **average** | **{:.2} / {:.2}**{} | **{:.2} / {:.2}**{} | **{:.2} / {:.2}**{} | {} | {:.2} / {:.2} — {:.2} / {:.2} |",
         sums[0][0],
         sums[0][1],
+        mark(0),
         sums[1][0],
         sums[1][1],
+        mark(1),
         sums[2][0],
         sums[2][1],
-        change(sums[0][0], sums[1][0]),
+        mark(2),
+        if cmac_diverged {
+            "— (diverged)".to_string()
+        } else {
+            change(sums[0][0], sums[1][0])
+        },
         conv[0],
         conv[1],
         dfc[0],
         dfc[1],
     );
+    if any_diverged {
+        let _ = writeln!(t, "\n{DIVERGED_NOTE}");
+    }
     Ok(t)
+}
+
+/// DFCMACSMC's ATE against the conventional controller's, unless either diverged.
+fn compared(conv: &Row, dfc: &Row) -> String {
+    if conv.diverged() || dfc.diverged() {
+        "— (diverged)".into()
+    } else {
+        change(conv.ate_um, dfc.ate_um)
+    }
 }
 
 /// Mean contour error before → after per contour and controller, ATE in brackets.
@@ -342,6 +396,7 @@ mod tests {
                     ate_um: x,
                     tesd_um: 2.0 * x,
                     contour_mean_um: 0.5 * x,
+                    health: None,
                 });
             }
         }
@@ -369,6 +424,36 @@ mod tests {
         assert!(out.contains("| **average** | **2.50 / 5.00** |"), "{out}");
         // Regenerating a generated page changes nothing.
         assert_eq!(update(&out, fake).unwrap(), out);
+    }
+
+    #[test]
+    fn a_diverged_run_is_marked_and_no_improvement_is_claimed_for_it() {
+        let mut r = rows(1.0);
+        let ok = reproduce_table(&r, "").unwrap();
+        assert!(!ok.contains('†'));
+        for row in r
+            .iter_mut()
+            .filter(|r| r.contour == "star" && r.controller == "cmac_smc")
+        {
+            row.health = Some(RowHealth {
+                state: "diverged".into(),
+            });
+        }
+        let t = reproduce_table(&r, "").unwrap();
+        let star = t.lines().find(|l| l.starts_with("| star |")).unwrap();
+        assert!(star.contains("4.00 / 8.00 † |"), "{star}");
+        assert!(star.contains("| — (diverged) |"), "{star}");
+        let circle = t.lines().find(|l| l.starts_with("| circle |")).unwrap();
+        assert!(
+            circle.contains("+50.0 %"),
+            "the others still compare: {circle}"
+        );
+        let avg = t.lines().find(|l| l.starts_with("| **average**")).unwrap();
+        assert!(
+            avg.contains("— (diverged)") && avg.contains("** †"),
+            "{avg}"
+        );
+        assert!(t.contains(DIVERGED_NOTE));
     }
 
     #[test]

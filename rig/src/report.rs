@@ -4,6 +4,7 @@
 use anyhow::Result;
 use serde::Serialize;
 use xytune_core::diagnostics::Diagnostics;
+use xytune_core::health::Health;
 use xytune_core::hw::StageStats;
 use xytune_core::metrics::{Metrics, ScoringWindow};
 use xytune_core::nurbs::ContourPreset;
@@ -50,6 +51,44 @@ pub struct MetricsReport {
     /// Controller diagnostics per axis, over the whole run (`xytune sim` and `reproduce`).
     #[serde(skip_serializing_if = "Option::is_none")]
     diagnostics: Option<Diagnostics>,
+    /// Whether the controller held together (`xytune sim` and `reproduce`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    health: Option<HealthReport>,
+}
+
+/// A run's [`Health`] in the report's units.
+#[derive(Debug, Serialize)]
+pub struct HealthReport {
+    /// `ok`, `diverged`, `saturating`, `weights_at_bound` or `integrator_at_clamp`: the worst.
+    state: &'static str,
+    /// Every condition found, worst first.
+    flags: Vec<&'static str>,
+    /// Largest tracking error, µm.
+    max_error_um: f64,
+    /// RMS error of the last tenth ÷ the rest's after the first tenth (null under 20 periods).
+    growth: f64,
+    /// Time with a command at the current limit, s.
+    saturated_s: f64,
+    /// Largest |weight| ÷ weight_bound per axis (CMAC controllers).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    weight_use: Option<[f64; 2]>,
+    /// Fraction of periods with the integrator at its clamp per axis (PID+FF).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    integrator_clamped: Option<[f64; 2]>,
+}
+
+impl From<&Health> for HealthReport {
+    fn from(h: &Health) -> Self {
+        HealthReport {
+            state: h.state.id(),
+            flags: h.flags.iter().map(|f| f.id()).collect(),
+            max_error_um: h.max_error * 1e6,
+            growth: h.growth,
+            saturated_s: h.saturated_time,
+            weight_use: h.weight_use,
+            integrator_clamped: h.integrator_clamped,
+        }
+    }
 }
 
 impl MetricsReport {
@@ -69,6 +108,20 @@ impl MetricsReport {
             skip_s: window.map(|w| w.skip),
             samples: m.samples,
             diagnostics: None,
+            health: None,
+        }
+    }
+
+    /// Whether the run's health says it diverged.
+    pub fn diverged(&self) -> bool {
+        self.health.as_ref().is_some_and(|h| h.state == "diverged")
+    }
+
+    /// The report with the run's health.
+    pub fn with_health(self, h: &Health) -> Self {
+        MetricsReport {
+            health: Some(h.into()),
+            ..self
         }
     }
 
@@ -106,6 +159,35 @@ pub fn print_metrics(s: &Scenario, m: &Metrics, window: Option<ScoringWindow>) {
         println!("skipped     {:10.3} s at the start", w.skip);
     }
     println!("samples     {:10}", m.samples);
+}
+
+/// Print a run's health as `xytune sim` does: one line.
+pub fn print_health(h: &Health) {
+    let mut why = vec![format!("largest error {:.1} µm", h.max_error * 1e6)];
+    if h.saturated_time > 0.0 {
+        why.push(format!("{:.3} s at the current limit", h.saturated_time));
+    }
+    if let Some(u) = h.weight_use {
+        why.push(format!(
+            "weights up to {:.0} % of their bound",
+            u[0].max(u[1]) * 100.0
+        ));
+    }
+    if let Some(c) = h.integrator_clamped {
+        if c[0].max(c[1]) > 0.0 {
+            why.push(format!(
+                "integrator at its clamp {:.1} % of the time",
+                c[0].max(c[1]) * 100.0
+            ));
+        }
+    }
+    let flags: Vec<&str> = h.flags.iter().map(|f| f.label()).collect();
+    let state = if flags.is_empty() {
+        "ok".to_string()
+    } else {
+        flags.join(", ")
+    };
+    println!("health      {state} ({})", why.join("; "));
 }
 
 /// Print the controller diagnostics as `xytune sim` does, two lines per axis at most.
@@ -166,8 +248,13 @@ pub fn print_reproduction(base: &Scenario, rows: &[MetricsReport], window: Optio
             sums[k][0] += row.ate_um / 4.0;
             sums[k][1] += row.tesd_um / 4.0;
         }
+        let gain = if r[0].diverged() || r[1].diverged() {
+            "diverged".to_string()
+        } else {
+            format!("{:.1} %", 100.0 * (1.0 - r[1].ate_um / r[0].ate_um))
+        };
         println!(
-            "{:<9} {:>7.2} / {:>5.2} ({:>5.2}/{:>5.2}) {:>7.2} / {:>5.2} ({:>5.2}/{:>5.2}) {:>7.2} / {:>6.2} {:>7.1} %",
+            "{:<9} {:>7.2} / {:>5.2} ({:>5.2}/{:>5.2}) {:>7.2} / {:>5.2} ({:>5.2}/{:>5.2}) {:>7.2} / {:>6.2} {:>9}",
             name,
             r[0].ate_um,
             r[0].tesd_um,
@@ -179,12 +266,20 @@ pub fn print_reproduction(base: &Scenario, rows: &[MetricsReport], window: Optio
             dfc[1],
             r[2].ate_um,
             r[2].tesd_um,
-            100.0 * (1.0 - r[1].ate_um / r[0].ate_um),
+            gain,
         );
     }
     let paper_avg = paper::TABLE2_AVERAGE;
+    let cmac_diverged = rows
+        .iter()
+        .any(|r| r.diverged() && r.controller != "pid_ff");
+    let gain = if cmac_diverged {
+        "diverged".to_string()
+    } else {
+        format!("{:.1} %", 100.0 * (1.0 - sums[1][0] / sums[0][0]))
+    };
     println!(
-        "{:<9} {:>7.2} / {:>5.2} ({:>5.2}/{:>5.2}) {:>7.2} / {:>5.2} ({:>5.2}/{:>5.2}) {:>7.2} / {:>6.2} {:>7.1} %",
+        "{:<9} {:>7.2} / {:>5.2} ({:>5.2}/{:>5.2}) {:>7.2} / {:>5.2} ({:>5.2}/{:>5.2}) {:>7.2} / {:>6.2} {:>9}",
         "average",
         sums[0][0],
         sums[0][1],
@@ -196,8 +291,19 @@ pub fn print_reproduction(base: &Scenario, rows: &[MetricsReport], window: Optio
         paper_avg.1[1],
         sums[2][0],
         sums[2][1],
-        100.0 * (1.0 - sums[1][0] / sums[0][0]),
+        gain,
     );
+    let diverged: Vec<String> = rows
+        .iter()
+        .filter(|r| r.diverged())
+        .map(|r| format!("{} on the {}", r.controller, r.contour))
+        .collect();
+    if !diverged.is_empty() {
+        println!(
+            "diverged (error over 1 mm or still growing): {}",
+            diverged.join(", ")
+        );
+    }
 }
 
 /// The summary of `xytune run`, as printed with `--json` and written into the run log.

@@ -9,7 +9,7 @@ use leptos::prelude::*;
 use xytune_core::scenario::ControllerKind;
 
 use crate::io;
-use crate::metric_display::{format_percent, improvement, INDICES};
+use crate::metric_display::{diverged, format_percent, improvement, INDICES};
 use crate::notice::NoticeKind;
 use crate::plots::canvas_size;
 use crate::plots::decimate;
@@ -60,11 +60,16 @@ pub fn ComparisonPanel() -> impl IntoView {
             .iter()
             .map(|ix| {
                 let b = base.metrics().map(|m| ix.value(&m));
+                let base_diverged = diverged(base.health().as_deref());
                 let cells = Memo::new(move |_| match (b, st.metrics.get().map(|m| ix.value(&m))) {
                     (Some(b), Some(c)) => (
                         ix.format_value(c),
                         ix.format_delta(c - b),
-                        improvement(b, c).map(|p| format_percent(-p)).unwrap_or_else(|| "—".into()),
+                        if base_diverged || st.run.with(|r| diverged(r.as_ref().ok().and_then(|r| r.health()).as_deref())) {
+                            "— (diverged)".into()
+                        } else {
+                            improvement(b, c).map(|p| format_percent(-p)).unwrap_or_else(|| "—".into())
+                        },
                         if c < b { "better" } else if c > b { "worse" } else { "" },
                     ),
                     (_, c) => (c.map_or_else(|| "—".into(), |c| ix.format_value(c)), "—".into(), "—".into(), ""),
@@ -105,13 +110,26 @@ pub fn ComparisonPanel() -> impl IntoView {
     let paper_view = move || {
         let c = st.overlays.comparison.get()?;
         let pal = Palette::of(st.theme.current.get());
+        // Both are scored before the comparison is handed over. A diverged run is not
+        // compared: "improvement" between two failures means nothing.
+        let gone: Vec<&str> = [("CMAC SMC", &c.cmac), ("DFCMACSMC", &c.dfc)]
+            .into_iter()
+            .filter(|(_, r)| diverged(r.health_untracked().as_deref()))
+            .map(|(name, _)| name)
+            .collect();
+        let refused = !gone.is_empty();
+        let refusal = refused.then(|| {
+            format!(
+                "{} diverged (tracking error over 1 mm or still growing): no improvement is claimed.",
+                gone.join(" and ")
+            )
+        });
         let rows = INDICES
             .iter()
             .map(|ix| {
-                // Both are scored before the comparison is handed over.
                 let a = c.cmac.metrics().map_or(f64::NAN, |m| ix.value(&m));
                 let b = c.dfc.metrics().map_or(f64::NAN, |m| ix.value(&m));
-                let imp = improvement(a, b);
+                let imp = if refused { None } else { improvement(a, b) };
                 let class = match imp {
                     Some(p) if p > 0.0 => "better",
                     Some(p) if p < 0.0 => "worse",
@@ -123,13 +141,14 @@ pub fn ComparisonPanel() -> impl IntoView {
                         <td>{ix.format_value(a)}</td>
                         <td>{ix.format_value(b)}</td>
                         <td class=class data-testid=format!("improve-{}", ix.id)>
-                            {imp.map(format_percent).unwrap_or_else(|| "—".into())}
+                            {imp.map(format_percent).unwrap_or_else(|| if refused { "— (diverged)".into() } else { "—".into() })}
                         </td>
                     </tr>
                 }
             })
             .collect_view();
         Some(view! {
+            <p class="hint error" data-testid="paper-refusal" hidden=!refused>{refusal}</p>
             <p class="hint stale" hidden=move || !outdated()>
                 "The scenario changed since this comparison: run it again to update."
             </p>

@@ -3,7 +3,9 @@
 use leptos::prelude::*;
 
 use crate::fields::format_sig;
-use crate::metric_display::{controller_lines, format_percent, improvement, INDICES};
+use crate::metric_display::{
+    controller_lines, diverged, format_percent, health_summary, improvement, INDICES,
+};
 use crate::state::AppState;
 
 /// The metrics card.
@@ -47,6 +49,17 @@ pub fn MetricsPanel() -> impl IntoView {
             </div>
         })
     };
+    // Whether the controller held together (see `xytune_core::health`).
+    let health = Memo::new(move |_| {
+        st.run
+            .with(|r| r.as_ref().ok().and_then(|run| run.health()))
+            .map(|h| health_summary(&h))
+    });
+    let current_diverged = move || {
+        st.run
+            .with(|r| r.as_ref().ok().and_then(|run| run.health()))
+            .is_some_and(|h| diverged(Some(&h)))
+    };
     view! {
         <section class="card metrics-card" aria-labelledby="metrics-title">
             <div class="card-head">
@@ -67,6 +80,15 @@ pub fn MetricsPanel() -> impl IntoView {
                     {move || st.progress.slow.get().then_some("updating…")}
                 </span>
             </div>
+            <p
+                class="health"
+                data-testid="run-health"
+                data-state=move || health.get().map_or("pending", |h| h.0)
+                title="Diverged: tracking error over 1 mm or still growing at the end. Saturating: the command at the drive's current limit in 1 % of the periods or more. Weights at bound: a network weight reached weight_bound. Integrator at clamp: the PID integrator at its limit in 1 % of the periods or more."
+            >
+                <span class="health-dot" aria-hidden="true"></span>
+                {move || health.get().map_or_else(|| "health: …".to_string(), |h| format!("Health: {}", h.1))}
+            </p>
             // A description list: each index's name (dt) and its value with the difference
             // to the baseline (dd), which is how a screen reader pairs them.
             <dl class="metrics-grid" class:updating=move || st.progress.slow.get()>
@@ -75,9 +97,16 @@ pub fn MetricsPanel() -> impl IntoView {
                     .map(|ix| {
                         let value = move || shown.get().map_or_else(|| "—".into(), |m| ix.format(&m));
                         let delta = move || {
-                            let b = ix.value(&st.overlays.baseline.get()?.metrics()?);
+                            let base = st.overlays.baseline.get()?;
+                            let b = ix.value(&base.metrics()?);
                             let c = ix.value(&shown.get()?);
-                            let pct = improvement(b, c).map(|p| format!(" ({})", format_percent(-p))).unwrap_or_default();
+                            // No improvement is claimed against or for a diverged run.
+                            let either = current_diverged() || diverged(base.health().as_deref());
+                            let pct = if either {
+                                " (diverged)".to_string()
+                            } else {
+                                improvement(b, c).map(|p| format!(" ({})", format_percent(-p))).unwrap_or_default()
+                            };
                             let class = if c < b { "delta better" } else if c > b { "delta worse" } else { "delta" };
                             Some(view! {
                                 <span class=class data-testid=format!("delta-{}", ix.id)>

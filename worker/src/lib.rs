@@ -24,6 +24,7 @@ use std::cell::RefCell;
 use js_sys::{Array, Float64Array, Object, Reflect};
 use wasm_bindgen::{JsCast as _, JsValue};
 use xytune_core::diagnostics::Diagnostics;
+use xytune_core::health::Health;
 use xytune_core::metrics::Metrics;
 use xytune_core::resume::Rerun;
 use xytune_core::scenario::Scenario;
@@ -51,6 +52,8 @@ pub struct Scores {
     pub metrics: Metrics,
     /// Controller diagnostics (`None` if they could not be computed or read).
     pub diagnostics: Option<Diagnostics>,
+    /// Whether the controller held together (`None` if it could not be computed or read).
+    pub health: Option<Box<Health>>,
     /// Duration of the metrics, ms.
     pub metrics_ms: f64,
 }
@@ -105,11 +108,13 @@ pub fn compute_with<R>(
         let t1 = now_ms();
         let metrics = Metrics::of(trace, &curve);
         let diagnostics = Diagnostics::of(s, trace).ok();
+        let health = Health::of(s, trace).ok().map(Box::new);
         Ok((
             r,
             Scores {
                 metrics,
                 diagnostics,
+                health,
                 metrics_ms: now_ms() - t1,
             },
         ))
@@ -219,6 +224,10 @@ pub fn answer(request: &JsValue, mut post: impl FnMut(Object, Array)) {
                 let d = serde_json::to_string(d).unwrap_or_default();
                 set(&msg, "diagnostics", &d.into());
             }
+            if let Some(h) = &scores.health {
+                let h = serde_json::to_string(h).unwrap_or_default();
+                set(&msg, "health", &h.into());
+            }
             set(&msg, "metrics_ms", &scores.metrics_ms.into());
             post(msg, Array::new());
         }
@@ -247,6 +256,9 @@ pub fn read(data: &JsValue) -> Option<Message> {
                     diagnostics: get(data, "diagnostics")
                         .as_string()
                         .and_then(|d| serde_json::from_str(&d).ok()),
+                    health: get(data, "health")
+                        .as_string()
+                        .and_then(|h| serde_json::from_str(&h).ok()),
                     metrics_ms: get(data, "metrics_ms").as_f64().unwrap_or(0.0),
                 })
                 .map_err(|e| format!("the simulation worker sent bad metrics: {e}"));

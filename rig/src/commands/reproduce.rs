@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use xytune_core::diagnostics::Diagnostics;
+use xytune_core::health::Health;
 use xytune_core::metrics::ScoringWindow;
 use xytune_core::nurbs::ContourPreset;
 use xytune_core::presets;
@@ -64,7 +65,10 @@ fn table_rows(base: &Scenario, window: Option<ScoringWindow>) -> Result<Vec<Metr
                             let trace = sim::run(s)?;
                             let m = report::metrics(s, &trace, window.unwrap_or_default())?;
                             let d = Diagnostics::of(s, &trace)?;
-                            Ok(MetricsReport::new(s, &m, window).with_diagnostics(d))
+                            let h = Health::of(s, &trace)?;
+                            Ok(MetricsReport::new(s, &m, window)
+                                .with_diagnostics(d)
+                                .with_health(&h))
                         })
                         .collect::<Vec<_>>()
                 })

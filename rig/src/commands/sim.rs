@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context as _, Result};
 use xytune_core::diagnostics::Diagnostics;
+use xytune_core::health::Health;
 use xytune_core::sim::{self, Trace};
 
 use crate::input::{load_scenario, scoring_window};
@@ -21,10 +22,16 @@ pub fn sim(scenario: &str, csv: Option<&Path>, json: bool, skip: Option<f64>) ->
         write_csv(path, &trace)?;
     }
     let d = Diagnostics::of(&s, &trace)?;
+    let h = Health::of(&s, &trace)?;
     if json {
-        report::print_json(&MetricsReport::new(&s, &m, window).with_diagnostics(d))?;
+        report::print_json(
+            &MetricsReport::new(&s, &m, window)
+                .with_diagnostics(d)
+                .with_health(&h),
+        )?;
     } else {
         report::print_metrics(&s, &m, window);
+        report::print_health(&h);
         report::print_diagnostics(&d);
     }
     Ok(ExitCode::SUCCESS)
