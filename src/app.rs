@@ -4,10 +4,10 @@
 use leptos::prelude::*;
 
 use crate::components::comparison_panel::ComparisonPanel;
-use crate::components::contour_editor::ContourEditor;
+use crate::components::contour_editor::{ContourEditor, ContourPoints};
 use crate::components::error_banner::{ErrorBanner, StatusLine};
 use crate::components::header::{import_file, Header};
-use crate::components::metrics_panel::MetricsPanel;
+use crate::components::metrics_panel::{ControllerDiagnostics, MetricsPanel};
 use crate::components::plots_panel::PlotsPanel;
 use crate::components::settings_tabs::SettingsTabs;
 use crate::startup::{startup_from_environment, Startup};
@@ -58,13 +58,20 @@ pub fn Dashboard(startup: Startup) -> impl IntoView {
             <ErrorBanner />
             <StatusLine />
             <main class="layout">
+                // The settings first: the gains are a few Tab stops in. The editor column
+                // scrolls on its own and the metrics strip is sticky, so the field being
+                // edited, the metrics, the path and the error plot are in view together.
                 <aside class="editor" aria-label="Scenario editor">
-                    <ContourEditor />
                     <SettingsTabs />
+                    <ContourPoints />
                 </aside>
                 <div class="results" id="results">
                     <MetricsPanel />
-                    <PlotsPanel />
+                    <div class="workspace">
+                        <ContourEditor />
+                        <PlotsPanel />
+                    </div>
+                    <ControllerDiagnostics />
                     <ComparisonPanel />
                 </div>
             </main>

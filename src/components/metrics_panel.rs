@@ -1,4 +1,6 @@
-//! The performance indices of the current run, with differences to the pinned baseline.
+//! The performance indices of the current run, with differences to the pinned baseline,
+//! and its health: a strip that stays in view (sticky) while the gains are edited; the
+//! controller diagnostics in their own card.
 
 use leptos::prelude::*;
 
@@ -22,31 +24,6 @@ pub fn MetricsPanel() -> impl IntoView {
                 format_sig(run.scenario.duration, 4)
             ),
             Err(e) => format!("The run failed: {e}"),
-        })
-    };
-    // Whether the network is doing anything, per axis (see `xytune_core::diagnostics`).
-    let controller = move || {
-        let d = st
-            .run
-            .with(|r| r.as_ref().ok().and_then(|run| run.diagnostics()))?;
-        let axes = controller_lines(&d)
-            .into_iter()
-            .map(|(id, label, network, terms)| {
-                view! {
-                    <div class="diag-axis" data-testid=format!("diagnostics-{id}")>
-                        <span class="diag-name">{label}</span>
-                        {network.map(|n| view! { <span class="diag-line">"network " {n}</span> })}
-                        <span class="diag-line">"terms " {terms}</span>
-                    </div>
-                }
-            })
-            .collect_view();
-        Some(view! {
-            <div class="diagnostics" data-testid="controller-diagnostics"
-                title="Visited share of the network's input range (z = e/e_range, ė/edot_range), distinct hypercubes activated, mean effective adaptation gain Σξ², samples outside the boundary layer, and each term's share of the summed RMS of the command terms">
-                <h3 class="diag-title">"Controller"</h3>
-                {axes}
-            </div>
         })
     };
     // Whether the controller held together (see `xytune_core::health`).
@@ -130,7 +107,43 @@ pub fn MetricsPanel() -> impl IntoView {
                     })
                     .collect_view()}
             </dl>
-            {controller}
         </section>
+    }
+}
+
+/// What the controller did, per axis (see `xytune_core::diagnostics`): under the plots,
+/// so that the sticky metrics strip stays short.
+#[component]
+pub fn ControllerDiagnostics() -> impl IntoView {
+    let st = expect_context::<AppState>();
+    // Whether the network is doing anything, per axis (see `xytune_core::diagnostics`).
+    let controller = move || {
+        let d = st
+            .run
+            .with(|r| r.as_ref().ok().and_then(|run| run.diagnostics()))?;
+        let axes = controller_lines(&d)
+            .into_iter()
+            .map(|(id, label, network, terms)| {
+                view! {
+                    <div class="diag-axis" data-testid=format!("diagnostics-{id}")>
+                        <span class="diag-name">{label}</span>
+                        {network.map(|n| view! { <span class="diag-line">"network " {n}</span> })}
+                        <span class="diag-line">"terms " {terms}</span>
+                    </div>
+                }
+            })
+            .collect_view();
+        Some(view! {
+            <div class="diagnostics" data-testid="controller-diagnostics"
+                title="Visited share of the network's input range (z = e/e_range, ė/edot_range), distinct hypercubes activated, mean effective adaptation gain Σξ², samples outside the boundary layer, and each term's share of the summed RMS of the command terms">
+                <h3 class="diag-title">"Controller"</h3>
+                {axes}
+            </div>
+        })
+    };
+    move || {
+        controller().map(|c| {
+            view! { <section class="card diag-card" aria-label="Controller diagnostics">{c}</section> }
+        })
     }
 }

@@ -47,7 +47,9 @@ pub fn SettingsTabs() -> impl IntoView {
         focus_tab(next);
     };
     view! {
-        <section class="card settings" aria-label="Settings">
+        <section class="card settings" aria-labelledby="settings-title">
+            // The page's first section: its heading keeps the outline in order (h1, h2, h3).
+            <h2 id="settings-title" class="visually-hidden">"Settings"</h2>
             <div class="tabs" role="tablist" aria-label="Settings" on:keydown=on_key>
                 {TABS
                     .iter()

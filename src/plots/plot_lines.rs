@@ -321,9 +321,9 @@ const SLIDING: [Line; 4] = [
 impl PlotKind {
     /// All plots, in page order.
     pub const ALL: [PlotKind; 6] = [
+        PlotKind::Error,
         PlotKind::PositionX,
         PlotKind::PositionY,
-        PlotKind::Error,
         PlotKind::CurrentX,
         PlotKind::CurrentY,
         PlotKind::Sliding,

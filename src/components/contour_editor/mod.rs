@@ -138,6 +138,19 @@ pub fn ContourEditor() -> impl IntoView {
                     </select>
                 </label>
             </div>
+        </section>
+    }
+}
+
+/// The contour's control points and its time law, in the editor column (the canvas sits
+/// with the results, so that the path and the gains being edited are in view together).
+#[component]
+pub fn ContourPoints() -> impl IntoView {
+    view! {
+        <section class="card points-card" aria-labelledby="points-title">
+            <div class="card-head">
+                <h2 id="points-title">"Control points and time law"</h2>
+            </div>
             <PointEditor />
             <TimeLawEditor />
         </section>
