@@ -33,6 +33,10 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
     let surf = StoredValue::new(None::<Surface>);
     let hidden = RwSignal::new(0u32);
     let drag = StoredValue::new(None::<Drag>);
+    // The tracking error fits its steady part by default (the start-from-rest and
+    // reversal spikes would set the scale); `fit_all` shows every sample.
+    let fit_all = RwSignal::new(false);
+    let clipped = RwSignal::new(None::<(usize, f64)>);
 
     let draw_overlay = move || {
         let (Some(el), Some(s), Some(t)) = (
@@ -62,10 +66,34 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
             run: run.as_ref().ok().map(|r| &r.trace),
             baseline: base.as_deref().map(|b| &b.trace),
             log: log.as_deref().map(|l| &l.trace),
+            controller: run.as_ref().ok().map(|r| r.scenario.controller),
         };
         let cols = timeseries::area(&s).width.round().max(1.0) as usize;
-        let series = plot_lines::series(kind, &sources, hid, window, cols, &pal);
-        match timeseries::draw(&el, &s, window, &series, &pal) {
+        let mut series = plot_lines::series(kind, &sources, hid, window, cols, &pal);
+        let steady = (kind == PlotKind::Error && !fit_all.get())
+            .then(|| timeseries::steady_range(&series))
+            .flatten();
+        let marks = match steady {
+            Some(y) => {
+                let top = series
+                    .iter()
+                    .filter(|s| !s.dashed)
+                    .flat_map(|s| s.points.iter().map(|p| p.1.abs()))
+                    .fold(0.0f64, f64::max);
+                let mut marks = timeseries::clamp_into(&mut series, y);
+                // One marker per spike, whichever lines it is on.
+                marks.sort_by(|a, b| a.0.total_cmp(&b.0));
+                let near = window.span() * 0.01;
+                marks.dedup_by(|a, b| a.1 == b.1 && (a.0 - b.0).abs() < near);
+                clipped.set(Some((marks.len(), top)));
+                marks
+            }
+            None => {
+                clipped.set(None);
+                Vec::new()
+            }
+        };
+        match timeseries::draw_in(&el, &s, window, &series, &pal, steady, &marks) {
             Ok(t) => {
                 transform.set_value(Some(t));
                 surf.set_value(Some(s));
@@ -190,13 +218,24 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
             st.overlays.imported.with(Option::is_some),
         )
     });
+    // The controller of the run shown: its lines only (the memo changes only when the
+    // controller does, so a drag does not rebuild the legend).
+    let controller = Memo::new(move |_| {
+        st.run
+            .with(|r| r.as_ref().ok().map(|r| r.scenario.controller))
+    });
     let legend = move || {
         let pal = Palette::of(st.theme.current.get());
         let (run_ok, base_ok, log_ok) = present.get();
         let hid = hidden.get();
+        let shows = Sources {
+            controller: controller.get(),
+            ..Sources::default()
+        };
         kind.lines()
             .iter()
             .enumerate()
+            .filter(move |(_, l)| shows.shows(l))
             .filter(|(_, l)| match l.source {
                 Source::Run => run_ok,
                 Source::Baseline => base_ok,
@@ -215,6 +254,7 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
                         run: run.as_ref().ok().map(|r| &r.trace),
                         baseline: base.as_deref().map(|b| &b.trace),
                         log: log.as_deref().map(|l| &l.trace),
+                        controller: None,
                     };
                     let v = plot_lines::value_at(l, sources.get(l.source)?, t)?;
                     let text = if v.abs() < 1e-6 {
@@ -245,7 +285,12 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
 
     let id = kind.id();
     view! {
-        <section class="card plot-card" aria-labelledby=format!("plot-title-{id}")>
+        <section
+            class="card plot-card"
+            aria-labelledby=format!("plot-title-{id}")
+            data-testid=format!("plot-card-{id}")
+            hidden=move || controller.get().is_some_and(|c| !kind.applies_to(c))
+        >
             <div class="card-head">
                 <h3 id=format!("plot-title-{id}")>{kind.title()}</h3>
                 <button
@@ -259,6 +304,33 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
                 </button>
             </div>
             <div class="legend">{legend}</div>
+            {(kind == PlotKind::Error)
+                .then(|| {
+                    view! {
+                        <p class="hint fit-line">
+                            <button
+                                type="button"
+                                class="ghost small"
+                                data-testid="error-fit"
+                                aria-pressed=move || fit_all.get().to_string()
+                                on:click=move |_| fit_all.update(|f| *f = !*f)
+                            >
+                                {move || if fit_all.get() { "Fit the steady part" } else { "Show every sample" }}
+                            </button>
+                            <span data-testid="error-clipped">
+                                {move || match clipped.get() {
+                                    Some((n, top)) => format!(
+                                        "Scaled to the steady part: {n} spike{} above it (▲, largest {} µm).",
+                                        if n == 1 { "" } else { "s" },
+                                        format_sig(top, 3)
+                                    ),
+                                    None if fit_all.get() => "Every sample in range.".to_string(),
+                                    None => "Every sample in range (no spikes to leave out).".to_string(),
+                                }}
+                            </span>
+                        </p>
+                    }
+                })}
             <div class="canvas-wrap plot">
                 <canvas
                     node_ref=canvas

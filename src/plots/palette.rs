@@ -25,6 +25,8 @@ pub struct Palette {
     pub selected: RGBColor,
     /// The time cursor.
     pub cursor: RGBColor,
+    /// Markers of spikes outside a plot's range.
+    pub spike: RGBColor,
     /// Baseline overlays.
     pub baseline: RGBColor,
     /// Imported-log overlays.
@@ -47,6 +49,7 @@ impl Palette {
                 point: RGBColor(37, 99, 235),
                 selected: RGBColor(234, 88, 12),
                 cursor: RGBColor(219, 39, 119),
+                spike: RGBColor(198, 40, 40),
                 baseline: RGBColor(120, 120, 120),
                 log: RGBColor(147, 51, 234),
                 series: [
@@ -68,6 +71,7 @@ impl Palette {
                 point: RGBColor(96, 165, 250),
                 selected: RGBColor(251, 146, 60),
                 cursor: RGBColor(244, 114, 182),
+                spike: RGBColor(248, 113, 113),
                 baseline: RGBColor(160, 160, 160),
                 log: RGBColor(192, 132, 252),
                 series: [

@@ -1,5 +1,6 @@
 //! Which lines each time plot shows, from the run, the pinned baseline and an imported log.
 
+use xytune_core::scenario::ControllerKind;
 use xytune_core::sim::Trace;
 
 use super::decimate;
@@ -61,6 +62,33 @@ impl Ink {
     }
 }
 
+/// The controllers a line belongs to (a bit set of [`Family`] bits).
+pub type Families = u8;
+
+/// Bits of [`Families`].
+#[derive(Debug)]
+pub struct Family;
+
+impl Family {
+    /// The two CMAC controllers.
+    pub const CMAC: Families = 1;
+    /// PID + FF.
+    pub const PID: Families = 2;
+    /// Classic SMC.
+    pub const SMC: Families = 4;
+    /// Every controller.
+    pub const ALL: Families = 7;
+
+    /// The bit of `c`.
+    pub fn of(c: ControllerKind) -> Families {
+        match c {
+            ControllerKind::CmacSmc | ControllerKind::Dfcmacsmc => Family::CMAC,
+            ControllerKind::PidFf => Family::PID,
+            ControllerKind::Smc => Family::SMC,
+        }
+    }
+}
+
 /// One line of a plot.
 #[derive(Debug, Clone, Copy)]
 pub struct Line {
@@ -74,6 +102,9 @@ pub struct Line {
     pub ink: Ink,
     /// Dashed.
     pub dashed: bool,
+    /// The controllers whose runs have this line: a term another controller does not have
+    /// is not drawn as a flat zero.
+    pub families: Families,
 }
 
 const fn line(label: &'static str, source: Source, value: Value, ink: Ink, dashed: bool) -> Line {
@@ -83,6 +114,19 @@ const fn line(label: &'static str, source: Source, value: Value, ink: Ink, dashe
         value,
         ink,
         dashed,
+        families: Family::ALL,
+    }
+}
+
+/// A command term of the run, drawn only for the controllers in `families`.
+const fn term(label: &'static str, value: Value, ink: Ink, families: Families) -> Line {
+    Line {
+        label,
+        source: Source::Run,
+        value,
+        ink,
+        dashed: false,
+        families,
     }
 }
 
@@ -199,34 +243,42 @@ const ERROR: [Line; 5] = [
     ),
     line("|E| log", Source::Log, Value::ErrorUm, Ink::Log, true),
 ];
-const CURRENT_X: [Line; 6] = [
-    line(
-        "equivalent / FF",
-        Source::Run,
+const CURRENT_X: [Line; 8] = [
+    term(
+        "feed-forward",
         Value::Column(|t| &t.ux_eq[..], 1.0),
         Ink::Series(1),
-        false,
+        Family::PID,
     ),
-    line(
+    term(
+        "equivalent",
+        Value::Column(|t| &t.ux_eq[..], 1.0),
+        Ink::Series(1),
+        Family::SMC,
+    ),
+    term(
         "switching",
-        Source::Run,
         Value::Column(|t| &t.ux_sw[..], 1.0),
         Ink::Series(3),
-        false,
+        Family::CMAC | Family::SMC,
     ),
-    line(
+    term(
         "CMAC",
-        Source::Run,
         Value::Column(|t| &t.ux_ad[..], 1.0),
         Ink::Series(2),
-        false,
+        Family::CMAC,
     ),
-    line(
-        "feedback",
-        Source::Run,
+    term(
+        "P + I + D",
         Value::Column(|t| &t.ux_fb[..], 1.0),
         Ink::Series(4),
-        false,
+        Family::PID,
+    ),
+    term(
+        "cross-coupling",
+        Value::Column(|t| &t.ux_fb[..], 1.0),
+        Ink::Series(4),
+        Family::CMAC | Family::SMC,
     ),
     line(
         "u_x total",
@@ -243,34 +295,42 @@ const CURRENT_X: [Line; 6] = [
         true,
     ),
 ];
-const CURRENT_Y: [Line; 6] = [
-    line(
-        "equivalent / FF",
-        Source::Run,
+const CURRENT_Y: [Line; 8] = [
+    term(
+        "feed-forward",
         Value::Column(|t| &t.uy_eq[..], 1.0),
         Ink::Series(1),
-        false,
+        Family::PID,
     ),
-    line(
+    term(
+        "equivalent",
+        Value::Column(|t| &t.uy_eq[..], 1.0),
+        Ink::Series(1),
+        Family::SMC,
+    ),
+    term(
         "switching",
-        Source::Run,
         Value::Column(|t| &t.uy_sw[..], 1.0),
         Ink::Series(3),
-        false,
+        Family::CMAC | Family::SMC,
     ),
-    line(
+    term(
         "CMAC",
-        Source::Run,
         Value::Column(|t| &t.uy_ad[..], 1.0),
         Ink::Series(2),
-        false,
+        Family::CMAC,
     ),
-    line(
-        "feedback",
-        Source::Run,
+    term(
+        "P + I + D",
         Value::Column(|t| &t.uy_fb[..], 1.0),
         Ink::Series(4),
-        false,
+        Family::PID,
+    ),
+    term(
+        "cross-coupling",
+        Value::Column(|t| &t.uy_fb[..], 1.0),
+        Ink::Series(4),
+        Family::CMAC | Family::SMC,
     ),
     line(
         "u_y total",
@@ -288,19 +348,17 @@ const CURRENT_Y: [Line; 6] = [
     ),
 ];
 const SLIDING: [Line; 4] = [
-    line(
+    term(
         "s_x",
-        Source::Run,
         Value::Column(|t| &t.sx[..], 1e3),
         Ink::Series(0),
-        false,
+        Family::CMAC | Family::SMC,
     ),
-    line(
+    term(
         "s_y",
-        Source::Run,
         Value::Column(|t| &t.sy[..], 1e3),
         Ink::Series(1),
-        false,
+        Family::CMAC | Family::SMC,
     ),
     line(
         "s_x baseline",
@@ -363,7 +421,13 @@ impl PlotKind {
         }
     }
 
-    /// The lines, in legend order.
+    /// Whether the plot means anything for `c` (PID+FF has no sliding variable).
+    pub fn applies_to(self, c: ControllerKind) -> bool {
+        self != PlotKind::Sliding || Family::of(c) != Family::PID
+    }
+
+    /// The lines, in legend order (see [`Line::families`] for which a run of a given
+    /// controller shows).
     pub fn lines(self) -> &'static [Line] {
         match self {
             PlotKind::PositionX => &POSITION_X,
@@ -385,9 +449,18 @@ pub struct Sources<'a> {
     pub baseline: Option<&'a Trace>,
     /// The imported log.
     pub log: Option<&'a Trace>,
+    /// The current run's controller: lines of other controllers are left out (all shown
+    /// when `None`).
+    pub controller: Option<ControllerKind>,
 }
 
 impl<'a> Sources<'a> {
+    /// Whether `l` is drawn for these sources' controller.
+    pub fn shows(&self, l: &Line) -> bool {
+        self.controller
+            .is_none_or(|c| l.families & Family::of(c) != 0)
+    }
+
     /// The trace of `s`.
     pub fn get(&self, s: Source) -> Option<&'a Trace> {
         match s {
@@ -415,7 +488,7 @@ pub fn series(
     kind.lines()
         .iter()
         .enumerate()
-        .filter(|(i, _)| !is_hidden(hidden, *i))
+        .filter(|(i, l)| !is_hidden(hidden, *i) && sources.shows(l))
         .filter_map(|(_, l)| {
             let t = sources.get(l.source)?;
             let (t0, t1) = (window.t0, window.t1);
@@ -443,4 +516,63 @@ pub fn value_at(l: &Line, trace: &Trace, t: f64) -> Option<f64> {
     let i = trace.t.partition_point(|&x| x <= t).saturating_sub(1);
     let v = l.value.at(trace, i.min(trace.len() - 1));
     v.is_finite().then_some(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn labels(kind: PlotKind, c: ControllerKind) -> Vec<&'static str> {
+        let s = Sources {
+            controller: Some(c),
+            ..Sources::default()
+        };
+        kind.lines()
+            .iter()
+            .filter(|l| s.shows(l))
+            .map(|l| l.label)
+            .collect()
+    }
+
+    #[test]
+    fn each_controller_shows_its_own_terms_only() {
+        use ControllerKind::*;
+        assert_eq!(
+            labels(PlotKind::CurrentX, PidFf),
+            ["feed-forward", "P + I + D", "u_x total", "u_x baseline"]
+        );
+        for c in [CmacSmc, Dfcmacsmc] {
+            assert_eq!(
+                labels(PlotKind::CurrentY, c),
+                [
+                    "switching",
+                    "CMAC",
+                    "cross-coupling",
+                    "u_y total",
+                    "u_y baseline"
+                ]
+            );
+        }
+        assert_eq!(
+            labels(PlotKind::CurrentX, Smc),
+            [
+                "equivalent",
+                "switching",
+                "cross-coupling",
+                "u_x total",
+                "u_x baseline"
+            ]
+        );
+        assert!(!PlotKind::Sliding.applies_to(PidFf));
+        assert!(PlotKind::Sliding.applies_to(Dfcmacsmc));
+        // Without a run every line is listed (the legend before the first run).
+        assert_eq!(
+            PlotKind::CurrentX
+                .lines()
+                .iter()
+                .filter(|l| Sources::default().shows(l))
+                .count(),
+            8
+        );
+    }
 }

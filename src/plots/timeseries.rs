@@ -59,6 +59,61 @@ pub fn y_range(series: &[Series]) -> Span {
     Span::new(lo, hi).padded(0.06, unit)
 }
 
+/// Share of the points a steady fit keeps inside the range.
+pub const STEADY_QUANTILE: f64 = 0.95;
+/// How much taller than the steady part the spikes must be for a steady fit to be used.
+pub const SPIKE_RATIO: f64 = 3.0;
+
+/// A y range that fits the steady part of `series` (solid lines only): 1.25 times the
+/// [`STEADY_QUANTILE`] of |value|, when the largest |value| is over [`SPIKE_RATIO`] times
+/// that; `None` when the full range shows the steady part well enough.
+pub fn steady_range(series: &[Series]) -> Option<Span> {
+    let mut abs: Vec<f64> = series
+        .iter()
+        .filter(|s| !s.dashed)
+        .flat_map(|s| s.points.iter().map(|p| p.1.abs()))
+        .filter(|v| v.is_finite())
+        .collect();
+    if abs.len() < 20 {
+        return None;
+    }
+    abs.sort_by(f64::total_cmp);
+    let q = abs[((abs.len() - 1) as f64 * STEADY_QUANTILE) as usize];
+    let max = abs[abs.len() - 1];
+    if !(q > 0.0 && max > SPIKE_RATIO * q) {
+        return None;
+    }
+    let full = y_range(series);
+    let r = 1.25 * q;
+    Some(Span::new(full.lo.max(-r), full.hi.min(r)))
+}
+
+/// Clamp every point of `series` into `y`; the times and signs (+1 above, −1 below) of the
+/// clamped points, one per run of consecutive clamped points.
+pub fn clamp_into(series: &mut [Series], y: Span) -> Vec<(f64, f64)> {
+    let mut marks = Vec::new();
+    for s in series.iter_mut().filter(|s| !s.dashed) {
+        let mut inside = true;
+        for p in &mut s.points {
+            let side = if p.1 > y.hi {
+                1.0
+            } else if p.1 < y.lo {
+                -1.0
+            } else {
+                0.0
+            };
+            if side != 0.0 {
+                p.1 = p.1.clamp(y.lo, y.hi);
+                if inside {
+                    marks.push((p.0, side));
+                }
+            }
+            inside = side == 0.0;
+        }
+    }
+    marks
+}
+
 /// Decimals that make tick labels of a `span`-long axis distinct.
 pub fn tick_decimals(span: f64) -> usize {
     if !(span.is_finite() && span > 0.0) {
@@ -75,7 +130,21 @@ pub fn draw(
     series: &[Series],
     palette: &Palette,
 ) -> Result<PlotTransform, String> {
-    let y = y_range(series);
+    draw_in(canvas, surface, window, series, palette, None, &[])
+}
+
+/// [`draw`] in the y range `y` (the series' own when `None`), with a marker at the top or
+/// bottom edge at each of `clipped` (time, side: +1 above, −1 below).
+pub fn draw_in(
+    canvas: &HtmlCanvasElement,
+    surface: &Surface,
+    window: TimeWindow,
+    series: &[Series],
+    palette: &Palette,
+    y: Option<Span>,
+    clipped: &[(f64, f64)],
+) -> Result<PlotTransform, String> {
+    let y = y.unwrap_or_else(|| y_range(series));
     let backend = CanvasBackend::with_canvas_object(canvas.clone())
         .ok_or_else(|| "canvas has no 2d context".to_string())?;
     let root = backend.into_drawing_area();
@@ -120,6 +189,23 @@ pub fn draw(
                 .map_err(|e| e.to_string())?;
         }
     }
+    if !clipped.is_empty() {
+        // A small triangle on the edge where a spike leaves the range.
+        let a = area(surface);
+        let h = surface.px(6.0);
+        ctx.set_fill_style_str(&css(palette.spike));
+        for &(t, side) in clipped {
+            let (px, _) = super::axes::pixel(&coords, &(t, 0.0));
+            let edge = if side > 0.0 { a.top } else { a.top + a.height };
+            let tip = edge - side * h;
+            ctx.begin_path();
+            ctx.move_to(px - h * 0.6, tip);
+            ctx.line_to(px + h * 0.6, tip);
+            ctx.line_to(px, edge);
+            ctx.close_path();
+            ctx.fill();
+        }
+    }
     root.present().map_err(|e| e.to_string())?;
     Ok(PlotTransform {
         x: Span::new(window.t0, window.t1),
@@ -151,4 +237,46 @@ pub fn draw_cursor(
     ctx.move_to(px, a.top);
     ctx.line_to(px, a.top + a.height);
     ctx.stroke();
+}
+
+#[cfg(test)]
+#[allow(clippy::expect_used)]
+mod tests {
+    use super::*;
+
+    fn series(values: &[f64]) -> Vec<Series> {
+        vec![Series {
+            color: RGBColor(0, 0, 0),
+            dashed: false,
+            points: values
+                .iter()
+                .enumerate()
+                .map(|(i, &v)| (i as f64, v))
+                .collect(),
+        }]
+    }
+
+    #[test]
+    fn a_steady_fit_leaves_the_spikes_out_and_marks_each_once() {
+        // 1000 samples within ±1 µm, a start spike of 98 µm over three samples, one of −40.
+        let mut v: Vec<f64> = (0..1000).map(|i| (i as f64 * 0.7).sin()).collect();
+        v[1] = 98.0;
+        v[2] = 97.0;
+        v[3] = 60.0;
+        v[120] = -40.0;
+        let mut s = series(&v);
+        let y = steady_range(&s).expect("spikes far above the rest");
+        assert!(y.hi > 1.0 && y.lo < -1.0, "{y:?}");
+        let marks = clamp_into(&mut s, y);
+        assert_eq!(marks, vec![(1.0, 1.0), (120.0, -1.0)]);
+        assert!(
+            y.hi < 1.3 && -y.lo < 1.3,
+            "1.25 × the 95th percentile: {y:?}"
+        );
+        assert!(s[0].points.iter().all(|p| p.1 >= y.lo && p.1 <= y.hi));
+        // Without spikes, no steady fit: the full range is as good.
+        let calm = series(&v[10..110]);
+        assert!(v[10..110].iter().all(|x| x.abs() <= 1.0));
+        assert_eq!(steady_range(&calm), None);
+    }
 }
