@@ -20,6 +20,7 @@ pub mod notice;
 pub mod plots;
 pub mod run;
 pub mod run_queue;
+pub mod scenario_diff;
 pub mod scenario_parse;
 pub mod startup;
 pub mod state;

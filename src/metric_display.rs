@@ -143,6 +143,19 @@ pub fn format_percent(p: f64) -> String {
     format!("{sign}{:.1} %", p.abs())
 }
 
+/// The change from `base` to `new` as a person reads it best: a percentage up to a doubling
+/// or a halving ("+43.2 %", "−12.0 %"), a ratio beyond ("×12.4", "×0.031"); `None` when
+/// `base` is zero or either is not finite.
+pub fn format_change(base: f64, new: f64) -> Option<String> {
+    let p = improvement(base, new)?;
+    let ratio = new / base;
+    Some(if (0.5..=2.0).contains(&ratio) {
+        format_percent(-p)
+    } else {
+        format!("×{}", crate::fields::format_sig(ratio, 3))
+    })
+}
+
 /// Improvement of `new` over `base` in percent (positive = `new` is lower, i.e. better).
 pub fn improvement(base: f64, new: f64) -> Option<f64> {
     (base.abs() > f64::MIN_POSITIVE && base.is_finite() && new.is_finite())

@@ -9,7 +9,11 @@ use leptos::prelude::*;
 use xytune_core::scenario::ControllerKind;
 
 use crate::io;
-use crate::metric_display::{diverged, format_percent, improvement, INDICES};
+use crate::metric_display::{diverged, format_change, format_percent, improvement, INDICES};
+use crate::scenario_diff::differences;
+
+/// Most differences listed under the baseline.
+const MAX_DIFFERENCES: usize = 12;
 use crate::notice::NoticeKind;
 use crate::plots::canvas_size;
 use crate::plots::decimate;
@@ -68,7 +72,7 @@ pub fn ComparisonPanel() -> impl IntoView {
                         if base_diverged || st.run.with(|r| diverged(r.as_ref().ok().and_then(|r| r.health()).as_deref())) {
                             "— (diverged)".into()
                         } else {
-                            improvement(b, c).map(|p| format_percent(-p)).unwrap_or_else(|| "—".into())
+                            format_change(b, c).unwrap_or_else(|| "—".into())
                         },
                         if c < b { "better" } else if c > b { "worse" } else { "" },
                     ),
@@ -92,6 +96,29 @@ pub fn ComparisonPanel() -> impl IntoView {
             <p class="hint" data-testid="baseline-label">
                 {format!("Baseline: {} — {}", base.scenario.controller.label(), base.scenario.name)}
             </p>
+            {
+                let base_scenario = base.scenario.clone();
+                move || {
+                    let d = st.scenario.with(|s| differences(&base_scenario, s));
+                    let n = d.len();
+                    let shown: Vec<String> = d.into_iter().take(MAX_DIFFERENCES).collect();
+                    view! {
+                        <div class="baseline-diff" data-testid="baseline-diff" data-count=n>
+                            <span class="hint">
+                                {if n == 0 {
+                                    "Same scenario as the baseline.".to_string()
+                                } else {
+                                    format!("Changed since the baseline ({n}):")
+                                }}
+                            </span>
+                            <ul>
+                                {shown.into_iter().map(|l| view! { <li>{l}</li> }).collect_view()}
+                                {(n > MAX_DIFFERENCES).then(|| view! { <li>{format!("and {} more", n - MAX_DIFFERENCES)}</li> })}
+                            </ul>
+                        </div>
+                    }
+                }
+            }
             <table class="data-table" data-testid="baseline-table">
                 <thead>
                     <tr>

@@ -5,9 +5,7 @@
 use leptos::prelude::*;
 
 use crate::fields::format_sig;
-use crate::metric_display::{
-    controller_lines, diverged, format_percent, health_summary, improvement, INDICES,
-};
+use crate::metric_display::{controller_lines, diverged, format_change, health_summary, INDICES};
 use crate::state::AppState;
 
 /// The metrics card.
@@ -82,7 +80,7 @@ pub fn MetricsPanel() -> impl IntoView {
                             let pct = if either {
                                 " (diverged)".to_string()
                             } else {
-                                improvement(b, c).map(|p| format!(" ({})", format_percent(-p))).unwrap_or_default()
+                                format_change(b, c).map(|p| format!(" ({p})")).unwrap_or_default()
                             };
                             let class = if c < b { "delta better" } else if c > b { "delta worse" } else { "delta" };
                             Some(view! {

@@ -1,0 +1,49 @@
+// End-to-end test of the baseline as a record of what changed (issue #22, item 8): the
+// parameters that differ are listed, and a large change reads as a ratio.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import path from 'node:path';
+import { serveDist } from './serve.mjs';
+import { launch, settled, steadyFragment, pageWithErrors, openFresh } from './browser.mjs';
+
+let srv, ctx;
+before(async () => {
+  srv = await serveDist(path.resolve('dist'));
+  ctx = await launch();
+});
+after(async () => {
+  await ctx?.close();
+  srv?.server.close();
+});
+
+test('the baseline lists what changed since it and reads large changes as ratios', async () => {
+  const { page, errors } = await pageWithErrors(ctx);
+  await openFresh(page, srv.base);
+  await page.click('[data-testid=pin-baseline]');
+  await page.waitForSelector('[data-testid=baseline-diff]');
+  assert.equal(await page.getAttribute('[data-testid=baseline-diff]', 'data-count'), '0');
+  assert.match(await page.textContent('[data-testid=baseline-diff]'), /Same scenario as the baseline/);
+
+  // Two edits: c₁ a tenth (the error grows several-fold), and backlash on X.
+  await page.click('[data-testid=tab-controller]');
+  await page.fill('[data-testid="field-gains.cmac.c1"]', '30');
+  await page.press('[data-testid="field-gains.cmac.c1"]', 'Enter');
+  await page.click('[data-testid=tab-plant]');
+  await page.fill('[data-testid="field-plant.x.backlash"]', '0.005');
+  await page.press('[data-testid="field-plant.x.backlash"]', 'Enter');
+  await steadyFragment(page);
+  await settled(page);
+  await page.waitForFunction(() => document.querySelector('[data-testid=baseline-diff]')?.dataset.count === '2');
+  const items = await page.$$eval('[data-testid=baseline-diff] li', (els) => els.map((e) => e.textContent));
+  assert.ok(items.some((t) => /^Surface slope c₁: 300 → 30 1\/s$/.test(t)), items.join(' | '));
+  assert.ok(items.some((t) => /^Backlash width \(X\): 0 → 0.005 A$/.test(t)), items.join(' | '));
+  // The ATE's change: a ratio when it is more than a doubling, a percentage otherwise.
+  const cells = await page.$$eval('[data-testid=baseline-table] tbody tr', (rows) =>
+    rows.map((r) => [...r.querySelectorAll('th, td')].map((c) => c.textContent)));
+  const ate = cells.find((r) => r[0] === 'ATE');
+  const ratio = Number(ate[2].replace(/[^\d.]/g, '')) / Number(ate[1].replace(/[^\d.]/g, ''));
+  if (ratio > 2) assert.match(ate[4], /^×\d/, ate.join(' | '));
+  else assert.match(ate[4], /%$/, ate.join(' | '));
+  assert.deepEqual(errors, []);
+  await page.close();
+});
