@@ -7,6 +7,7 @@ use crate::components::comparison_panel::ComparisonPanel;
 use crate::components::contour_editor::{ContourEditor, ContourPoints};
 use crate::components::error_banner::{ErrorBanner, StatusLine};
 use crate::components::header::{import_file, Header};
+use crate::components::keyboard::{Keyboard, SettingsTab};
 use crate::components::metrics_panel::{ControllerDiagnostics, MetricsPanel};
 use crate::components::plots_panel::PlotsPanel;
 use crate::components::settings_tabs::SettingsTabs;
@@ -24,6 +25,8 @@ pub fn App() -> impl IntoView {
 pub fn Dashboard(startup: Startup) -> impl IntoView {
     let st = AppState::new(startup);
     provide_context(st);
+    let tab = SettingsTab(RwSignal::new(0));
+    provide_context(tab);
     st.install_effects();
     let dropping = RwSignal::new(false);
 
@@ -53,7 +56,7 @@ pub fn Dashboard(startup: Startup) -> impl IntoView {
             on:dragleave=move |_| dropping.set(false)
             on:drop=on_drop
         >
-            <a class="skip-link" href="#results">"Skip to results"</a>
+            <Keyboard tab=tab />
             <Header />
             <ErrorBanner />
             <StatusLine />

@@ -641,7 +641,7 @@ fn shortcut_letter(ev: &web_sys::KeyboardEvent) -> Option<char> {
 }
 
 /// Whether `ev` is aimed at a field that edits text (its own undo applies there).
-fn in_text_field(ev: &web_sys::KeyboardEvent) -> bool {
+pub fn in_text_field(ev: &web_sys::KeyboardEvent) -> bool {
     use wasm_bindgen::JsCast as _;
     let Some(el) = ev
         .target()

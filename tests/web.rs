@@ -441,7 +441,10 @@ async fn the_metrics_panel_keeps_the_last_indices_until_a_run_is_scored() {
         let st = state::AppState::new(resolve(None, None));
         provide_context(st);
         out.set(Some(st));
-        view! { <xytune_web::components::metrics_panel::MetricsPanel /> }
+        view! {
+            <xytune_web::components::metrics_panel::MetricsPanel />
+            <xytune_web::components::metrics_panel::ControllerDiagnostics />
+        }
     });
     sleep(60).await;
     let panel = Mounted {

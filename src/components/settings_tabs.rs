@@ -5,6 +5,7 @@ use leptos::prelude::*;
 
 use crate::components::controller_panel::ControllerPanel;
 use crate::components::disturbance_panel::DisturbancePanel;
+use crate::components::keyboard::SettingsTab;
 use crate::components::plant_panel::PlantPanel;
 use crate::components::run_panel::RunPanel;
 use crate::components::tune_panel::TunePanel;
@@ -32,7 +33,8 @@ fn focus_tab(i: usize) {
 /// The tabs card.
 #[component]
 pub fn SettingsTabs() -> impl IntoView {
-    let tab = RwSignal::new(0usize);
+    // Shared with the skip links when the page provides it.
+    let tab = use_context::<SettingsTab>().map_or_else(|| RwSignal::new(0usize), |t| t.0);
     let on_key = move |ev: leptos::ev::KeyboardEvent| {
         let n = TABS.len();
         let next = match ev.key().as_str() {

@@ -135,8 +135,8 @@ pub fn NumberField(
                 min="0"
                 max=Slider::STEPS
                 step="1"
-                tabindex="-1"
-                aria-hidden="true"
+                aria-label=format!("{} slider{}", field.label, if sl.log { ", logarithmic" } else { "" })
+                aria-valuetext=move || format!("{} {}", format_number(value.get()), field.unit)
                 title=if sl.log { "logarithmic scale" } else { "" }
                 data-testid=format!("slider-{}", field.key)
                 prop:value=move || sl.position(value.get()).to_string()

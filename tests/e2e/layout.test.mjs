@@ -58,15 +58,38 @@ for (const [width, height] of [[1024, 768], [1400, 900]]) {
     await steadyFragment(page);
     await check('after the edit');
     await page.screenshot({ path: path.join(ARTIFACTS, `layout-${width}x${height}.png`) });
-    // The settings come right after the toolbar: from the top of the page, Tab reaches the
-    // Controller tab after the skip link and the header's twelve controls.
+    // Keyboard: the first Tab stop is the skip link to the gains; Enter lands on the
+    // Controller tab, and the next Tab on the first gain.
     await openFresh(page, srv.base);
-    let stops = 0;
-    for (; stops < 40; stops++) {
-      await page.keyboard.press('Tab');
-      if (await page.evaluate(() => document.activeElement?.dataset?.testid === 'tab-controller')) break;
-    }
-    assert.ok(stops + 1 <= 14, `the Controller tab is Tab stop ${stops + 1}`);
+    const active = () => page.evaluate(() => document.activeElement?.dataset?.testid ?? document.activeElement?.id);
+    await page.keyboard.press('Tab');
+    assert.equal(await active(), 'skip-controller');
+    await page.keyboard.press('Enter');
+    assert.equal(await active(), 'tab-controller');
+    await page.keyboard.press('Tab');
+    assert.equal(await active(), 'field-gains.cmac.c1');
+    // The plant's skip link opens the Plant tab.
+    await page.evaluate(() => window.scrollTo(0, 0));
+    await page.focus('[data-testid=skip-plant]');
+    await page.keyboard.press('Enter');
+    assert.equal(await active(), 'tab-plant');
+    assert.equal(await page.getAttribute('[data-testid=tab-plant]', 'aria-selected'), 'true');
+    // `?` opens the shortcut sheet (not while typing in a field), Escape closes it.
+    await page.keyboard.press('?');
+    await page.waitForSelector('[data-testid=shortcut-sheet]:not([hidden])');
+    assert.match(await page.textContent('[data-testid=shortcut-sheet]'), /Ctrl\+Z.*undo/);
+    assert.deepEqual(await axeViolations(page), [], `axe violations with the shortcut sheet at ${width} × ${height}`);
+    await page.keyboard.press('Escape');
+    await page.waitForSelector('[data-testid=shortcut-sheet][hidden]', { state: 'attached' });
+    await page.focus('[data-testid="field-plant.x.mass"]');
+    await page.keyboard.press('?');
+    assert.equal(await page.$eval('[data-testid=shortcut-sheet]', (e) => e.hidden), true, 'a ? typed in a field stays in the field');
+    // A slider is a Tab stop and steps its value with the arrow keys.
+    await page.click('[data-testid=tab-controller]');
+    const before = await page.inputValue('[data-testid="field-gains.cmac.c1"]');
+    await page.focus('[data-testid="slider-gains.cmac.c1"]');
+    await page.keyboard.press('ArrowRight');
+    await page.waitForFunction((b) => document.querySelector('[data-testid="field-gains.cmac.c1"]').value !== b, before);
     assert.deepEqual(await axeViolations(page), [], `axe violations at ${width} × ${height}`);
     assert.deepEqual(errors, []);
     await page.close();
