@@ -93,6 +93,17 @@ impl FairDriver {
     }
 }
 
+/// The name of a fair-comparison row's scenario: `base` with the row's label, within the
+/// 200 characters a scenario name may have.
+pub fn fair_name(base: &str, label: &str) -> String {
+    let suffix = format!(" — {label}, fair tune");
+    let mut head = base.to_string();
+    while head.len() + suffix.len() > 200 {
+        head.pop();
+    }
+    format!("{head}{suffix}")
+}
+
 /// What the progress line says the run is doing.
 pub fn phase_text(phase: Phase) -> String {
     use xytune_core::tune::fair::Contender;
@@ -190,6 +201,17 @@ mod tests {
         s.gains.cmac.switching = xytune_core::control::Switching::Sign;
         let err = FairDriver::start(FairSpec::default(), &s).unwrap_err();
         assert!(err.contains("gains.cmac.switching.phi"), "{err}");
+    }
+
+    #[test]
+    fn a_row_is_named_for_its_controller_and_fits_the_name_limit() {
+        assert_eq!(fair_name("circle", "PID+FF"), "circle — PID+FF, fair tune");
+        let long = fair_name(&"é".repeat(150), "DFCMACSMC, association as written");
+        assert!(long.len() <= 200, "{}", long.len());
+        assert!(long.ends_with("association as written, fair tune"));
+        let mut s = base();
+        s.name = long;
+        s.validate().unwrap();
     }
 
     #[test]

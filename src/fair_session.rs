@@ -10,10 +10,10 @@ use std::sync::Arc;
 
 use leptos::prelude::*;
 use xytune_core::scenario::Scenario;
-use xytune_core::tune::fair::{FairSpec, FairTable, Job, Phase};
+use xytune_core::tune::fair::{FairSpec, FairTable, Job, Phase, Row};
 use xytune_core::tune::Evaluation;
 
-use crate::fair::{FairDriver, Next};
+use crate::fair::{fair_name, FairDriver, Next};
 use crate::state::AppState;
 use crate::tune_pool;
 use crate::tuning::eta_s;
@@ -231,6 +231,18 @@ impl FairSession {
         }
     }
 
+    /// Row `row`'s scenario as "Apply" makes it current: named for what it is, the base's
+    /// name with the row's label.
+    pub fn row_scenario(&self, row: &Row) -> Scenario {
+        let mut s = row.scenario.clone();
+        let base = self
+            .base
+            .get_value()
+            .map_or_else(|| s.name.clone(), |b| b.name);
+        s.name = fair_name(&base, &row.label);
+        s
+    }
+
     /// Make row `id`'s scenario the current one, as one undoable step.
     pub fn apply(&self, id: &str) {
         let row = self.status.with_untracked(|s| match s {
@@ -238,7 +250,7 @@ impl FairSession {
             _ => None,
         });
         let Some(row) = row else { return };
-        let applied = match self.st.apply_tuned(row.scenario) {
+        let applied = match self.st.apply_tuned(self.row_scenario(&row)) {
             Ok(()) => Ok(row.id),
             Err(e) => Err(format!("{}: its scenario is invalid: {e}", row.label)),
         };

@@ -49,7 +49,7 @@ fn row_view(fs: FairSession, r: Row, ratio: f64) -> impl IntoView {
     let id = r.id.clone();
     // "Applied" while the current scenario is this row's.
     let st = expect_context::<crate::state::AppState>();
-    let mine = r.scenario.clone();
+    let mine = fs.row_scenario(&r);
     let applied = Memo::new(move |_| st.scenario.with(|s| *s == mine));
     let failed = r
         .failure
