@@ -27,8 +27,10 @@ use crate::sim::Trace;
 
 /// Tracking error over which a run has diverged, m.
 pub const DIVERGED_ERROR: f64 = 1e-3;
-/// Ratio of the last tenth's RMS error to the rest's over which the error is growing.
-pub const GROWTH: f64 = 2.0;
+/// Ratio of the last tenth's RMS error to the rest's over which the error is growing. A
+/// contour's own geometry can double the error near its end (the heart's last approach to
+/// its cusp, under a period of loop delay: 2.0); an instability grows faster than that.
+pub const GROWTH: f64 = 4.0;
 /// RMS error of the last tenth below which it is not called growing, m.
 pub const GROWTH_FLOOR: f64 = 10e-6;
 /// Fraction of the periods at a limit that raises a flag.

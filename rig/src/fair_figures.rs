@@ -5,6 +5,9 @@ use std::fmt::Write as _;
 
 use serde::Deserialize;
 
+/// What † marks in the generated fair tables.
+pub const DIVERGED_RUN: &str = "† diverged: the tracking error went over 1 mm or is still growing at the end (the run's `health` in `xytune sim --json`).";
+
 /// One base scenario's fair table, as `reproduce --fair --json` prints it (the fields the
 /// docs use).
 #[derive(Debug, Clone, Deserialize)]
@@ -73,6 +76,15 @@ pub struct Score {
     pub ate_um: f64,
     /// TESD, µm.
     pub tesd_um: f64,
+    /// The run's health state (absent in output from before it existed).
+    #[serde(default)]
+    pub health: Option<String>,
+}
+
+impl Score {
+    fn diverged(&self) -> bool {
+        self.health.as_deref() == Some("diverged")
+    }
 }
 
 /// A stability margin.
@@ -194,16 +206,22 @@ fn render_one(t: &mut String, table: &Table) {
         t.push_str("---|");
     }
     t.push('\n');
+    let mut any_diverged = false;
     for r in &table.rows {
         let _ = write!(t, "| {} |", r.label);
         for c in &r.contours {
-            let _ = write!(t, " {:.2} / {:.2} |", c.ate_um, c.tesd_um);
+            let mark = if c.diverged() { " †" } else { "" };
+            any_diverged |= c.diverged();
+            let _ = write!(t, " {:.2} / {:.2}{mark} |", c.ate_um, c.tesd_um);
         }
         let _ = writeln!(
             t,
             " **{:.2} / {:.2}** |",
             r.average_ate_um, r.average_tesd_um
         );
+    }
+    if any_diverged {
+        let _ = writeln!(t, "\n{}", DIVERGED_RUN);
     }
     t.push_str("\n| stability margin (largest change that passes) |");
     for (_, name) in MARGIN_COLUMNS {
@@ -290,6 +308,19 @@ mod tests {
             "{out}"
         );
         assert!(out.contains("cmac.r1 0.5000 → 0.6651"), "{out}");
+    }
+
+    #[test]
+    fn a_diverged_run_is_marked() {
+        let mut t = parse(JSON).unwrap();
+        assert!(!render(&t).contains('†'));
+        t[0].rows[0].contours[1].health = Some("diverged".into());
+        let out = render(&t);
+        assert!(
+            out.contains("| CMAC SMC | 1.23 / 5.00 | 2.00 / 7.00 † |"),
+            "{out}"
+        );
+        assert!(out.contains(DIVERGED_RUN), "{out}");
     }
 
     #[test]

@@ -80,7 +80,7 @@ impl Row {
     }
 }
 
-/// The note under a table with a diverged run.
+/// The note under a reproduction table with a diverged run.
 const DIVERGED_NOTE: &str = "† diverged: the tracking error went over 1 mm or is still growing at the end (the run's `health` in `xytune sim --json`); no improvement is claimed between runs that diverged.";
 
 /// What went wrong while regenerating a page.

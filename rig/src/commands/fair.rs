@@ -10,6 +10,7 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
+use xytune_core::health::Health;
 use xytune_core::nurbs::ContourPreset;
 use xytune_core::presets;
 use xytune_core::scenario::Scenario;
@@ -82,6 +83,8 @@ pub struct ContourScore {
     pub tesd_um: f64,
     /// Largest contour error, µm.
     pub contour_max_um: f64,
+    /// The run's health state (`ok`, `diverged`, …; see `xytune_core::health`).
+    pub health: &'static str,
 }
 
 /// The fair table of one base scenario.
@@ -235,6 +238,7 @@ fn report_row(r: Row, contours: &[ContourPreset]) -> FairRow {
             ate_um: c.ate * 1e6,
             tesd_um: c.tesd * 1e6,
             contour_max_um: c.contour_max * 1e6,
+            health: health_of(&r.scenario.clone().with_contour(c.contour)),
         })
         .collect();
     let n = contours.len() as f64;
@@ -334,4 +338,12 @@ fn print_table(t: &FairTable) {
         println!();
     }
     println!();
+}
+
+/// The health state of `s`'s run (`unknown` if it cannot be run).
+fn health_of(s: &Scenario) -> &'static str {
+    xytune_core::sim::run(s)
+        .ok()
+        .and_then(|t| Health::of(s, &t).ok())
+        .map_or("unknown", |h| h.state.id())
 }
