@@ -5,7 +5,6 @@
 //! ([`crate::tune_pool`]), so the page stays responsive. The scenario is never changed by
 //! the comparison itself: a row's "Apply" makes its scenario one undoable step.
 
-use std::rc::Rc;
 use std::sync::Arc;
 
 use leptos::prelude::*;
@@ -85,11 +84,12 @@ pub struct FairSession {
     pub status: RwSignal<FairStatus>,
     /// How far.
     pub progress: RwSignal<FairProgress>,
-    /// The last "Apply": the id of the row applied, or why it could not be.
-    pub applied: RwSignal<Option<Result<String, String>>>,
+    /// Why the last "Apply" could not be made (whether a row is applied is read off the
+    /// current scenario).
+    pub apply_error: RwSignal<Option<String>>,
     driver: StoredValue<Option<FairDriver>>,
     base: StoredValue<Option<Scenario>>,
-    ticket: StoredValue<u64>,
+    lane: tune_pool::Lane,
     started: StoredValue<f64>,
 }
 
@@ -100,10 +100,10 @@ impl FairSession {
             st,
             status: RwSignal::new(FairStatus::Idle),
             progress: RwSignal::new(FairProgress::default()),
-            applied: RwSignal::new(None),
+            apply_error: RwSignal::new(None),
             driver: StoredValue::new(None),
             base: StoredValue::new(None),
-            ticket: StoredValue::new(0),
+            lane: tune_pool::Lane::default(),
             started: StoredValue::new(0.0),
         }
     }
@@ -126,14 +126,13 @@ impl FairSession {
                 return;
             }
         };
-        let ticket = tune_pool::new_ticket();
-        self.ticket.set_value(ticket);
+        let ticket = self.lane.open();
         let (done, total) = driver.evaluations();
         let phase = driver.phase();
         self.driver.set_value(Some(driver));
         self.base.set_value(Some(base));
         self.started.set_value(now_ms());
-        self.applied.set(None);
+        self.apply_error.set(None);
         self.progress.set(FairProgress {
             done,
             total,
@@ -154,8 +153,7 @@ impl FairSession {
     }
 
     fn stop(&self) {
-        tune_pool::cancel(self.ticket.get_value());
-        self.ticket.set_value(tune_pool::new_ticket());
+        self.lane.close();
         self.driver.set_value(None);
     }
 
@@ -168,17 +166,13 @@ impl FairSession {
         };
         let spec: Arc<str> = spec;
         let me = *self;
-        let reply = Rc::new(move |index: usize, r: Result<Evaluation, String>| {
-            me.receive(ticket, index, r);
-        });
         let jobs = jobs.into_iter().map(|j| (j.index, j.scenario));
-        tune_pool::submit_scenarios(ticket, &spec, jobs, reply);
+        self.lane.submit(ticket, &spec, jobs, move |index, r| {
+            me.receive(ticket, index, r)
+        });
     }
 
     fn receive(&self, ticket: u64, index: usize, r: Result<Evaluation, String>) {
-        if self.ticket.try_get_value() != Some(ticket) {
-            return;
-        }
         let next = r.and_then(|e| {
             self.driver
                 .try_update_value(|d| d.as_mut().map(|d| d.record(index, e)))
@@ -250,10 +244,11 @@ impl FairSession {
             _ => None,
         });
         let Some(row) = row else { return };
-        let applied = match self.st.apply_tuned(self.row_scenario(&row)) {
-            Ok(()) => Ok(row.id),
-            Err(e) => Err(format!("{}: its scenario is invalid: {e}", row.label)),
-        };
-        self.applied.set(Some(applied));
+        let error = self
+            .st
+            .apply_tuned(self.row_scenario(&row))
+            .err()
+            .map(|e| format!("{}: its scenario is invalid: {e}", row.label));
+        self.apply_error.set(error);
     }
 }

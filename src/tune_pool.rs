@@ -16,6 +16,7 @@ use std::rc::Rc;
 use std::sync::Arc;
 use std::time::Duration;
 
+use leptos::prelude::{GetValue as _, SetValue as _, StoredValue};
 use wasm_bindgen::prelude::*;
 use web_sys::{MessageEvent, Url, Worker, WorkerOptions, WorkerType};
 use xytune_core::tune::{Evaluation, TuneSpec};
@@ -76,7 +77,7 @@ thread_local! {
 
 /// A ticket no tune on this page has had: the Tune button's tunes and the fair
 /// comparison's share the pool, so their tickets (what [`cancel`] drops) must differ.
-pub fn new_ticket() -> u64 {
+fn new_ticket() -> u64 {
     TICKETS.with(|t| {
         let n = t.get() + 1;
         t.set(n);
@@ -163,7 +164,7 @@ fn start() {
 
 /// Evaluate `jobs` (candidate number and scenario) of tune `ticket`, whose spec is
 /// `spec`: each result goes to `reply` with its number, in whatever order they finish.
-pub fn submit(
+fn submit(
     ticket: u64,
     spec: &Arc<str>,
     jobs: Vec<(usize, String)>,
@@ -184,23 +185,59 @@ pub fn submit(
     dispatch();
 }
 
-/// [`submit`] with the scenarios still to be written as JSON.
-pub fn submit_scenarios(
-    ticket: u64,
-    spec: &Arc<str>,
-    jobs: impl IntoIterator<Item = (usize, xytune_core::scenario::Scenario)>,
-    reply: Rc<dyn Fn(usize, Result<Evaluation, String>)>,
-) {
-    let jobs = jobs
-        .into_iter()
-        .map(|(i, s)| (i, serde_json::to_string(&s).unwrap_or_default()))
-        .collect();
-    submit(ticket, spec, jobs, reply);
+/// One session's claim on the pool (the Tune panel's tune, the fair comparison): the
+/// ticket of its run in flight. Closing it drops the run's queued jobs and every reply
+/// still to come, so a cancelled run never reaches its session.
+#[derive(Debug, Clone, Copy)]
+pub struct Lane(StoredValue<u64>);
+
+impl Default for Lane {
+    fn default() -> Self {
+        Lane(StoredValue::new(0))
+    }
+}
+
+impl Lane {
+    /// Start a run: its ticket, which [`Lane::submit`] takes.
+    pub fn open(&self) -> u64 {
+        let t = new_ticket();
+        self.0.set_value(t);
+        t
+    }
+
+    /// Drop the run in flight.
+    pub fn close(&self) {
+        cancel(self.0.get_value());
+        self.0.set_value(new_ticket());
+    }
+
+    /// Evaluate `jobs` (number and scenario) of run `ticket` under `spec` (JSON); each
+    /// result goes to `reply`, in whatever order they finish, while the run is the lane's
+    /// (not after [`Lane::close`], nor once the page is gone).
+    pub fn submit(
+        &self,
+        ticket: u64,
+        spec: &Arc<str>,
+        jobs: impl IntoIterator<Item = (usize, xytune_core::scenario::Scenario)>,
+        reply: impl Fn(usize, Result<Evaluation, String>) + 'static,
+    ) {
+        let lane = self.0;
+        let reply = Rc::new(move |index: usize, r: Result<Evaluation, String>| {
+            if lane.try_get_value() == Some(ticket) {
+                reply(index, r);
+            }
+        });
+        let jobs = jobs
+            .into_iter()
+            .map(|(i, s)| (i, serde_json::to_string(&s).unwrap_or_default()))
+            .collect();
+        submit(ticket, spec, jobs, reply);
+    }
 }
 
 /// Drop tune `ticket`'s jobs: those queued are not evaluated, and the results of those
 /// being evaluated are not delivered.
-pub fn cancel(ticket: u64) {
+fn cancel(ticket: u64) {
     POOL.with_borrow_mut(|p| {
         p.queue.retain(|j| j.ticket != ticket);
         p.cancelled.push(ticket);

@@ -5,7 +5,6 @@
 //! history (if it beats the scenario as it was, and the scenario was not changed during
 //! the tune); a cancelled or failed one leaves the scenario as it was.
 
-use std::rc::Rc;
 use std::sync::Arc;
 
 use leptos::prelude::*;
@@ -89,7 +88,7 @@ pub struct TuneSession {
     /// How far it is.
     pub progress: RwSignal<ProgressView>,
     driver: StoredValue<Option<Driver>>,
-    ticket: StoredValue<u64>,
+    lane: tune_pool::Lane,
     started: StoredValue<f64>,
     spec: StoredValue<Option<Arc<str>>>,
 }
@@ -103,7 +102,7 @@ impl TuneSession {
             status: RwSignal::new(Status::Idle),
             progress: RwSignal::new(ProgressView::default()),
             driver: StoredValue::new(None),
-            ticket: StoredValue::new(0),
+            lane: tune_pool::Lane::default(),
             started: StoredValue::new(0.0),
             spec: StoredValue::new(None),
         }
@@ -132,8 +131,7 @@ impl TuneSession {
                 return;
             }
         };
-        let ticket = tune_pool::new_ticket();
-        self.ticket.set_value(ticket);
+        let ticket = self.lane.open();
         let spec = tune_pool::spec_json(driver.spec());
         let (_, budget) = driver.evaluations();
         self.driver.set_value(Some(driver));
@@ -158,8 +156,7 @@ impl TuneSession {
     }
 
     fn stop(&self) {
-        tune_pool::cancel(self.ticket.get_value());
-        self.ticket.set_value(tune_pool::new_ticket());
+        self.lane.close();
         self.driver.set_value(None);
         self.spec.set_value(None);
     }
@@ -169,18 +166,14 @@ impl TuneSession {
             return;
         };
         let me = *self;
-        let reply = Rc::new(move |index: usize, r: Result<Evaluation, String>| {
-            me.receive(ticket, index, r);
-        });
         let jobs = jobs.into_iter().map(|j| (j.index, j.scenario));
-        tune_pool::submit_scenarios(ticket, &spec, jobs, reply);
+        self.lane.submit(ticket, &spec, jobs, move |index, r| {
+            me.receive(ticket, index, r)
+        });
     }
 
-    /// Evaluation `index` of tune `ticket` came back.
+    /// Evaluation `index` of tune `ticket` came back (the lane drops those of a closed run).
     fn receive(&self, ticket: u64, index: usize, r: Result<Evaluation, String>) {
-        if self.ticket.try_get_value() != Some(ticket) {
-            return; // cancelled, or the page is gone
-        }
         let next = match r {
             Ok(e) => self
                 .driver

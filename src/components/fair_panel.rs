@@ -140,12 +140,7 @@ pub fn FairSection(ts: TuneSession, fs: FairSession) -> impl IntoView {
         FairStatus::Failed(e) => format!("The comparison failed: {e}."),
         FairStatus::Done(_) => "Done. The scenario is unchanged until you apply a row.".into(),
     };
-    let apply_error = move || {
-        fs.applied.with(|a| match a {
-            Some(Err(e)) => Some(e.clone()),
-            _ => None,
-        })
-    };
+    let apply_error = move || fs.apply_error.get();
     view! {
         <section class="fair-section" aria-labelledby="fair-heading">
             <h3 id="fair-heading">"Fair comparison"</h3>
