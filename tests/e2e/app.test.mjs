@@ -3,30 +3,21 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
-import { serveDist } from './serve.mjs';
-import { launch, inkedPixels, prepareHeavyEdit, axeViolations, ARTIFACTS } from './browser.mjs';
+import { inkedPixels, prepareHeavyEdit, axeViolations, ARTIFACTS, servedDist } from './browser.mjs';
 import { decodeToken, encodeToken, tokenOf } from './token.mjs';
 
 const UM = /^\d+\.\d{2} µm$/;
 
-let srv, ctx;
-before(async () => {
-  srv = await serveDist(path.resolve('dist'));
-  ctx = await launch();
-});
-after(async () => {
-  await ctx?.close();
-  srv?.server.close();
-});
+const env = servedDist(before, after);
 
 /** Open the page at `hash` (or none); waits until the dashboard has rendered its metrics. */
 async function open(hash = '', { clearStorage = false } = {}) {
-  const page = await ctx.newPage();
+  const page = await env.ctx.newPage();
   if (clearStorage) await clearStorageOf(page);
   const errors = [];
   page.on('pageerror', (e) => errors.push(String(e)));
   page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
-  await page.goto(srv.base + hash);
+  await page.goto(env.srv.base + hash);
   await page.waitForSelector('[data-testid=contour-canvas]', { timeout: 20000 });
   await page.waitForFunction(
     () => /µm$/.test(document.querySelector('[data-testid=metric-ate]')?.textContent ?? ''),
@@ -37,7 +28,7 @@ async function open(hash = '', { clearStorage = false } = {}) {
 
 /** Clear the origin's localStorage from a page of the origin that does not run the app. */
 async function clearStorageOf(page) {
-  await page.goto(srv.base + 'blank');
+  await page.goto(env.srv.base + 'blank');
   await page.evaluate(() => localStorage.clear());
 }
 
@@ -259,8 +250,8 @@ test('the undo history survives a reload of the tab, not a link; a broken one is
   await page.click('[data-testid=redo]');
   await settledFragment(page, hash0);
   // (Through another page: a change of the fragment alone would not reload this one.)
-  await page.goto(srv.base + 'blank');
-  await page.goto(srv.base + hash2);
+  await page.goto(env.srv.base + 'blank');
+  await page.goto(env.srv.base + hash2);
   await settled(page);
   assert.ok(await page.isDisabled('[data-testid=undo]') && await page.isDisabled('[data-testid=redo]'),
     'a link opens with an empty history');
@@ -347,9 +338,9 @@ test('corrupted and hostile links show the error banner and a working page', asy
     await page.close();
   }
   // Without a saved scenario the default is shown.
-  const page = await ctx.newPage();
+  const page = await env.ctx.newPage();
   await clearStorageOf(page);
-  await page.goto(srv.base + 'index.html#s=xy1.AAAA');
+  await page.goto(env.srv.base + 'index.html#s=xy1.AAAA');
   await page.waitForSelector('[data-testid=error-banner]', { timeout: 20000 });
   assert.match(await text(page, 'error-banner'), /default scenario/);
   assert.equal(await text(page, 'point-count'), '7 control points');
@@ -1121,7 +1112,7 @@ test('an unreadable saved scenario is kept aside, named in the banner, exportabl
   ];
   for (const [what, value, reason] of cases) {
     // Stored and opened in one page: a 4 MB write reaches another page's renderer late.
-    const page = await ctx.newPage();
+    const page = await env.ctx.newPage();
     const errors = [];
     page.on('pageerror', (e) => errors.push(String(e)));
     page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
@@ -1130,7 +1121,7 @@ test('an unreadable saved scenario is kept aside, named in the banner, exportabl
       localStorage.setItem(k, v);
       localStorage.setItem(k + '.unreadable', 'an earlier one');
     }, ['xytune.scenario.v1', value]);
-    await page.goto(srv.base);
+    await page.goto(env.srv.base);
     await page.waitForSelector('[data-testid=contour-canvas]', { timeout: 20000 });
     const banner = await page.waitForSelector('[data-testid=error-banner]', { timeout: 5000 });
     const msg = await banner.textContent();

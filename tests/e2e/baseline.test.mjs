@@ -3,22 +3,13 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { serveDist } from './serve.mjs';
-import { launch, settled, steadyFragment, pageWithErrors, openFresh } from './browser.mjs';
+import { settled, steadyFragment, pageWithErrors, openFresh, servedDist } from './browser.mjs';
 
-let srv, ctx;
-before(async () => {
-  srv = await serveDist(path.resolve('dist'));
-  ctx = await launch();
-});
-after(async () => {
-  await ctx?.close();
-  srv?.server.close();
-});
+const env = servedDist(before, after);
 
 test('the baseline lists what changed since it and reads large changes as ratios', async () => {
-  const { page, errors } = await pageWithErrors(ctx);
-  await openFresh(page, srv.base);
+  const { page, errors } = await pageWithErrors(env.ctx);
+  await openFresh(page, env.srv.base);
   await page.click('[data-testid=pin-baseline]');
   await page.waitForSelector('[data-testid=baseline-diff]');
   assert.equal(await page.getAttribute('[data-testid=baseline-diff]', 'data-count'), '0');

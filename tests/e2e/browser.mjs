@@ -3,6 +3,7 @@ import { chromium } from 'playwright-core';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
+import { serveDist } from './serve.mjs';
 
 export async function launch() {
   const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'xytune-chromium-'));
@@ -106,4 +107,21 @@ export async function openFresh(page, base) {
     () => /µm$/.test(document.querySelector('[data-testid=metric-ate]')?.textContent ?? ''),
     null, { timeout: 20000 },
   );
+}
+
+/**
+ * The release build (dist/) served on localhost and a Chromium for one test file, started
+ * in its `before` and closed in its `after`: `env.srv` and `env.ctx` once `before` has run.
+ */
+export function servedDist(before, after) {
+  const env = {};
+  before(async () => {
+    env.srv = await serveDist(path.resolve('dist'));
+    env.ctx = await launch();
+  });
+  after(async () => {
+    await env.ctx?.close();
+    env.srv?.server.close();
+  });
+  return env;
 }

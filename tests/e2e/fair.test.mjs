@@ -3,25 +3,16 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { serveDist } from './serve.mjs';
-import { launch, axeViolations, ARTIFACTS, steadyFragment, pageWithErrors, openFresh } from './browser.mjs';
+import { axeViolations, ARTIFACTS, steadyFragment, pageWithErrors, openFresh, servedDist } from './browser.mjs';
 
-let srv, ctx;
-before(async () => {
-  srv = await serveDist(path.resolve('dist'));
-  ctx = await launch();
-});
-after(async () => {
-  await ctx?.close();
-  srv?.server.close();
-});
+const env = servedDist(before, after);
 
 const state = (page) => page.getAttribute('[data-testid=fair-status]', 'data-state');
 const done = async (page) => Number(await page.getAttribute('[data-testid=fair-progress]', 'data-done'));
 
 test('the fair comparison tunes every controller, scores it on four contours, and a row applies as one undo step', async () => {
-  const { page, errors } = await pageWithErrors(ctx);
-  await openFresh(page, srv.base);
+  const { page, errors } = await pageWithErrors(env.ctx);
+  await openFresh(page, env.srv.base);
   // A short scenario: half a second of the circle.
   await page.click('[data-testid=tab-run]');
   await page.fill('[data-testid="field-duration"]', '0.5');

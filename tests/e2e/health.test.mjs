@@ -3,24 +3,15 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { serveDist } from './serve.mjs';
-import { launch, axeViolations, ARTIFACTS, steadyFragment, pageWithErrors, openFresh } from './browser.mjs';
+import { axeViolations, ARTIFACTS, steadyFragment, pageWithErrors, openFresh, servedDist } from './browser.mjs';
 
-let srv, ctx;
-before(async () => {
-  srv = await serveDist(path.resolve('dist'));
-  ctx = await launch();
-});
-after(async () => {
-  await ctx?.close();
-  srv?.server.close();
-});
+const env = servedDist(before, after);
 
 const health = (page) => page.getAttribute('[data-testid=run-health]', 'data-state');
 
 test('a diverging run shows its health and the paper comparison claims no improvement', async () => {
-  const { page, errors } = await pageWithErrors(ctx);
-  await openFresh(page, srv.base);
+  const { page, errors } = await pageWithErrors(env.ctx);
+  await openFresh(page, env.srv.base);
   await page.waitForFunction(() => document.querySelector('[data-testid=run-health]')?.dataset.state === 'ok', null, { timeout: 20000 });
   assert.match(await page.textContent('[data-testid=run-health]'), /^Health: ok: largest error \d/);
 

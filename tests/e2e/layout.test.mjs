@@ -4,18 +4,9 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { serveDist } from './serve.mjs';
-import { launch, ARTIFACTS, steadyFragment, pageWithErrors, openFresh, axeViolations } from './browser.mjs';
+import { ARTIFACTS, steadyFragment, pageWithErrors, openFresh, axeViolations, servedDist } from './browser.mjs';
 
-let srv, ctx;
-before(async () => {
-  srv = await serveDist(path.resolve('dist'));
-  ctx = await launch();
-});
-after(async () => {
-  await ctx?.close();
-  srv?.server.close();
-});
+const env = servedDist(before, after);
 
 /** The part of `selector`'s box inside the viewport, as a fraction of its area (0 if none). */
 const inView = (page, selector) =>
@@ -30,9 +21,9 @@ const inView = (page, selector) =>
 
 for (const [width, height] of [[1024, 768], [1400, 900]]) {
   test(`at ${width} × ${height} the gain being edited and the results are in view together`, async () => {
-    const { page, errors } = await pageWithErrors(ctx);
+    const { page, errors } = await pageWithErrors(env.ctx);
     await page.setViewportSize({ width, height });
-    await openFresh(page, srv.base);
+    await openFresh(page, env.srv.base);
     await page.click('[data-testid=tab-controller]');
     const c1 = '[data-testid="field-gains.cmac.c1"]';
     await page.focus(c1);
@@ -60,7 +51,7 @@ for (const [width, height] of [[1024, 768], [1400, 900]]) {
     await page.screenshot({ path: path.join(ARTIFACTS, `layout-${width}x${height}.png`) });
     // Keyboard: the first Tab stop is the skip link to the gains; Enter lands on the
     // Controller tab, and the next Tab on the first gain.
-    await openFresh(page, srv.base);
+    await openFresh(page, env.srv.base);
     const active = () => page.evaluate(() => document.activeElement?.dataset?.testid ?? document.activeElement?.id);
     await page.keyboard.press('Tab');
     assert.equal(await active(), 'skip-controller');

@@ -3,26 +3,17 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { serveDist } from './serve.mjs';
-import { launch, ARTIFACTS, settled, pageWithErrors, openFresh } from './browser.mjs';
+import { ARTIFACTS, settled, pageWithErrors, openFresh, servedDist } from './browser.mjs';
 
-let srv, ctx;
-before(async () => {
-  srv = await serveDist(path.resolve('dist'));
-  ctx = await launch();
-});
-after(async () => {
-  await ctx?.close();
-  srv?.server.close();
-});
+const env = servedDist(before, after);
 
 const legend = (page, id) =>
   page.$$eval(`[data-testid=plot-card-${id}] .legend-item span:nth-child(2)`, (els) => els.map((e) => e.textContent));
 const hidden = (page, id) => page.$eval(`[data-testid=plot-card-${id}]`, (e) => e.hidden);
 
 test('the current plots show the active controller terms only, and the error plot fits its steady part', async () => {
-  const { page, errors } = await pageWithErrors(ctx);
-  await openFresh(page, srv.base);
+  const { page, errors } = await pageWithErrors(env.ctx);
+  await openFresh(page, env.srv.base);
   // DFCMACSMC: switching and network terms; no feed-forward; a sliding variable.
   assert.deepEqual(await legend(page, 'current-x'), ['switching', 'CMAC', 'cross-coupling', 'u_x total']);
   assert.equal(await hidden(page, 'sliding'), false);

@@ -3,26 +3,17 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { serveDist } from './serve.mjs';
-import { launch, axeViolations, ARTIFACTS, steadyFragment, pageWithErrors, openFresh } from './browser.mjs';
+import { axeViolations, ARTIFACTS, steadyFragment, pageWithErrors, openFresh, servedDist } from './browser.mjs';
 
-let srv, ctx;
-before(async () => {
-  srv = await serveDist(path.resolve('dist'));
-  ctx = await launch();
-});
-after(async () => {
-  await ctx?.close();
-  srv?.server.close();
-});
+const env = servedDist(before, after);
 
 const value = (page, testid) => page.inputValue(`[data-testid="${testid}"]`);
 const state = (page) => page.getAttribute('[data-testid=tune-status]', 'data-state');
 const done = async (page) => Number(await page.getAttribute('[data-testid=tune-progress]', 'data-done'));
 
 test('a tune runs in the pool with progress; cancel leaves the scenario, a finished one is one undo step', async () => {
-  const { page, errors } = await pageWithErrors(ctx);
-  await openFresh(page, srv.base);
+  const { page, errors } = await pageWithErrors(env.ctx);
+  await openFresh(page, env.srv.base);
   // A short scenario: 1 s of the circle.
   await page.click('[data-testid=tab-run]');
   await page.fill('[data-testid="field-duration"]', '1');
