@@ -101,6 +101,30 @@ fn circle_preset_is_exact() {
 }
 
 #[test]
+fn a_short_strongly_weighted_span_matches_its_finite_differences() {
+    // Found by prop_derivatives_match_fd: a weight of 48 against its neighbours on a span of
+    // 0.002, where a step of 1e-6 of the domain left a truncation error of 1.1e-6 relative.
+    let mut pts = vec![Vec2::zeros(); 8];
+    pts[3] = Vec2::new(0.0, 0.277_552_897_729_887_45);
+    let mut ws = vec![0.1; 8];
+    ws[2] = 4.841_880_967_581_392;
+    let knots = vec![
+        0.0,
+        0.0,
+        0.030_983_001_653_909_98,
+        0.059_169_897_976_190_27,
+        0.062_518_582_638_928_07,
+        0.064_497_662_075_430_15,
+        0.084_622_429_165_868_93,
+        0.093_797_927_875_519_69,
+        0.1,
+        0.1,
+    ];
+    let c = Nurbs::try_new(1, pts, ws, knots).unwrap();
+    check_derivatives_fd(&c, 37);
+}
+
+#[test]
 fn circle_with_textbook_weights_is_not_a_circle() {
     // Replacing 0.5 by √2/2 breaks it: the square-polygon circle needs w = 1/2.
     let mut spec = ContourPreset::Circle.spec();
@@ -118,9 +142,17 @@ fn circle_with_textbook_weights_is_not_a_circle() {
     assert!(worst > 1e-4, "{worst}");
 }
 
+/// The width of the knot span that holds `u` (the domain's when none does).
+fn span_width(c: &Nurbs, u: f64) -> f64 {
+    let k = c.knots();
+    k.windows(2)
+        .find(|w| w[0] <= u && u < w[1])
+        .map_or(c.domain().1 - c.domain().0, |w| w[1] - w[0])
+}
+
 fn check_derivatives_fd(c: &Nurbs, n: usize) {
     let (a, b) = c.domain();
-    let h = 1e-6 * (b - a);
+    let h_domain = 1e-6 * (b - a);
     let scale = c
         .points()
         .iter()
@@ -130,7 +162,11 @@ fn check_derivatives_fd(c: &Nurbs, n: usize) {
         / (b - a);
     for k in 1..n {
         let u = a + (b - a) * k as f64 / n as f64 + 0.123_456 * (b - a) / n as f64;
-        if u >= b || near_knot(c, u, h) {
+        // The step scales with the span: a short span of a strongly weighted curve bends
+        // fast, and a step sized to the whole domain then has a truncation error (h² times
+        // the third derivative) above the tolerance.
+        let h = h_domain.min(1e-6 * span_width(c, u));
+        if u >= b || near_knot(c, u, h_domain) {
             continue;
         }
         let d = c.derivatives(u);
