@@ -89,6 +89,21 @@ pub struct ViewState {
     pub exaggeration: RwSignal<f64>,
     /// Bumped when the window is resized (canvases redraw).
     pub layout_tick: RwSignal<u32>,
+    /// What sets the top of the path's error colour scale.
+    pub error_scale: RwSignal<ScaleLock>,
+}
+
+/// What sets the top of the path's error colour scale, so that colours can be compared
+/// across runs: each run's own (its 98th percentile), a value locked by the user, or the
+/// pinned baseline's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ScaleLock {
+    /// The run shown's 98th percentile, so every run uses the whole scale.
+    Run,
+    /// A fixed top, m (the run's scale when the user locked it).
+    Locked(f64),
+    /// The baseline's 98th percentile (the run's while no baseline is pinned).
+    Baseline,
 }
 
 /// Everything the components share. `Copy`: it holds only signal handles.
@@ -171,6 +186,7 @@ impl AppState {
                 contour_view: RwSignal::new(None),
                 exaggeration: RwSignal::new(1.0),
                 layout_tick: RwSignal::new(0),
+                error_scale: RwSignal::new(ScaleLock::Run),
             },
             theme: ThemeState::new(),
             share_token: RwSignal::new(token),

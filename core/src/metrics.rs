@@ -30,14 +30,41 @@ pub struct Metrics {
 
 /// Which samples of a trace the indices score: all of them but those of the first
 /// [`skip`](Self::skip) seconds, so that the start from rest, which dominates TESD, can be
-/// left out. The default skips nothing.
+/// left out, and, with [`until`](Self::until), none after that time, so that a stage at
+/// rest after the end of the path does not dilute the averages. The default scores every
+/// sample.
 ///
-/// A sample at time t is scored when t − t₀ ≥ skip − 1 ns (t₀: the trace's first sample),
-/// the nanosecond absorbing the rounding of t = k·Tₛ.
+/// A sample at time t is scored when skip − 1 ns ≤ t − t₀ ≤ until + 1 ns (t₀: the trace's
+/// first sample), the nanosecond absorbing the rounding of t = k·Tₛ.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct ScoringWindow {
     /// Seconds skipped from the start of the run, s (finite, ≥ 0).
     pub skip: f64,
+    /// Last scored time after the start, s; `None` scores to the end of the run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub until: Option<f64>,
+}
+
+/// What part of a run a scenario's indices score, as the user states it: the
+/// [`ScoringWindow`] of one scenario once the path's end time is known
+/// ([`Scenario::scoring_window`](crate::scenario::Scenario::scoring_window)). The default,
+/// the whole run, is what every scenario written before the choice existed scores.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Scoring {
+    /// Seconds skipped from the start of the run, s (finite, ≥ 0, shorter than what is
+    /// scored).
+    pub skip: f64,
+    /// Stop scoring when the reference reaches the end of the path (the time law's
+    /// duration), instead of at the end of the run.
+    pub to_path_end: bool,
+}
+
+impl Scoring {
+    /// Whether this is the default, which scores the whole run.
+    pub fn is_whole_run(&self) -> bool {
+        *self == Scoring::default()
+    }
 }
 
 impl ScoringWindow {
@@ -46,7 +73,18 @@ impl ScoringWindow {
 
     /// A window that skips the first `seconds` of the run.
     pub fn skipping(seconds: f64) -> Self {
-        ScoringWindow { skip: seconds }
+        ScoringWindow {
+            skip: seconds,
+            until: None,
+        }
+    }
+
+    /// This window, scoring no sample later than `seconds` after the start.
+    pub fn until(self, seconds: f64) -> Self {
+        ScoringWindow {
+            until: Some(seconds),
+            ..self
+        }
     }
 
     /// Index of the first scored sample of the sample times `t` (sorted ascending);
@@ -63,7 +101,31 @@ impl ScoringWindow {
         let Some(&t0) = t.first() else {
             return 0;
         };
-        t.partition_point(|&ti| !self.admits(ti - t0))
+        t.partition_point(|&ti| !self.started(ti - t0))
+    }
+
+    /// One past the index of the last scored sample of the sample times `t` (sorted
+    /// ascending): `t.len()` without [`until`](Self::until).
+    ///
+    /// ```
+    /// use xytune_core::metrics::ScoringWindow;
+    /// let t = [0.0, 0.5, 1.0, 1.5];
+    /// assert_eq!(ScoringWindow::default().end(&t), 4);
+    /// assert_eq!(ScoringWindow::default().until(1.0).end(&t), 3);
+    /// assert_eq!(ScoringWindow::skipping(0.5).until(0.7).end(&t), 2);
+    /// ```
+    pub fn end(&self, t: &[f64]) -> usize {
+        let Some(&t0) = t.first() else {
+            return 0;
+        };
+        t.partition_point(|&ti| !self.ended(ti - t0))
+    }
+
+    /// The scored index range of the sample times `t`: [`first`](Self::first) to
+    /// [`end`](Self::end), empty when no sample is scored.
+    pub fn range(&self, t: &[f64]) -> std::ops::Range<usize> {
+        let end = self.end(t);
+        self.first(t).min(end)..end
     }
 
     /// Whether a sample `elapsed` seconds after the first one is scored.
@@ -72,9 +134,19 @@ impl ScoringWindow {
     /// use xytune_core::metrics::ScoringWindow;
     /// assert!(ScoringWindow::skipping(1.0).admits(1.0));
     /// assert!(!ScoringWindow::skipping(1.0).admits(0.999));
+    /// assert!(!ScoringWindow::skipping(1.0).until(2.0).admits(2.001));
     /// ```
     pub fn admits(&self, elapsed: f64) -> bool {
+        self.started(elapsed) && !self.ended(elapsed)
+    }
+
+    fn started(&self, elapsed: f64) -> bool {
         elapsed >= self.skip - Self::TIME_TOLERANCE
+    }
+
+    fn ended(&self, elapsed: f64) -> bool {
+        self.until
+            .is_some_and(|u| elapsed > u + Self::TIME_TOLERANCE)
     }
 }
 
@@ -89,14 +161,15 @@ impl Metrics {
     /// chattering index divides by the time they span. With the default window this is
     /// [`Metrics::of`].
     pub fn of_window(trace: &Trace, curve: &Nurbs, window: ScoringWindow) -> Metrics {
-        let i0 = window.first(&trace.t).min(trace.len());
-        let k = trace.len() - i0;
+        let scored = window.range(&trace.t);
+        let (i0, i1) = (scored.start, scored.end);
+        let k = i1 - i0;
         if k == 0 {
             return Metrics::default();
         }
         let kf = k as f64;
-        let (ex, ey) = (&trace.ex[i0..], &trace.ey[i0..]);
-        let (ux, uy) = (&trace.ux[i0..], &trace.uy[i0..]);
+        let (ex, ey) = (&trace.ex[i0..i1], &trace.ey[i0..i1]);
+        let (ux, uy) = (&trace.ux[i0..i1], &trace.uy[i0..i1]);
         let e: Vec<f64> = ex
             .iter()
             .zip(ey)
@@ -110,7 +183,7 @@ impl Metrics {
         let search = 0.05 * (hi - lo);
         let mut c_sum = 0.0;
         let mut c_max: f64 = 0.0;
-        for i in i0..trace.len() {
+        for i in i0..i1 {
             let p = crate::Vec2::new(trace.x[i], trace.y[i]);
             let d = contour_distance(curve, p, trace.param[i], search);
             c_sum += d;
@@ -121,7 +194,7 @@ impl Metrics {
             .iter()
             .map(|u| u.windows(2).map(|w| (w[1] - w[0]).abs()).sum::<f64>())
             .sum();
-        let span = (trace.t[trace.len() - 1] - trace.t[i0]).max(f64::MIN_POSITIVE);
+        let span = (trace.t[i1 - 1] - trace.t[i0]).max(f64::MIN_POSITIVE);
         Metrics {
             ate,
             tesd,

@@ -5,6 +5,7 @@ use crate::control::{CmacSmcGains, PidFf, PidGains, SmcGains, Switching, FF_FRIC
 use crate::cross_coupling::CrossCoupling;
 use crate::disturbance::DisturbanceSpec;
 use crate::integrator::Integrator;
+use crate::metrics::Scoring;
 use crate::nurbs::ContourPreset;
 use crate::plant::AxisParams;
 use crate::scenario::{ControllerGains, ControllerKind, Scenario, VERSION};
@@ -84,6 +85,7 @@ pub fn reproduction() -> Scenario {
         substep: 1e-4,
         integrator: Integrator::Exact,
         loop_delay: 0,
+        scoring: Scoring::default(),
         duration: 10.0,
         seed: 1,
     }

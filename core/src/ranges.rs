@@ -367,11 +367,19 @@ pub const DURATION: FieldRange =
 pub const MAX_LOOP_DELAY: u32 = 4;
 /// Loop delay, control periods (an integer).
 pub const LOOP_DELAY: FieldRange = FieldRange::integer("loop_delay", 0.0, MAX_LOOP_DELAY as f64);
+/// Seconds of the run left unscored at its start, s (at most half the longest run; a
+/// scenario also refuses a skip that leaves none of its own run scored).
+pub const SCORING_SKIP: FieldRange = FieldRange::closed(
+    "scoring.skip",
+    "s",
+    0.0,
+    MAX_STEPS * CONTROL_PERIOD.max.value / 2.0,
+);
 /// Seed of every random source: any `u64`.
 pub const SEED: FieldRange = FieldRange::integer("seed", 0.0, u64::MAX as f64);
 
 /// Every numeric scenario field's range.
-pub const ALL: [FieldRange; 77] = {
+pub const ALL: [FieldRange; 78] = {
     let (px, py, gx, gy) = (PLANT_X.all(), PLANT_Y.all(), PID_X.all(), PID_Y.all());
     [
         TIME_LAW_PERIOD,
@@ -450,6 +458,7 @@ pub const ALL: [FieldRange; 77] = {
         SUBSTEP,
         LOOP_DELAY,
         DURATION,
+        SCORING_SKIP,
         SEED,
     ]
 };

@@ -12,12 +12,13 @@ use crate::control::{CmacSmcGains, PidGains, SmcGains, Switching};
 use crate::cross_coupling::CrossCoupling;
 use crate::disturbance::DisturbanceSpec;
 use crate::integrator::Integrator;
+use crate::metrics::{Scoring, ScoringWindow};
 use crate::nurbs::{ContourPreset, NurbsSpec};
 use crate::plant::AxisParams;
 use crate::ranges::{self, AxisRanges, FieldRange, PidRanges};
 use crate::sensor::SensingSpec;
 use crate::sim_stage::PlantSpec;
-use crate::timelaw::TimeLaw;
+use crate::timelaw::{ReferencePlan, TimeLaw};
 
 /// The scenario format version this build writes and reads.
 pub const VERSION: u32 = 1;
@@ -133,6 +134,11 @@ pub struct Scenario {
     /// written before it existed, which read as 0 and keep their runs; not written when 0.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub loop_delay: u32,
+    /// Which part of the run the indices score ([`Scoring`]). Absent in scenarios written
+    /// before the choice existed, which score the whole run as they did; not written when it
+    /// is the whole run.
+    #[serde(default, skip_serializing_if = "Scoring::is_whole_run")]
+    pub scoring: Scoring,
     /// Run length, s.
     pub duration: f64,
     /// Seed of every random source.
@@ -276,12 +282,61 @@ impl Scenario {
             }
         }
         c.range(&ranges::DURATION, self.duration);
+        c.range(&ranges::SCORING_SKIP, self.scoring.skip);
+        if c.first.is_none() && !self.scoring.is_whole_run() {
+            if let Err(e) = self.scoring_window() {
+                c.first = Some(e);
+            }
+        }
         // Every u64 is a valid seed; checked for the table's completeness.
         c.range(&ranges::SEED, self.seed as f64);
         match c.first {
             Some(e) => Err(e),
             None => Ok(()),
         }
+    }
+
+    /// The samples the indices of this scenario's run score: from
+    /// [`scoring.skip`](Scoring::skip) on, to the end of the run or, with
+    /// [`scoring.to_path_end`](Scoring::to_path_end), to the time the reference reaches the
+    /// end of the path. An error names `scoring.skip` when no sample would be scored (the
+    /// whole run, the default, is never refused: a run of no sample scores zeros).
+    pub fn scoring_window(&self) -> Result<ScoringWindow, ScenarioError> {
+        if self.scoring.is_whole_run() {
+            return Ok(ScoringWindow::default());
+        }
+        let skip = self.scoring.skip;
+        let field = |msg: String| ScenarioError::new("scoring.skip", msg);
+        if !skip.is_finite() || skip < 0.0 {
+            return Err(field(format!(
+                "{skip} s must be a finite, non-negative time"
+            )));
+        }
+        // −0 is 0.
+        let mut window = ScoringWindow::skipping(skip + 0.0);
+        let last = self.steps().saturating_sub(1) as f64 * self.control_period;
+        let mut end = last;
+        if self.scoring.to_path_end {
+            let curve = self
+                .contour
+                .build()
+                .map_err(|e| ScenarioError::new("contour", e.to_string()))?;
+            let plan = ReferencePlan::new(curve, &self.time_law)
+                .map_err(|e| ScenarioError::new("time_law", e.to_string()))?;
+            window = window.until(plan.duration());
+            end = end.min(plan.duration());
+        }
+        if self.steps() == 0 || !window.admits(end) {
+            let what = if self.scoring.to_path_end && end < last {
+                format!("the end of the path ({end:.3} s)")
+            } else {
+                format!("the run's last sample ({last:.3} s)")
+            };
+            return Err(field(format!(
+                "skipping {skip} s leaves nothing to score: it must be at most {what}"
+            )));
+        }
+        Ok(window)
     }
 
     /// Parse and validate a JSON scenario.

@@ -36,6 +36,12 @@ fn base_for(path: &str) -> Scenario {
             jerk: 5.0,
         };
     }
+    if path == "scoring.skip" {
+        // The longest run, to admit the largest skip.
+        s.control_period = 0.1;
+        s.substep = 1e-3;
+        s.duration = ranges::DURATION.max.value;
+    }
     if path == "substep" || path == "duration" {
         // The longest period allows both fields' widest range.
         s.control_period = 0.1;
@@ -85,6 +91,10 @@ fn load(r: &FieldRange, v: Value) -> Result<Scenario, String> {
     if !r.path.contains('.') && json.get(r.path).is_none() {
         // A top-level field not written at its default (loop_delay).
         json[r.path] = Value::Null;
+    }
+    if r.path.starts_with("scoring.") && json.get("scoring").is_none() {
+        // Not written when it scores the whole run.
+        json["scoring"] = serde_json::json!({ "skip": 0.0, "to_path_end": false });
     }
     set(&mut json, r.path, v.clone());
     if let (true, Some(ts)) = (r.path == "control_period", v.as_f64()) {

@@ -40,9 +40,31 @@ pub fn load_scenario(arg: &str) -> Result<Scenario> {
     }
 }
 
-/// The scoring window of `--skip SECONDS` for runs of `s`, `None` without the flag. The
-/// skip must be finite, not negative, and leave at least the run's last sample scored.
+/// The scoring window of a run of `s`: the scenario's own ([`Scenario::scoring_window`]),
+/// its skip replaced by `--skip SECONDS` when given; `None` when neither says anything (the
+/// whole run). The skip is checked as [`skip_window`] does, then against the end of the
+/// path when the scenario stops scoring there.
 pub fn scoring_window(skip: Option<f64>, s: &Scenario) -> Result<Option<ScoringWindow>> {
+    let flag = skip_window(skip, s)?;
+    if flag.is_none() && s.scoring.is_whole_run() {
+        return Ok(None);
+    }
+    let mut scored = s.clone();
+    if let Some(w) = flag {
+        scored.scoring.skip = w.skip;
+    }
+    let window = scored.scoring_window().map_err(|e| match skip {
+        Some(skip) => InvalidInput(format!("--skip {skip}: {}", e.message)),
+        None => InvalidInput(e.to_string()),
+    })?;
+    Ok(Some(window))
+}
+
+/// The scoring window of `--skip SECONDS` alone for runs of `s` (the scenario's own
+/// scoring is not read: `tune` and `reproduce` score every contour they run in the
+/// same window), `None` without the flag. The skip must be finite, not negative, and leave
+/// at least the run's last sample scored.
+pub fn skip_window(skip: Option<f64>, s: &Scenario) -> Result<Option<ScoringWindow>> {
     let Some(skip) = skip else {
         return Ok(None);
     };

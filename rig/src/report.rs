@@ -47,6 +47,9 @@ pub struct MetricsReport {
     /// Seconds skipped at the start (only with `--skip`).
     #[serde(skip_serializing_if = "Option::is_none")]
     skip_s: Option<f64>,
+    /// Last scored second when the scenario stops scoring at the end of the path.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    until_s: Option<f64>,
     samples: usize,
     /// Controller diagnostics per axis, over the whole run (`xytune sim` and `reproduce`).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -106,6 +109,7 @@ impl MetricsReport {
             effort_a: m.effort,
             chattering_a_per_s: m.chattering,
             skip_s: window.map(|w| w.skip),
+            until_s: window.and_then(|w| w.until),
             samples: m.samples,
             diagnostics: None,
             health: None,
@@ -157,6 +161,9 @@ pub fn print_metrics(s: &Scenario, m: &Metrics, window: Option<ScoringWindow>) {
     println!("chattering  {:10.2} A/s", m.chattering);
     if let Some(w) = window {
         println!("skipped     {:10.3} s at the start", w.skip);
+        if let Some(until) = w.until {
+            println!("scored to   {until:10.3} s (the end of the path)");
+        }
     }
     println!("samples     {:10}", m.samples);
 }

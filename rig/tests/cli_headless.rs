@@ -311,3 +311,39 @@ fn loop_delay_overrides_the_scenarios_and_a_bad_one_exits_2() {
         assert!(err.contains("--loop-delay"), "{err}");
     }
 }
+
+#[test]
+fn sim_scores_the_scenarios_own_window_and_skip_replaces_its_start() {
+    // The circle (a 10 s path) run for 12 s, scored from 0.5 s to the end of the path.
+    let (_, json, _) = xytune(&["preset", "circle"]);
+    let mut v: serde_json::Value = serde_json::from_str(&json).expect("json");
+    v["duration"] = serde_json::json!(12.0);
+    v["scoring"] = serde_json::json!({ "skip": 0.5, "to_path_end": true });
+    let file = tmp("scoring.json");
+    std::fs::write(&file, v.to_string()).expect("write");
+    let f = file.to_str().expect("utf8");
+    let (code, out, err) = xytune(&["sim", "--scenario", f, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let own: serde_json::Value = serde_json::from_str(&out).expect("json");
+    assert_eq!(own["skip_s"], 0.5);
+    assert_eq!(own["until_s"], 10.0);
+    assert_eq!(own["samples"], 9501, "0.5 s to 10 s at 1 ms");
+    let (code, out, err) = xytune(&["sim", "--scenario", f, "--json", "--skip", "2"]);
+    assert_eq!(code, 0, "{err}");
+    let flag: serde_json::Value = serde_json::from_str(&out).expect("json");
+    assert_eq!(flag["skip_s"], 2.0);
+    assert_eq!(flag["samples"], 8001, "--skip replaces the start, the end stays");
+    let (code, text, _) = xytune(&["sim", "--scenario", f]);
+    assert_eq!(code, 0);
+    assert!(
+        text.contains("scored to       10.000 s (the end of the path)"),
+        "{text}"
+    );
+    // A skip past the end of the path exits 2 naming it.
+    let (code, _, err) = xytune(&["sim", "--scenario", f, "--skip", "11"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("--skip 11") && err.contains("the end of the path (10.000 s)"),
+        "{err}"
+    );
+}

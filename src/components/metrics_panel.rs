@@ -4,7 +4,7 @@
 
 use leptos::prelude::*;
 
-use crate::fields::format_sig;
+use crate::fields::format_number;
 use crate::metric_display::{controller_lines, diverged, format_change, health_summary, INDICES};
 use crate::state::AppState;
 
@@ -15,12 +15,7 @@ pub fn MetricsPanel() -> impl IntoView {
     let shown = st.metrics;
     let summary = move || {
         st.run.with(|r| match r {
-            Ok(run) => format!(
-                "{} · {} samples · {} s",
-                run.scenario.controller.label(),
-                run.trace.len(),
-                format_sig(run.scenario.duration, 4)
-            ),
+            Ok(run) => scored_text(&run.scenario, run.trace.len(), shown.get()),
             Err(e) => format!("The run failed: {e}"),
         })
     };
@@ -100,6 +95,7 @@ pub fn MetricsPanel() -> impl IntoView {
                                     </span>
                                     {delta}
                                 </dd>
+                                <dd class="metric-def">{ix.defn}</dd>
                             </div>
                         }
                     })
@@ -107,6 +103,32 @@ pub fn MetricsPanel() -> impl IntoView {
             </dl>
         </section>
     }
+}
+
+/// What the run's indices score, in words: the error E they are built from and the scoring
+/// window with its sample count (`scenario.scoring`).
+fn scored_text(
+    s: &xytune_core::scenario::Scenario,
+    samples: usize,
+    m: Option<xytune_core::metrics::Metrics>,
+) -> String {
+    let run_end = samples.saturating_sub(1) as f64 * s.control_period;
+    let window = s.scoring_window().unwrap_or_default();
+    let from = window.skip;
+    let to = window.until.map_or(run_end, |u| u.min(run_end));
+    let scored = m.map_or(samples, |m| m.samples);
+    let whole = if s.scoring.is_whole_run() {
+        "the whole run".to_string()
+    } else if s.scoring.to_path_end {
+        "to the end of the path".to_string()
+    } else {
+        "to the end of the run".to_string()
+    };
+    format!(
+        "E = √(e_x² + e_y²) over {}–{} s: {whole}, {scored} samples",
+        format_number(from),
+        format_number(to),
+    )
 }
 
 /// What the controller did, per axis (see `xytune_core::diagnostics`): under the plots,

@@ -225,8 +225,8 @@ pub const FEEDRATE: [Field; 3] = [
     Field::new(
         ranges::TIME_LAW_ACCEL,
         "Acceleration limit",
-        "m/s²",
-        1.0,
+        "mm/s²",
+        1e-3,
         |s| match s.time_law {
             TimeLaw::Feedrate { accel, .. } => accel,
             TimeLaw::Paper { .. } => 0.2,
@@ -237,12 +237,12 @@ pub const FEEDRATE: [Field; 3] = [
             }
         },
     )
-    .log_slider(0.01, 10.0),
+    .log_slider(10.0, 10_000.0),
     Field::new(
         ranges::TIME_LAW_JERK,
         "Jerk limit",
-        "m/s³",
-        1.0,
+        "mm/s³",
+        1e-3,
         |s| match s.time_law {
             TimeLaw::Feedrate { jerk, .. } => jerk,
             TimeLaw::Paper { .. } => 5.0,
@@ -253,7 +253,7 @@ pub const FEEDRATE: [Field; 3] = [
             }
         },
     )
-    .log_slider(0.1, 1000.0),
+    .log_slider(100.0, 1_000_000.0),
 ];
 
 /// CMAC sliding-mode gains (DFCMACSMC and conventional CMAC SMC).
@@ -577,7 +577,7 @@ macro_rules! axis_fields {
             ),
             Field::new(
                 $r.backlash,
-                "Backlash width",
+                "Backlash (current play)",
                 "A",
                 1.0,
                 |s| s.plant.$axis.backlash,
@@ -675,7 +675,7 @@ pub const SENSING: [Field; 3] = [
 pub const DISTURBANCE: [Field; 9] = [
     Field::new(
         ranges::STEP_FORCE[0],
-        "Step force X",
+        "Step force",
         "N",
         1.0,
         |s| s.disturbance.step_force[0],
@@ -684,7 +684,7 @@ pub const DISTURBANCE: [Field; 9] = [
     .slider(-2.0, 2.0),
     Field::new(
         ranges::STEP_FORCE[1],
-        "Step force Y",
+        "Step force",
         "N",
         1.0,
         |s| s.disturbance.step_force[1],
@@ -701,7 +701,7 @@ pub const DISTURBANCE: [Field; 9] = [
     ),
     Field::new(
         ranges::SINE_AMPLITUDE[0],
-        "Sine amplitude X",
+        "Sine amplitude",
         "N",
         1.0,
         |s| s.disturbance.sine_amplitude[0],
@@ -710,7 +710,7 @@ pub const DISTURBANCE: [Field; 9] = [
     .slider(-2.0, 2.0),
     Field::new(
         ranges::SINE_AMPLITUDE[1],
-        "Sine amplitude Y",
+        "Sine amplitude",
         "N",
         1.0,
         |s| s.disturbance.sine_amplitude[1],
@@ -728,7 +728,7 @@ pub const DISTURBANCE: [Field; 9] = [
     .slider(0.0, 50.0),
     Field::new(
         ranges::NOISE_STD[0],
-        "Noise force σ X",
+        "Noise force σ",
         "N",
         1.0,
         |s| s.disturbance.noise_std[0],
@@ -737,7 +737,7 @@ pub const DISTURBANCE: [Field; 9] = [
     .slider(0.0, 1.0),
     Field::new(
         ranges::NOISE_STD[1],
-        "Noise force σ Y",
+        "Noise force σ",
         "N",
         1.0,
         |s| s.disturbance.noise_std[1],
@@ -799,6 +799,16 @@ pub const RUN: [Field; 5] = [
     ),
 ];
 
+/// The scoring window's start (its end, the run's or the path's, is a checkbox).
+pub const SCORING: [Field; 1] = [Field::new(
+    ranges::SCORING_SKIP,
+    "Score from",
+    "s",
+    1.0,
+    |s| s.scoring.skip,
+    |s, v| s.scoring.skip = v,
+)];
+
 /// Cross-coupled contour control, added to whichever controller runs (0 and 0 = off).
 pub const CCC: [Field; 2] = [
     Field::new(
@@ -834,6 +844,7 @@ pub fn all() -> Vec<Field> {
     v.extend(SENSING);
     v.extend(DISTURBANCE);
     v.extend(RUN);
+    v.extend(SCORING);
     v
 }
 

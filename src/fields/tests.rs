@@ -168,6 +168,11 @@ fn every_field_reads_writes_and_its_range_is_valid() {
             // Cross-field limits: substep ≤ Ts and duration ≤ MAX_STEPS·Ts.
             s.control_period = 0.1;
         }
+        if f.key == "scoring.skip" {
+            // The skip must leave some of the run scored: the longest run.
+            s.control_period = 0.1;
+            s.duration = xytune_core::ranges::DURATION.max.value;
+        }
         let v = (f.get)(&s);
         (f.set)(&mut s, v);
         assert_eq!((f.get)(&s), v, "{} round-trips", f.key);

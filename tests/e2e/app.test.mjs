@@ -453,7 +453,7 @@ test('a heavy run happens off the main thread: the page paints and takes edits w
   const ended = await page.evaluate(() => performance.now());
   const frames = await page.evaluate(([a, b]) => window.__frames.filter((t) => t > a && t < b).length, [started, ended]);
   assert.ok(frames >= 10, `only ${frames} frames painted during ${(ended - started).toFixed(0)} ms of runs`);
-  assert.match(await text(page, 'run-summary'), /200000 samples · 200(\.0)? s/);
+  assert.match(await text(page, 'run-summary'), /over 0–199\.999 s: the whole run, 200000 samples/);
   assert.equal(await page.getAttribute('[data-testid=run-status]', 'data-runner'), 'worker');
   let shared;
   for (let i = 0; i < 50 && shared?.gains.cmac.c1 !== 250; i++) {

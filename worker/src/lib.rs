@@ -106,7 +106,8 @@ pub fn compute_with<R>(
         };
         let r = f(trace, figures);
         let t1 = now_ms();
-        let metrics = Metrics::of(trace, &curve);
+        let window = s.scoring_window().map_err(|e| e.to_string())?;
+        let metrics = Metrics::of_window(trace, &curve, window);
         let diagnostics = Diagnostics::of(s, trace).ok();
         let health = Health::of(s, trace).ok().map(Box::new);
         Ok((

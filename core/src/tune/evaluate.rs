@@ -170,12 +170,13 @@ fn run_one(
 /// RMS over the scored samples of the command's change from the previous period,
 /// √(mean(Δu_x² + Δu_y²)), A (0 with fewer than two scored samples).
 pub fn chattering_rms(trace: &Trace, window: ScoringWindow) -> f64 {
-    let i0 = window.first(&trace.t).max(1);
-    let n = trace.len().saturating_sub(i0);
+    let scored = window.range(&trace.t);
+    let (i0, i1) = (scored.start.max(1), scored.end);
+    let n = i1.saturating_sub(i0);
     if n == 0 {
         return 0.0;
     }
-    let sum: f64 = (i0..trace.len())
+    let sum: f64 = (i0..i1)
         .map(|i| {
             let dx = trace.ux[i] - trace.ux[i - 1];
             let dy = trace.uy[i] - trace.uy[i - 1];

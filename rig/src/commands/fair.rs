@@ -131,7 +131,7 @@ pub fn fair(args: &FairArgs) -> Result<ExitCode> {
     }
     let train = crate::commands::tune::parse_contours("--train", &args.train)?;
     let first = &bases[0].1;
-    let window = crate::input::scoring_window(args.skip, first)?.unwrap_or_default();
+    let window = crate::input::skip_window(args.skip, first)?.unwrap_or_default();
     anyhow::ensure!(
         !args.seed.is_empty(),
         InvalidInput("--seed: give at least one seed".into())

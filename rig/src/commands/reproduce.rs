@@ -12,7 +12,7 @@ use xytune_core::presets;
 use xytune_core::scenario::{ControllerKind, Scenario};
 use xytune_core::sim;
 
-use crate::input::{load_scenario, scoring_window, InvalidInput};
+use crate::input::{load_scenario, skip_window, InvalidInput};
 use crate::report::{self, MetricsReport};
 
 /// `xytune reproduce`: run the twelve scenarios from `scenario` (default: the reproduction
@@ -29,7 +29,7 @@ pub fn reproduce(
         None => presets::reproduction(),
     };
     let base = with_loop_delay(base, loop_delay)?;
-    let window = scoring_window(skip, &base)?;
+    let window = skip_window(skip, &base)?;
     let rows = table_rows(&base, window)?;
     if json {
         report::print_json(&rows)?;

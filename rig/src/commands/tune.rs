@@ -18,7 +18,7 @@ use xytune_core::tune::{
 use xytune_rig::tuning;
 
 use crate::cli::{AggregateArg, IndexArg, TuneArgs};
-use crate::input::{load_scenario, scoring_window, InvalidInput};
+use crate::input::{load_scenario, skip_window, InvalidInput};
 use crate::report;
 
 /// `xytune tune`.
@@ -40,7 +40,7 @@ pub fn tune(args: &TuneArgs) -> Result<ExitCode> {
         .iter()
         .map(|f| parse_free(f, &base))
         .collect::<Result<Vec<_>>>()?;
-    let window = scoring_window(args.skip, &base)?.unwrap_or_default();
+    let window = skip_window(args.skip, &base)?.unwrap_or_default();
     let spec = TuneSpec {
         contours: train.clone(),
         plants: args.plants.into(),

@@ -9,7 +9,7 @@ use crate::plots::canvas_size::{self, Surface};
 use crate::plots::contour::{self, ContourScene};
 use crate::plots::palette::{error_scale, Palette};
 use crate::plots::transform::PlotTransform;
-use crate::state::AppState;
+use crate::state::{AppState, ScaleLock};
 
 /// The two canvases of the editor and what their last draw left: the data-to-pixel
 /// transform (to map a pointer back to data) and the size drawn at.
@@ -37,20 +37,30 @@ impl Canvases {
     }
 }
 
-/// The tracking error at the top of the colour scale (m; the 98th percentile of the
-/// run's), `None` when the run failed.
+/// The 98th percentile of a trace's tracking error, m: the top of its colour scale.
+pub fn trace_error_scale(trace: &xytune_core::sim::Trace) -> f64 {
+    error_scale(
+        trace.ex.iter().zip(&trace.ey).map(|(x, y)| x.hypot(*y)),
+        0.98,
+    )
+}
+
+/// The tracking error at the top of the colour scale (m), as [`ScaleLock`] says: the run's
+/// 98th percentile, the locked value, or the baseline's; `None` when the run failed.
 pub fn use_error_scale(st: AppState) -> Memo<Option<f64>> {
+    let baseline = Memo::new(move |_| {
+        st.overlays
+            .baseline
+            .with(|b| b.as_deref().map(|b| trace_error_scale(&b.trace)))
+    });
     Memo::new(move |_| {
-        st.run.with(|r| match r {
-            Ok(run) => Some(error_scale(
-                run.trace
-                    .ex
-                    .iter()
-                    .zip(&run.trace.ey)
-                    .map(|(x, y)| x.hypot(*y)),
-                0.98,
-            )),
-            Err(_) => None,
+        let own = st
+            .run
+            .with(|r| r.as_ref().ok().map(|run| trace_error_scale(&run.trace)))?;
+        Some(match st.view.error_scale.get() {
+            ScaleLock::Run => own,
+            ScaleLock::Locked(v) => v,
+            ScaleLock::Baseline => baseline.get().unwrap_or(own),
         })
     })
 }

@@ -18,7 +18,7 @@ use crate::fields::format_sig;
 use crate::plots::contour;
 use crate::plots::palette::error_gradient_css;
 use crate::plots::transform::View;
-use crate::state::AppState;
+use crate::state::{AppState, ScaleLock};
 use drawing::{draw_on_change, use_error_scale, Canvases};
 use gestures::Gestures;
 
@@ -101,7 +101,7 @@ pub fn ContourEditor() -> impl IntoView {
                 </span>
             </div>
             <p id="contour-help" class="hint">
-                "Drag a point to move it; double-click the polygon to add one; the wheel zooms and dragging the background pans (on a touch screen, two fingers pinch). Keyboard: [ and ] select, arrows move 0.5 mm (Shift ×10, Alt ÷10), + inserts, Delete removes, i and o zoom, 0 fits."
+                "Drag a point to move it; double-click the polygon to add one; the wheel zooms and dragging the background pans (on a touch screen, two fingers pinch). Keyboard: [ and ] select, arrows move 0.05 cm (Shift ×10, Alt ÷10), + inserts, Delete removes, i and o zoom, 0 fits."
             </p>
             <div class="contour-legend">
                 <div
@@ -112,6 +112,7 @@ pub fn ContourEditor() -> impl IntoView {
                     <span class="bar" style=format!("background:{}", error_gradient_css())></span>
                     <span data-testid="error-scale">{max_err}</span>
                 </div>
+                <ScaleChoice scale=scale />
                 <label class="inline">
                     "Error ×"
                     <select
@@ -139,6 +140,42 @@ pub fn ContourEditor() -> impl IntoView {
                 </label>
             </div>
         </section>
+    }
+}
+
+/// How the colour scale's top is set ([`ScaleLock`]): the run's own, locked at the value
+/// shown, or the baseline's.
+#[component]
+fn ScaleChoice(scale: Memo<Option<f64>>) -> impl IntoView {
+    let st = expect_context::<AppState>();
+    let mode = move || match st.view.error_scale.get() {
+        ScaleLock::Run => "run",
+        ScaleLock::Locked(_) => "locked",
+        ScaleLock::Baseline => "baseline",
+    };
+    let on_change = move |ev: leptos::ev::Event| {
+        let next = match event_target_value(&ev).as_str() {
+            // Locked at the top shown now.
+            "locked" => scale
+                .get_untracked()
+                .map_or(ScaleLock::Run, ScaleLock::Locked),
+            "baseline" => ScaleLock::Baseline,
+            _ => ScaleLock::Run,
+        };
+        st.view.error_scale.set(next);
+    };
+    let no_baseline = move || st.overlays.baseline.with(Option::is_none);
+    view! {
+        <label class="inline" title="The top of the colour scale: each run's 98th percentile, the value shown now locked for the runs to come, or the pinned baseline's 98th percentile">
+            "Scale"
+            <select data-testid="error-scale-mode" data-mode=mode on:change=on_change>
+                <option value="run" prop:selected=move || mode() == "run">"this run's"</option>
+                <option value="locked" prop:selected=move || mode() == "locked">"locked"</option>
+                <option value="baseline" prop:selected=move || mode() == "baseline" prop:disabled=no_baseline>
+                    "baseline's"
+                </option>
+            </select>
+        </label>
     }
 }
 
