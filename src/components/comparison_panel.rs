@@ -303,7 +303,7 @@ fn draw_paper(canvas: NodeRef<html::Canvas>, c: &PaperComparison, pal: &Palette)
             ),
         })
         .collect();
-    if let Err(e) = timeseries::draw(&el, &surf, window, &series, pal) {
+    if let Err(e) = timeseries::draw(&el, &surf, window, "s", &series, pal) {
         leptos::logging::error!("comparison plot failed: {e}");
     }
 }

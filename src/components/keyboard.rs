@@ -51,7 +51,7 @@ pub const SHORTCUTS: [(&str, &[(&str, &str)]); 4] = [
         "Contour (focus the canvas)",
         &[
             ("[ ]", "select the previous / next control point"),
-            ("arrows", "move the point 0.5 mm (Shift ×10, Alt ÷10)"),
+            ("arrows", "move the point 0.05 cm (Shift ×10, Alt ÷10)"),
             ("+ / Delete", "insert a point after it / remove it"),
             ("i, o, 0", "zoom in, zoom out, fit"),
         ],

@@ -15,6 +15,11 @@ pub fn PlantPanel() -> impl IntoView {
             <fieldset>
                 <legend>"Nominal axes"</legend>
                 <PairTable x=&AXIS_X y=&AXIS_Y caption="Axis parameters" />
+                <p class="hint">
+                    "Units: mass in g, speeds in mm/s, forces in N. The backlash is a play \
+                     (hysteresis) on the drive's input current, in A, as the paper models it: \
+                     not a length."
+                </p>
             </fieldset>
             <fieldset>
                 <legend>"Simulated plant versus model"</legend>

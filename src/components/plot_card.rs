@@ -93,7 +93,7 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
                 Vec::new()
             }
         };
-        match timeseries::draw_in(&el, &s, window, &series, &pal, steady, &marks) {
+        match timeseries::draw_in(&el, &s, window, "s", &series, &pal, steady, &marks) {
             Ok(t) => {
                 transform.set_value(Some(t));
                 surf.set_value(Some(s));

@@ -187,7 +187,7 @@ pub fn PointEditor() -> impl IntoView {
                 >
                     "Remove"
                 </button>
-                <span class="nudge" role="group" aria-label="Nudge the point by 0.5 mm">
+                <span class="nudge" role="group" aria-label="Nudge the point by 0.05 cm">
                     <button type="button" aria-label="Move left" disabled=move || point.get().is_none() on:click=move |_| nudge(-NUDGE, 0.0)><span aria-hidden="true">"←"</span></button>
                     <button type="button" aria-label="Move down" disabled=move || point.get().is_none() on:click=move |_| nudge(0.0, -NUDGE)><span aria-hidden="true">"↓"</span></button>
                     <button type="button" aria-label="Move up" disabled=move || point.get().is_none() on:click=move |_| nudge(0.0, NUDGE)><span aria-hidden="true">"↑"</span></button>

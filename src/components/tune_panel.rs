@@ -187,7 +187,7 @@ fn draw_curve(canvas: NodeRef<html::Canvas>, p: &ProgressView, pal: &Palette) {
         points,
     }];
     let window = TimeWindow::new(0.0, (p.budget as f64).max(1.0));
-    if let Err(e) = timeseries::draw(&el, &surf, window, &series, pal) {
+    if let Err(e) = timeseries::draw(&el, &surf, window, "evals", &series, pal) {
         leptos::logging::error!("tune plot failed: {e}");
     }
 }

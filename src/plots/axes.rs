@@ -26,6 +26,21 @@ pub struct Axis<'a> {
     pub labels: usize,
     /// Label text of a tick value.
     pub format: &'a dyn Fn(f64) -> String,
+    /// Unit written after the last tick label ("" for none: the plots' y axes state theirs
+    /// in the title).
+    pub unit: &'a str,
+}
+
+impl Axis<'_> {
+    /// The label of tick value `v`; the last one (`last`) carries the unit, "8.0 s".
+    pub fn label(&self, v: f64, last: bool) -> String {
+        let text = (self.format)(v);
+        if last && !self.unit.is_empty() {
+            format!("{text} {}", self.unit)
+        } else {
+            text
+        }
+    }
 }
 
 impl std::fmt::Debug for Axis<'_> {
@@ -159,13 +174,13 @@ pub fn draw(
     let gap = 2.0 * tick;
     ctx.set_text_align("center");
     ctx.set_text_baseline("top");
-    for &(v, px) in &x_ticks {
-        let _ = ctx.fill_text(&(x.format)(v), px, bottom + gap);
+    for (i, &(v, px)) in x_ticks.iter().enumerate() {
+        let _ = ctx.fill_text(&x.label(v, i + 1 == x_ticks.len()), px, bottom + gap);
     }
     ctx.set_text_align("end");
     ctx.set_text_baseline("middle");
-    for &(v, py) in &y_ticks {
-        let _ = ctx.fill_text(&(y.format)(v), left - gap, py);
+    for (i, &(v, py)) in y_ticks.iter().enumerate() {
+        let _ = ctx.fill_text(&y.label(v, i + 1 == y_ticks.len()), left - gap, py);
     }
 }
 
@@ -189,6 +204,24 @@ pub fn chart<'a, DB: DrawingBackend>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_last_tick_label_carries_the_unit() {
+        let f = |v: f64| format!("{v:.1}");
+        let time = Axis {
+            labels: 8,
+            format: &f,
+            unit: "s",
+        };
+        assert_eq!(time.label(8.0, true), "8.0 s");
+        assert_eq!(time.label(6.0, false), "6.0");
+        let bare = Axis {
+            labels: 8,
+            format: &f,
+            unit: "",
+        };
+        assert_eq!(bare.label(8.0, true), "8.0");
+    }
 
     /// A chart's mapping as plotters builds it: y pixels run bottom to top.
     fn coords() -> Coords {

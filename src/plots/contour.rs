@@ -318,10 +318,12 @@ pub fn draw(
         Axis {
             labels: 7,
             format: &fmt,
+            unit: UNIT,
         },
         Axis {
             labels: 7,
             format: &fmt,
+            unit: "",
         },
         surface,
         pal,

@@ -44,8 +44,9 @@ pub enum Ink {
     Reference,
     /// Data series `n` of the palette.
     Series(usize),
-    /// Baseline overlay.
-    Baseline,
+    /// Baseline overlay of the run's series `n`: its colour faded toward the background
+    /// (and dashed), so each baseline line is told from the others and matched to its own.
+    Baseline(usize),
     /// Log overlay.
     Log,
 }
@@ -56,7 +57,7 @@ impl Ink {
         match self {
             Ink::Reference => p.reference,
             Ink::Series(n) => p.series[n % p.series.len()],
-            Ink::Baseline => p.baseline,
+            Ink::Baseline(n) => p.faded(p.series[n % p.series.len()]),
             Ink::Log => p.log,
         }
     }
@@ -162,28 +163,28 @@ const POSITION_X: [Line; 4] = [
     line(
         "x_d reference",
         Source::Run,
-        Value::Column(|t| &t.xd[..], 1e3),
+        Value::Column(|t| &t.xd[..], super::contour::PER_METRE),
         Ink::Reference,
         false,
     ),
     line(
         "x actual",
         Source::Run,
-        Value::Column(|t| &t.x[..], 1e3),
+        Value::Column(|t| &t.x[..], super::contour::PER_METRE),
         Ink::Series(0),
         false,
     ),
     line(
         "x baseline",
         Source::Baseline,
-        Value::Column(|t| &t.x[..], 1e3),
-        Ink::Baseline,
+        Value::Column(|t| &t.x[..], super::contour::PER_METRE),
+        Ink::Baseline(0),
         true,
     ),
     line(
         "x log",
         Source::Log,
-        Value::Column(|t| &t.x[..], 1e3),
+        Value::Column(|t| &t.x[..], super::contour::PER_METRE),
         Ink::Log,
         true,
     ),
@@ -192,28 +193,28 @@ const POSITION_Y: [Line; 4] = [
     line(
         "y_d reference",
         Source::Run,
-        Value::Column(|t| &t.yd[..], 1e3),
+        Value::Column(|t| &t.yd[..], super::contour::PER_METRE),
         Ink::Reference,
         false,
     ),
     line(
         "y actual",
         Source::Run,
-        Value::Column(|t| &t.y[..], 1e3),
+        Value::Column(|t| &t.y[..], super::contour::PER_METRE),
         Ink::Series(1),
         false,
     ),
     line(
         "y baseline",
         Source::Baseline,
-        Value::Column(|t| &t.y[..], 1e3),
-        Ink::Baseline,
+        Value::Column(|t| &t.y[..], super::contour::PER_METRE),
+        Ink::Baseline(1),
         true,
     ),
     line(
         "y log",
         Source::Log,
-        Value::Column(|t| &t.y[..], 1e3),
+        Value::Column(|t| &t.y[..], super::contour::PER_METRE),
         Ink::Log,
         true,
     ),
@@ -238,7 +239,7 @@ const ERROR: [Line; 5] = [
         "|E| baseline",
         Source::Baseline,
         Value::ErrorUm,
-        Ink::Baseline,
+        Ink::Baseline(0),
         true,
     ),
     line("|E| log", Source::Log, Value::ErrorUm, Ink::Log, true),
@@ -291,7 +292,7 @@ const CURRENT_X: [Line; 8] = [
         "u_x baseline",
         Source::Baseline,
         Value::Column(|t| &t.ux[..], 1.0),
-        Ink::Baseline,
+        Ink::Baseline(0),
         true,
     ),
 ];
@@ -343,7 +344,7 @@ const CURRENT_Y: [Line; 8] = [
         "u_y baseline",
         Source::Baseline,
         Value::Column(|t| &t.uy[..], 1.0),
-        Ink::Baseline,
+        Ink::Baseline(0),
         true,
     ),
 ];
@@ -364,14 +365,14 @@ const SLIDING: [Line; 4] = [
         "s_x baseline",
         Source::Baseline,
         Value::Column(|t| &t.sx[..], 1e3),
-        Ink::Baseline,
+        Ink::Baseline(0),
         true,
     ),
     line(
         "s_y baseline",
         Source::Baseline,
         Value::Column(|t| &t.sy[..], 1e3),
-        Ink::Baseline,
+        Ink::Baseline(1),
         true,
     ),
 ];
@@ -402,8 +403,8 @@ impl PlotKind {
     /// Title with unit.
     pub fn title(self) -> &'static str {
         match self {
-            PlotKind::PositionX => "X position (mm)",
-            PlotKind::PositionY => "Y position (mm)",
+            PlotKind::PositionX => "X position (cm)",
+            PlotKind::PositionY => "Y position (cm)",
             PlotKind::Error => "Tracking error (µm)",
             PlotKind::CurrentX => "X current command and terms (A)",
             PlotKind::CurrentY => "Y current command and terms (A)",
@@ -414,7 +415,7 @@ impl PlotKind {
     /// Unit of the values.
     pub fn unit(self) -> &'static str {
         match self {
-            PlotKind::PositionX | PlotKind::PositionY => "mm",
+            PlotKind::PositionX | PlotKind::PositionY => super::contour::UNIT,
             PlotKind::Error => "µm",
             PlotKind::CurrentX | PlotKind::CurrentY => "A",
             PlotKind::Sliding => "mm/s",
@@ -532,6 +533,32 @@ mod tests {
             .filter(|l| s.shows(l))
             .map(|l| l.label)
             .collect()
+    }
+
+    #[test]
+    fn each_baseline_line_has_its_own_colour_faded_from_its_run_line() {
+        for theme in [crate::theme::Theme::Light, crate::theme::Theme::Dark] {
+            let p = Palette::of(theme);
+            for kind in PlotKind::ALL {
+                let base: Vec<RGBColor> = kind
+                    .lines()
+                    .iter()
+                    .filter(|l| l.source == Source::Baseline)
+                    .map(|l| l.ink.color(&p))
+                    .collect();
+                let run: Vec<RGBColor> = kind
+                    .lines()
+                    .iter()
+                    .filter(|l| l.source == Source::Run)
+                    .map(|l| l.ink.color(&p))
+                    .collect();
+                for (i, c) in base.iter().enumerate() {
+                    assert!(!base[..i].contains(c), "{}: two baselines alike", kind.id());
+                    assert!(!run.contains(c), "{}: a baseline like a run line", kind.id());
+                    assert_ne!(*c, p.background, "{}", kind.id());
+                }
+            }
+        }
     }
 
     #[test]

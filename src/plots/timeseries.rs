@@ -122,23 +122,27 @@ pub fn tick_decimals(span: f64) -> usize {
     (1.0 - (span / 5.0).log10().floor()).clamp(0.0, 6.0) as usize
 }
 
-/// Draw `series` over `window`; returns the transform used (CSS px).
+/// Draw `series` over `window`, its x axis in `x_unit` (s for time); returns the transform
+/// used (CSS px).
 pub fn draw(
     canvas: &HtmlCanvasElement,
     surface: &Surface,
     window: TimeWindow,
+    x_unit: &str,
     series: &[Series],
     palette: &Palette,
 ) -> Result<PlotTransform, String> {
-    draw_in(canvas, surface, window, series, palette, None, &[])
+    draw_in(canvas, surface, window, x_unit, series, palette, None, &[])
 }
 
 /// [`draw`] in the y range `y` (the series' own when `None`), with a marker at the top or
 /// bottom edge at each of `clipped` (time, side: +1 above, −1 below).
+#[allow(clippy::too_many_arguments)]
 pub fn draw_in(
     canvas: &HtmlCanvasElement,
     surface: &Surface,
     window: TimeWindow,
+    x_unit: &str,
     series: &[Series],
     palette: &Palette,
     y: Option<Span>,
@@ -160,10 +164,12 @@ pub fn draw_in(
         Axis {
             labels: 8,
             format: &|v| format!("{v:.xd$}"),
+            unit: x_unit,
         },
         Axis {
             labels: 6,
             format: &|v| format!("{v:.yd$}"),
+            unit: "",
         },
         surface,
         palette,

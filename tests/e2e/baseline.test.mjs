@@ -27,7 +27,7 @@ test('the baseline lists what changed since it and reads large changes as ratios
   await page.waitForFunction(() => document.querySelector('[data-testid=baseline-diff]')?.dataset.count === '2');
   const items = await page.$$eval('[data-testid=baseline-diff] li', (els) => els.map((e) => e.textContent));
   assert.ok(items.some((t) => /^Surface slope c₁: 300 → 30 1\/s$/.test(t)), items.join(' | '));
-  assert.ok(items.some((t) => /^Backlash width \(X\): 0 → 0.005 A$/.test(t)), items.join(' | '));
+  assert.ok(items.some((t) => /^Backlash \(current play\) \(X\): 0 → 0.005 A$/.test(t)), items.join(' | '));
   // The ATE's change: a ratio when it is more than a doubling, a percentage otherwise.
   const cells = await page.$$eval('[data-testid=baseline-table] tbody tr', (rows) =>
     rows.map((r) => [...r.querySelectorAll('th, td')].map((c) => c.textContent)));
