@@ -1,6 +1,7 @@
 //! One live time plot: canvas + cursor overlay, an HTML legend that toggles lines and shows
-//! values at the cursor, PNG download. Wheel zooms the time axis, drag pans, double-click
-//! resets, hovering moves the time cursor (shared by all plots).
+//! values at the cursor, PNG download. Wheel zooms the time axis (over the y axis, the y
+//! axis), drag pans, Shift-drag zooms to a box (time and y), double-click resets both,
+//! hovering moves the time cursor (shared by all plots). The y zoom is the plot's own.
 
 use leptos::html;
 use leptos::prelude::*;
@@ -13,15 +14,21 @@ use crate::plots::canvas_size::{self, Surface};
 use crate::plots::palette::{css, Palette};
 use crate::plots::plot_lines::{self, is_hidden, PlotKind, Source, Sources};
 use crate::plots::timeseries;
-use crate::plots::transform::{PlotTransform, TimeWindow};
+use crate::plots::transform::{PlotTransform, Span, TimeWindow};
 use crate::state::AppState;
 
 #[derive(Debug, Clone, Copy)]
 struct Drag {
     x: f64,
+    y: f64,
     window: TimeWindow,
     moved: bool,
+    /// Shift was down: the drag draws a box to zoom to, instead of panning.
+    boxed: bool,
 }
+
+/// A box drag shorter than this (CSS px) along an axis leaves that axis as it was.
+const MIN_BOX: f64 = 4.0;
 
 /// A time plot card.
 #[component]
@@ -37,6 +44,8 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
     // reversal spikes would set the scale); `fit_all` shows every sample.
     let fit_all = RwSignal::new(false);
     let clipped = RwSignal::new(None::<(usize, f64)>);
+    // The y range the user zoomed to (`None`: fit the lines, or their steady part).
+    let y_view = RwSignal::new(None::<Span>);
 
     let draw_overlay = move || {
         let (Some(el), Some(s), Some(t)) = (
@@ -70,9 +79,12 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
         };
         let cols = timeseries::area(&s).width.round().max(1.0) as usize;
         let mut series = plot_lines::series(kind, &sources, hid, window, cols, &pal);
-        let steady = (kind == PlotKind::Error && !fit_all.get())
-            .then(|| timeseries::steady_range(&series))
-            .flatten();
+        let zoomed = y_view.get();
+        let steady = zoomed.or_else(|| {
+            (kind == PlotKind::Error && !fit_all.get())
+                .then(|| timeseries::steady_range(&series))
+                .flatten()
+        });
         let marks = match steady {
             Some(y) => {
                 let top = series
@@ -95,6 +107,11 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
         };
         match timeseries::draw_in(&el, &s, window, "s", &series, &pal, steady, &marks) {
             Ok(t) => {
+                // The ranges drawn, for tests and scripts.
+                let _ = el.set_attribute(
+                    "data-view",
+                    &format!("{},{},{},{}", t.x.lo, t.x.hi, t.y.lo, t.y.hi),
+                );
                 transform.set_value(Some(t));
                 surf.set_value(Some(s));
             }
@@ -117,6 +134,14 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
         let (px, _) = pointer_in(&ev, &el);
         let Some(about) = time_at(px) else { return };
         let factor = if ev.delta_y() > 0.0 { 1.25 } else { 0.8 };
+        if let Some(t) = transform.get_value() {
+            let (px, py) = pointer_in(&ev, &el);
+            if px < t.area.left {
+                // Over the y axis: zoom y about the value under the pointer.
+                y_view.set(Some(t.y.zoom(factor, t.to_data(px, py).1)));
+                return;
+            }
+        }
         let full = st.full_window();
         let w = st.window().zoom(factor, about, full);
         st.view.time_view.set((!w.covers(full)).then_some(w));
@@ -128,11 +153,13 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
         if ev.button() != 0 {
             return;
         }
-        let (px, _) = pointer_in(&ev, &el);
+        let (px, py) = pointer_in(&ev, &el);
         drag.set_value(Some(Drag {
             x: px,
+            y: py,
             window: st.window(),
             moved: false,
+            boxed: ev.shift_key(),
         }));
         let _ = el.set_pointer_capture(ev.pointer_id());
     };
@@ -142,6 +169,16 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
         };
         let (px, py) = pointer_in(&ev, &el);
         match drag.get_value() {
+            Some(d) if d.boxed => {
+                if d.moved || (px - d.x).abs() > 3.0 || (py - d.y).abs() > 3.0 {
+                    drag.set_value(Some(Drag { moved: true, ..d }));
+                    draw_overlay();
+                    if let Some(o) = overlay.get_untracked() {
+                        let pal = Palette::of(st.theme.current.get_untracked());
+                        timeseries::draw_box(&o, (d.x, d.y), (px, py), &pal);
+                    }
+                }
+            }
             Some(d) => {
                 let dx = px - d.x;
                 if d.moved || dx.abs() > 3.0 {
@@ -168,9 +205,20 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
             return;
         };
         if let Some(d) = drag.get_value() {
+            let (px, py) = pointer_in(&ev, &el);
             if !d.moved {
-                let (px, _) = pointer_in(&ev, &el);
                 st.view.cursor.set(time_at(px));
+            } else if let (true, Some(t)) = (d.boxed, transform.get_value()) {
+                let (a, b) = (t.to_data(d.x, d.y), t.to_data(px, py));
+                if (px - d.x).abs() >= MIN_BOX {
+                    let full = st.full_window();
+                    let w = TimeWindow::new(a.0.min(b.0), a.0.max(b.0)).within(full);
+                    st.view.time_view.set((!w.covers(full)).then_some(w));
+                }
+                if (py - d.y).abs() >= MIN_BOX {
+                    y_view.set(Some(Span::new(a.1, b.1)));
+                }
+                draw_overlay();
             }
         }
         drag.set_value(None);
@@ -196,7 +244,10 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
                 let z = w.zoom(2.0, c, full);
                 st.view.time_view.set((!z.covers(full)).then_some(z));
             }
-            "0" | "Home" => st.view.time_view.set(None),
+            "0" | "Home" => {
+                st.view.time_view.set(None);
+                y_view.set(None);
+            }
             _ => return,
         }
         ev.prevent_default();
@@ -296,6 +347,16 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
                 <button
                     type="button"
                     class="ghost small"
+                    data-testid=format!("yfit-{id}")
+                    title="Fit the y axis to the lines again"
+                    hidden=move || y_view.with(Option::is_none)
+                    on:click=move |_| y_view.set(None)
+                >
+                    "Fit y"
+                </button>
+                <button
+                    type="button"
+                    class="ghost small"
                     data-testid=format!("png-{id}")
                     title="Download this plot as PNG"
                     on:click=save
@@ -319,6 +380,10 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
                             </button>
                             <span data-testid="error-clipped">
                                 {move || match clipped.get() {
+                                    Some((n, _)) if y_view.with(Option::is_some) => format!(
+                                        "Zoomed in y: {n} excursion{} outside it (▲).",
+                                        if n == 1 { "" } else { "s" },
+                                    ),
                                     Some((n, top)) => format!(
                                         "Scaled to the steady part: {n} spike{} above it (▲, largest {} µm).",
                                         if n == 1 { "" } else { "s" },
@@ -338,7 +403,7 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
                     tabindex="0"
                     role="img"
                     aria-label=format!(
-                        "{}: wheel or + and - zoom the time axis, drag pans, arrows move the cursor, 0 resets",
+                        "{}: wheel or + and - zoom the time axis, the wheel over the y axis zooms it, drag pans, Shift-drag zooms to a box, arrows move the cursor, 0 or a double-click resets",
                         kind.title()
                     )
                     on:wheel=on_wheel
@@ -346,7 +411,10 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
                     on:pointermove=on_move
                     on:pointerup=on_up
                     on:pointercancel=move |_| drag.set_value(None)
-                    on:dblclick=move |_| st.view.time_view.set(None)
+                    on:dblclick=move |_| {
+                        st.view.time_view.set(None);
+                        y_view.set(None);
+                    }
                     on:keydown=on_key
                 ></canvas>
                 <canvas class="overlay" node_ref=overlay aria-hidden="true"></canvas>

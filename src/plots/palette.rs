@@ -90,7 +90,8 @@ impl Palette {
 impl Palette {
     /// `c` 45 % of the way to the background: a baseline's version of a run's colour.
     pub fn faded(&self, c: RGBColor) -> RGBColor {
-        let mix = |a: u8, b: u8| (f64::from(a) + 0.45 * (f64::from(b) - f64::from(a))).round() as u8;
+        let mix =
+            |a: u8, b: u8| (f64::from(a) + 0.45 * (f64::from(b) - f64::from(a))).round() as u8;
         let bg = self.background;
         RGBColor(mix(c.0, bg.0), mix(c.1, bg.1), mix(c.2, bg.2))
     }

@@ -24,6 +24,10 @@ pub enum PlotKind {
     CurrentY,
     /// Sliding variables.
     Sliding,
+    /// The reference's speed along the path.
+    RefSpeed,
+    /// The magnitude of the reference's acceleration.
+    RefAccel,
 }
 
 /// Which trace a line comes from.
@@ -139,6 +143,8 @@ pub enum Value {
     Column(fn(&Trace) -> &[f64], f64),
     /// The magnitude of the tracking error, µm.
     ErrorUm,
+    /// A value derived from samples around `i` (the reference's speed, say).
+    Derived(fn(&Trace, usize) -> f64),
 }
 
 impl Value {
@@ -147,12 +153,41 @@ impl Value {
         match self {
             Value::Column(column, unit) => column(t)[i] * unit,
             Value::ErrorUm => err_um(t, i),
+            Value::Derived(f) => f(t, i),
         }
     }
 }
 
 fn err_um(t: &Trace, i: usize) -> f64 {
     t.ex[i].hypot(t.ey[i]) * 1e6
+}
+
+/// The neighbours of sample `i` for a difference: (i − 1, i + 1) inside the trace, one-sided
+/// at its ends; `None` with fewer than two samples.
+fn around(t: &Trace, i: usize) -> Option<(usize, usize)> {
+    let n = t.len();
+    (n >= 2).then(|| (i.saturating_sub(1), (i + 1).min(n - 1)))
+}
+
+/// The reference's speed along the path at sample `i`, mm/s: the central difference of the
+/// sampled reference (exact to O(Ts²) for a smooth time law).
+fn ref_speed(t: &Trace, i: usize) -> f64 {
+    let Some((a, b)) = around(t, i) else {
+        return 0.0;
+    };
+    let dt = t.t[b] - t.t[a];
+    (t.xd[b] - t.xd[a]).hypot(t.yd[b] - t.yd[a]) / dt * 1e3
+}
+
+/// The magnitude of the reference's acceleration at sample `i`, mm/s² (along and across the
+/// path): the second difference of the sampled reference, 0 at the trace's ends.
+fn ref_accel(t: &Trace, i: usize) -> f64 {
+    if i == 0 || i + 1 >= t.len() {
+        return 0.0;
+    }
+    let (h0, h1) = (t.t[i] - t.t[i - 1], t.t[i + 1] - t.t[i]);
+    let second = |p: &[f64]| 2.0 * ((p[i + 1] - p[i]) / h1 - (p[i] - p[i - 1]) / h0) / (h0 + h1);
+    second(&t.xd).hypot(second(&t.yd)) * 1e3
 }
 
 // A plot draws its lines in this order, each over the ones before; with every line one
@@ -379,13 +414,15 @@ const SLIDING: [Line; 4] = [
 
 impl PlotKind {
     /// All plots, in page order.
-    pub const ALL: [PlotKind; 6] = [
+    pub const ALL: [PlotKind; 8] = [
         PlotKind::Error,
         PlotKind::PositionX,
         PlotKind::PositionY,
         PlotKind::CurrentX,
         PlotKind::CurrentY,
         PlotKind::Sliding,
+        PlotKind::RefSpeed,
+        PlotKind::RefAccel,
     ];
 
     /// Identifier (test ids, file names).
@@ -397,6 +434,8 @@ impl PlotKind {
             PlotKind::CurrentX => "current-x",
             PlotKind::CurrentY => "current-y",
             PlotKind::Sliding => "sliding",
+            PlotKind::RefSpeed => "ref-speed",
+            PlotKind::RefAccel => "ref-accel",
         }
     }
 
@@ -409,6 +448,8 @@ impl PlotKind {
             PlotKind::CurrentX => "X current command and terms (A)",
             PlotKind::CurrentY => "Y current command and terms (A)",
             PlotKind::Sliding => "Sliding variable s (mm/s)",
+            PlotKind::RefSpeed => "Reference speed along the path (mm/s)",
+            PlotKind::RefAccel => "Reference acceleration |a_d| (mm/s²)",
         }
     }
 
@@ -418,7 +459,8 @@ impl PlotKind {
             PlotKind::PositionX | PlotKind::PositionY => super::contour::UNIT,
             PlotKind::Error => "µm",
             PlotKind::CurrentX | PlotKind::CurrentY => "A",
-            PlotKind::Sliding => "mm/s",
+            PlotKind::Sliding | PlotKind::RefSpeed => "mm/s",
+            PlotKind::RefAccel => "mm/s²",
         }
     }
 
@@ -437,9 +479,44 @@ impl PlotKind {
             PlotKind::CurrentX => &CURRENT_X,
             PlotKind::CurrentY => &CURRENT_Y,
             PlotKind::Sliding => &SLIDING,
+            PlotKind::RefSpeed => &REF_SPEED,
+            PlotKind::RefAccel => &REF_ACCEL,
         }
     }
 }
+
+const REF_SPEED: [Line; 2] = [
+    line(
+        "|v_d|",
+        Source::Run,
+        Value::Derived(ref_speed),
+        Ink::Reference,
+        false,
+    ),
+    line(
+        "|v_d| baseline",
+        Source::Baseline,
+        Value::Derived(ref_speed),
+        Ink::Baseline(0),
+        true,
+    ),
+];
+const REF_ACCEL: [Line; 2] = [
+    line(
+        "|a_d|",
+        Source::Run,
+        Value::Derived(ref_accel),
+        Ink::Reference,
+        false,
+    ),
+    line(
+        "|a_d| baseline",
+        Source::Baseline,
+        Value::Derived(ref_accel),
+        Ink::Baseline(0),
+        true,
+    ),
+];
 
 /// The traces a plot can draw from.
 #[derive(Debug, Clone, Copy, Default)]
@@ -499,6 +576,7 @@ pub fn series(
                     decimate::min_max(&t.t, |i| c[i] * unit, t0, t1, columns)
                 }
                 Value::ErrorUm => decimate::min_max(&t.t, |i| err_um(t, i), t0, t1, columns),
+                Value::Derived(f) => decimate::min_max(&t.t, |i| f(t, i), t0, t1, columns),
             };
             Some(Series {
                 color: l.ink.color(palette),
@@ -536,6 +614,28 @@ mod tests {
     }
 
     #[test]
+    fn a_circles_reference_speed_and_acceleration_are_r_omega_and_r_omega_squared() {
+        let (r, w, ts) = (0.025, std::f64::consts::TAU / 10.0, 1e-3);
+        let mut t = Trace::default();
+        for k in 0..2000 {
+            let tk = k as f64 * ts;
+            t.t.push(tk);
+            t.xd.push(r * (w * tk).cos());
+            t.yd.push(r * (w * tk).sin());
+        }
+        for i in [1, 500, 1998] {
+            let v = ref_speed(&t, i);
+            let a = ref_accel(&t, i);
+            assert!((v / (r * w * 1e3) - 1.0).abs() < 1e-6, "{i}: {v} mm/s");
+            assert!((a / (r * w * w * 1e3) - 1.0).abs() < 1e-5, "{i}: {a} mm/s²");
+        }
+        // One-sided at the ends; no acceleration there.
+        assert!((ref_speed(&t, 0) / (r * w * 1e3) - 1.0).abs() < 1e-3);
+        assert_eq!(ref_accel(&t, 0), 0.0);
+        assert_eq!(ref_accel(&t, 1999), 0.0);
+    }
+
+    #[test]
     fn each_baseline_line_has_its_own_colour_faded_from_its_run_line() {
         for theme in [crate::theme::Theme::Light, crate::theme::Theme::Dark] {
             let p = Palette::of(theme);
@@ -554,7 +654,11 @@ mod tests {
                     .collect();
                 for (i, c) in base.iter().enumerate() {
                     assert!(!base[..i].contains(c), "{}: two baselines alike", kind.id());
-                    assert!(!run.contains(c), "{}: a baseline like a run line", kind.id());
+                    assert!(
+                        !run.contains(c),
+                        "{}: a baseline like a run line",
+                        kind.id()
+                    );
                     assert_ne!(*c, p.background, "{}", kind.id());
                 }
             }

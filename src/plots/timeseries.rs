@@ -177,6 +177,20 @@ pub fn draw_in(
     // Dashed series as one stroke each (plotters-canvas strokes every dash on its own),
     // through the chart's own mapping so that they sit on its axes.
     let coords = chart.as_coord_spec().clone();
+    // Every line inside the plot area (a zoomed y range leaves some outside it).
+    let (xs, ys) = (
+        coords.get_x_axis_pixel_range(),
+        coords.get_y_axis_pixel_range(),
+    );
+    ctx.save();
+    ctx.begin_path();
+    ctx.rect(
+        f64::from(xs.start.min(xs.end)),
+        f64::from(ys.start.min(ys.end)),
+        f64::from((xs.end - xs.start).abs()),
+        f64::from((ys.end - ys.start).abs()),
+    );
+    ctx.clip();
     for s in series {
         if s.dashed {
             strokes::polylines(
@@ -195,6 +209,7 @@ pub fn draw_in(
                 .map_err(|e| e.to_string())?;
         }
     }
+    ctx.restore();
     if !clipped.is_empty() {
         // A small triangle on the edge where a spike leaves the range.
         let a = area(surface);
@@ -243,6 +258,23 @@ pub fn draw_cursor(
     ctx.move_to(px, a.top);
     ctx.line_to(px, a.top + a.height);
     ctx.stroke();
+}
+
+/// Draw the box of a Shift-drag zoom from `a` to `b` (CSS px) on the overlay, over the
+/// cursor already drawn there.
+pub fn draw_box(overlay: &HtmlCanvasElement, a: (f64, f64), b: (f64, f64), palette: &Palette) {
+    // The overlay was cleared and scaled to CSS px by the cursor's draw.
+    let Some(ctx) = super::canvas_size::context(overlay) else {
+        return;
+    };
+    ctx.set_stroke_style_str(&super::palette::css(palette.cursor));
+    ctx.set_line_width(1.0);
+    ctx.stroke_rect(
+        a.0.min(b.0),
+        a.1.min(b.1),
+        (a.0 - b.0).abs(),
+        (a.1 - b.1).abs(),
+    );
 }
 
 #[cfg(test)]

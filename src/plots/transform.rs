@@ -30,6 +30,14 @@ impl Span {
         self.len().abs() < f64::EPSILON * self.hi.abs().max(self.lo.abs()).max(1.0)
     }
 
+    /// The span scaled by `factor` about `about` (which keeps its place): below 1 zooms in.
+    pub fn zoom(&self, factor: f64, about: f64) -> Span {
+        Span::new(
+            about - (about - self.lo) * factor,
+            about + (self.hi - about) * factor,
+        )
+    }
+
     /// Middle value.
     pub fn mid(&self) -> f64 {
         0.5 * (self.lo + self.hi)
@@ -330,6 +338,17 @@ impl TimeWindow {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_span_zooms_about_a_value_that_keeps_its_place() {
+        let s = Span::new(-2.0, 6.0);
+        let z = s.zoom(0.5, 2.0);
+        assert_eq!((z.lo, z.hi), (0.0, 4.0));
+        let z = s.zoom(0.5, -2.0);
+        assert_eq!((z.lo, z.hi), (-2.0, 2.0));
+        let z = s.zoom(1.25, 6.0);
+        assert_eq!((z.lo, z.hi), (-4.0, 6.0));
+    }
 
     fn transform() -> PlotTransform {
         PlotTransform {

@@ -1,5 +1,5 @@
-// End-to-end test of signals that follow the controller and an error plot that fits its
-// steady part (issue #22, items 7 and 10).
+// End-to-end test of signals that follow the controller, the reference's speed and
+// acceleration, and an error plot that fits its steady part (issue #22, items 7 and 10).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import path from 'node:path';
@@ -41,6 +41,29 @@ test('the current plots show the active controller terms only, and the error plo
   await settled(page);
   await page.waitForFunction(() => document.querySelector('[data-testid=plot-card-sliding]').hidden === false);
   assert.deepEqual(await legend(page, 'current-x'), ['equivalent', 'switching', 'cross-coupling', 'u_x total']);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test("the heart's reference speed and acceleration are plotted along the run", async () => {
+  const { page, errors } = await pageWithErrors(env.ctx);
+  await openFresh(page, env.srv.base);
+  await page.selectOption('[data-testid=preset-select]', 'heart');
+  await settled(page);
+  const view = async (id) => (await page.getAttribute(`[data-testid=plot-${id}]`, 'data-view')).split(',').map(Number);
+  await page.waitForFunction(() => document.querySelector('[data-testid=plot-ref-speed]')?.getAttribute('data-view'));
+  assert.equal(await page.textContent('#plot-title-ref-speed'), 'Reference speed along the path (mm/s)');
+  assert.deepEqual(await legend(page, 'ref-speed'), ['|v_d|']);
+  // The heart's reference speed runs from 7.2 to 50.9 mm/s (from `xytune sim --csv`'s xd, yd
+  // by central differences): the y range drawn holds that, padded; its acceleration peaks at
+  // the cusp, about 43 m/s², where the path turns on the spot.
+  const [, , lo, hi] = await view('ref-speed');
+  assert.ok(lo <= 7.2 && hi >= 50.8 && hi < 60, `speed axis ${lo}..${hi} mm/s`);
+  const [, , , ahi] = await view('ref-accel');
+  assert.ok(ahi > 40000, `acceleration axis up to ${ahi} mm/s²`);
+  // Pinned, the baseline's speed is drawn too.
+  await page.click('[data-testid=pin-baseline]');
+  await page.waitForFunction(() => document.querySelectorAll('[data-testid=plot-card-ref-speed] .legend-item').length === 2);
   assert.deepEqual(errors, []);
   await page.close();
 });
