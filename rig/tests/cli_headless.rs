@@ -332,7 +332,10 @@ fn sim_scores_the_scenarios_own_window_and_skip_replaces_its_start() {
     assert_eq!(code, 0, "{err}");
     let flag: serde_json::Value = serde_json::from_str(&out).expect("json");
     assert_eq!(flag["skip_s"], 2.0);
-    assert_eq!(flag["samples"], 8001, "--skip replaces the start, the end stays");
+    assert_eq!(
+        flag["samples"], 8001,
+        "--skip replaces the start, the end stays"
+    );
     let (code, text, _) = xytune(&["sim", "--scenario", f]);
     assert_eq!(code, 0);
     assert!(
