@@ -10,6 +10,7 @@ use xytune_core::diagnostics::Diagnostics;
 use xytune_core::health::Health;
 use xytune_core::metrics::Metrics;
 use xytune_core::nurbs::Nurbs;
+use xytune_core::pid_terms::PidTerms;
 use xytune_core::scenario::{ControllerKind, Scenario};
 use xytune_core::sim::Trace;
 
@@ -32,6 +33,8 @@ pub struct Run {
     pub curve: Nurbs,
     /// Whether the simulation worker computed it.
     pub in_worker: bool,
+    /// PID+FF's P, I and D terms, replayed from the trace the first time they are drawn.
+    pub pid: std::sync::OnceLock<Option<PidTerms>>,
 }
 
 /// What scoring a run gives.
@@ -67,6 +70,14 @@ impl Run {
     pub fn health_untracked(&self) -> Option<Arc<Health>> {
         self.scores
             .with_untracked(|s| s.as_ref().and_then(|s| s.health.clone()))
+    }
+
+    /// PID+FF's P, I and D terms (`None` for another controller), replayed from the trace on
+    /// the first call: a few ms for a 10 s run, once.
+    pub fn pid_terms(&self) -> Option<&PidTerms> {
+        self.pid
+            .get_or_init(|| PidTerms::of(&self.scenario, &self.trace).ok().flatten())
+            .as_ref()
     }
 
     /// The run's controller diagnostics, once scored (tracked).
@@ -111,6 +122,7 @@ pub fn run_of(
         scores,
         curve,
         in_worker: o.in_worker,
+        pid: std::sync::OnceLock::new(),
     })
 }
 

@@ -227,6 +227,8 @@ pub struct PidFf {
     gains: PidGains,
     integral: f64,
     frozen: bool,
+    /// The last update's P, I and D terms, A.
+    last: [f64; 3],
 }
 
 impl PidFf {
@@ -240,12 +242,19 @@ impl PidFf {
         &self.gains
     }
 
+    /// The last update's proportional, integral and derivative terms, A: their sum, in this
+    /// order, is the update's [`ControlOutput::feedback`] bit for bit.
+    pub fn terms(&self) -> [f64; 3] {
+        self.last
+    }
+
     /// A PID controller with zero integrator.
     pub fn new(gains: PidGains) -> Self {
         PidFf {
             gains,
             integral: 0.0,
             frozen: false,
+            last: [0.0; 3],
         }
     }
 
@@ -269,7 +278,8 @@ impl Controller for PidFf {
         if !self.frozen {
             self.integral = (self.integral + g.ki * e * dt).clamp(-g.i_limit, g.i_limit);
         }
-        let feedback = g.kp * e + self.integral + g.kd * edot;
+        self.last = [g.kp * e, self.integral, g.kd * edot];
+        let feedback = self.last[0] + self.last[1] + self.last[2];
         let dir = friction_direction(r.vel, g.ff_friction_velocity);
         let equivalent = g.ff1 * r.vel + g.ff2 * r.acc + g.ff_friction * dir + g.bias;
         ControlOutput {
@@ -283,6 +293,7 @@ impl Controller for PidFf {
 
     fn reset(&mut self) {
         self.integral = 0.0;
+        self.last = [0.0; 3];
     }
 
     fn set_frozen(&mut self, frozen: bool) {

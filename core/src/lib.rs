@@ -18,6 +18,7 @@ pub mod integrator;
 pub mod metrics;
 pub mod noise;
 pub mod nurbs;
+pub mod pid_terms;
 pub mod plant;
 pub mod presets;
 pub mod ranges;

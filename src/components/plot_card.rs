@@ -76,6 +76,7 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
             baseline: base.as_deref().map(|b| &b.trace),
             log: log.as_deref().map(|l| &l.trace),
             controller: run.as_ref().ok().map(|r| r.scenario.controller),
+            pid: run.as_ref().ok().and_then(|r| r.pid_terms()),
         };
         let cols = timeseries::area(&s).width.round().max(1.0) as usize;
         let mut series = plot_lines::series(kind, &sources, hid, window, cols, &pal);
@@ -306,8 +307,9 @@ pub fn PlotCard(kind: PlotKind) -> impl IntoView {
                         baseline: base.as_deref().map(|b| &b.trace),
                         log: log.as_deref().map(|l| &l.trace),
                         controller: None,
+                        pid: run.as_ref().ok().and_then(|r| r.pid_terms()),
                     };
-                    let v = plot_lines::value_at(l, sources.get(l.source)?, t)?;
+                    let v = plot_lines::value_at(l, &sources, t)?;
                     let text = if v.abs() < 1e-6 {
                         "0".to_string()
                     } else {

@@ -1,5 +1,6 @@
 //! Which lines each time plot shows, from the run, the pinned baseline and an imported log.
 
+use xytune_core::pid_terms::PidTerms;
 use xytune_core::scenario::ControllerKind;
 use xytune_core::sim::Trace;
 
@@ -145,15 +146,19 @@ pub enum Value {
     ErrorUm,
     /// A value derived from samples around `i` (the reference's speed, say).
     Derived(fn(&Trace, usize) -> f64),
+    /// PID+FF's term (0: P, 1: I, 2: D) on axis `.0` (0: x), A, replayed from the run
+    /// ([`Sources::pid`]); the trace alone holds only their sum.
+    Pid(usize, usize),
 }
 
 impl Value {
-    /// Sample `i` in display units.
+    /// Sample `i` in display units (NaN for a [`Value::Pid`], which is not in the trace).
     pub fn at(self, t: &Trace, i: usize) -> f64 {
         match self {
             Value::Column(column, unit) => column(t)[i] * unit,
             Value::ErrorUm => err_um(t, i),
             Value::Derived(f) => f(t, i),
+            Value::Pid(..) => f64::NAN,
         }
     }
 }
@@ -279,7 +284,7 @@ const ERROR: [Line; 5] = [
     ),
     line("|E| log", Source::Log, Value::ErrorUm, Ink::Log, true),
 ];
-const CURRENT_X: [Line; 8] = [
+const CURRENT_X: [Line; 10] = [
     term(
         "feed-forward",
         Value::Column(|t| &t.ux_eq[..], 1.0),
@@ -304,12 +309,9 @@ const CURRENT_X: [Line; 8] = [
         Ink::Series(2),
         Family::CMAC,
     ),
-    term(
-        "P + I + D",
-        Value::Column(|t| &t.ux_fb[..], 1.0),
-        Ink::Series(4),
-        Family::PID,
-    ),
+    term("P", Value::Pid(0, 0), Ink::Series(2), Family::PID),
+    term("I", Value::Pid(0, 1), Ink::Series(3), Family::PID),
+    term("D", Value::Pid(0, 2), Ink::Series(4), Family::PID),
     term(
         "cross-coupling",
         Value::Column(|t| &t.ux_fb[..], 1.0),
@@ -331,7 +333,7 @@ const CURRENT_X: [Line; 8] = [
         true,
     ),
 ];
-const CURRENT_Y: [Line; 8] = [
+const CURRENT_Y: [Line; 10] = [
     term(
         "feed-forward",
         Value::Column(|t| &t.uy_eq[..], 1.0),
@@ -356,12 +358,9 @@ const CURRENT_Y: [Line; 8] = [
         Ink::Series(2),
         Family::CMAC,
     ),
-    term(
-        "P + I + D",
-        Value::Column(|t| &t.uy_fb[..], 1.0),
-        Ink::Series(4),
-        Family::PID,
-    ),
+    term("P", Value::Pid(1, 0), Ink::Series(2), Family::PID),
+    term("I", Value::Pid(1, 1), Ink::Series(3), Family::PID),
+    term("D", Value::Pid(1, 2), Ink::Series(4), Family::PID),
     term(
         "cross-coupling",
         Value::Column(|t| &t.uy_fb[..], 1.0),
@@ -530,6 +529,8 @@ pub struct Sources<'a> {
     /// The current run's controller: lines of other controllers are left out (all shown
     /// when `None`).
     pub controller: Option<ControllerKind>,
+    /// The current run's P, I and D terms, when it is a PID+FF run.
+    pub pid: Option<&'a PidTerms>,
 }
 
 impl<'a> Sources<'a> {
@@ -577,6 +578,16 @@ pub fn series(
                 }
                 Value::ErrorUm => decimate::min_max(&t.t, |i| err_um(t, i), t0, t1, columns),
                 Value::Derived(f) => decimate::min_max(&t.t, |i| f(t, i), t0, t1, columns),
+                Value::Pid(axis, term) => {
+                    let v = pid_column(sources.pid?, axis, term);
+                    decimate::min_max(
+                        &t.t,
+                        |i| v.get(i).copied().unwrap_or(f64::NAN),
+                        t0,
+                        t1,
+                        columns,
+                    )
+                }
             };
             Some(Series {
                 color: l.ink.color(palette),
@@ -587,13 +598,31 @@ pub fn series(
         .collect()
 }
 
-/// Value of line `l` at time `t` (nearest earlier sample).
-pub fn value_at(l: &Line, trace: &Trace, t: f64) -> Option<f64> {
+/// The samples of PID term `term` (0: P, 1: I, 2: D) on `axis`.
+fn pid_column(p: &PidTerms, axis: usize, term: usize) -> &[f64] {
+    let of = match term {
+        0 => &p.p,
+        1 => &p.i,
+        _ => &p.d,
+    };
+    &of[axis.min(of.len() - 1)]
+}
+
+/// Value of line `l` of `sources` at time `t` (nearest earlier sample).
+pub fn value_at(l: &Line, sources: &Sources<'_>, t: f64) -> Option<f64> {
+    let trace = sources.get(l.source)?;
     if trace.is_empty() {
         return None;
     }
-    let i = trace.t.partition_point(|&x| x <= t).saturating_sub(1);
-    let v = l.value.at(trace, i.min(trace.len() - 1));
+    let i = trace
+        .t
+        .partition_point(|&x| x <= t)
+        .saturating_sub(1)
+        .min(trace.len() - 1);
+    let v = match l.value {
+        Value::Pid(axis, term) => *pid_column(sources.pid?, axis, term).get(i)?,
+        other => other.at(trace, i),
+    };
     v.is_finite().then_some(v)
 }
 
@@ -670,7 +699,7 @@ mod tests {
         use ControllerKind::*;
         assert_eq!(
             labels(PlotKind::CurrentX, PidFf),
-            ["feed-forward", "P + I + D", "u_x total", "u_x baseline"]
+            ["feed-forward", "P", "I", "D", "u_x total", "u_x baseline"]
         );
         for c in [CmacSmc, Dfcmacsmc] {
             assert_eq!(
@@ -703,7 +732,7 @@ mod tests {
                 .iter()
                 .filter(|l| Sources::default().shows(l))
                 .count(),
-            8
+            10
         );
     }
 }

@@ -27,11 +27,11 @@ test('the current plots show the active controller terms only, and the error plo
   await page.click('[data-testid=error-fit]');
   await page.waitForFunction(() => /^Scaled to the steady part/.test(document.querySelector('[data-testid=error-clipped]').textContent));
 
-  // PID+FF: feed-forward and P + I + D; no switching, network or sliding variable.
+  // PID+FF: feed-forward, P, I and D; no switching, network or sliding variable.
   await page.selectOption('[data-testid=controller-kind]', 'pid_ff');
   await settled(page);
   await page.waitForFunction(() => document.querySelector('[data-testid=plot-card-sliding]').hidden === true);
-  assert.deepEqual(await legend(page, 'current-y'), ['feed-forward', 'P + I + D', 'u_y total']);
+  assert.deepEqual(await legend(page, 'current-y'), ['feed-forward', 'P', 'I', 'D', 'u_y total']);
   // Its quadrant glitches (about 44 µm against 2 µm) are left out of the scale too.
   assert.match(await page.textContent('[data-testid=error-clipped]'), /^Scaled to the steady part: \d+ spikes? above it \(▲, largest 4\d\.?\d* µm\)/);
   await page.screenshot({ path: path.join(ARTIFACTS, 'signals-pid.png') });
