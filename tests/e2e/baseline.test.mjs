@@ -1,5 +1,6 @@
 // End-to-end test of the baseline as a record of what changed (issue #22, item 8): the
-// parameters that differ are listed, and a large change reads as a ratio.
+// parameters that differ are listed, a large change reads as a ratio, the baseline's path
+// is drawn on the contour, and nothing of the comparison is cut off from 1024 to 1920 px.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import path from 'node:path';
@@ -35,6 +36,30 @@ test('the baseline lists what changed since it and reads large changes as ratios
   const ratio = Number(ate[2].replace(/[^\d.]/g, '')) / Number(ate[1].replace(/[^\d.]/g, ''));
   if (ratio > 2) assert.match(ate[4], /^×\d/, ate.join(' | '));
   else assert.match(ate[4], /%$/, ate.join(' | '));
+
+  // The baseline's path is drawn on the contour: pinned against none, the canvas differs.
+  const pixels = () => page.$eval('[data-testid=contour-canvas]', (c) => c.toDataURL());
+  const withBaseline = await pixels();
+  await page.click('[data-testid=clear-baseline]');
+  await settled(page);
+  await page.waitForFunction((d) => document.querySelector('[data-testid=contour-canvas]').toDataURL() !== d, withBaseline);
+  await page.click('[data-testid=pin-baseline]');
+
+  // Nothing of the comparison is cut off: every cell of the table, the Δ % column last,
+  // inside its card, and no page-wide horizontal scroll.
+  for (const width of [1024, 1400, 1920]) {
+    await page.setViewportSize({ width, height: 900 });
+    await page.waitForTimeout(300);
+    const fit = await page.evaluate(() => {
+      const card = document.querySelector('.compare-card').getBoundingClientRect();
+      const cells = [...document.querySelectorAll('[data-testid=baseline-table] th, [data-testid=baseline-table] td')];
+      const out = cells.filter((c) => c.getBoundingClientRect().right > card.right + 0.5 || c.scrollWidth > c.clientWidth + 1).length;
+      return { cells: cells.length, out, scroll: document.documentElement.scrollWidth - innerWidth };
+    });
+    assert.ok(fit.cells >= 45, `${width} px: ${fit.cells} cells`);
+    assert.equal(fit.out, 0, `${width} px: ${fit.out} cells cut off`);
+    assert.equal(fit.scroll, 0, `${width} px: the page scrolls sideways`);
+  }
   assert.deepEqual(errors, []);
   await page.close();
 });
