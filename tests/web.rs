@@ -470,6 +470,7 @@ async fn the_metrics_panel_keeps_the_last_indices_until_a_run_is_scored() {
         scores: ArcRwSignal::new(None),
         curve: scored.curve.clone(),
         in_worker: true,
+        pid: Default::default(),
     };
     let scores = pending.scores.clone();
     st.run.set(Ok(std::sync::Arc::new(pending)));

@@ -75,11 +75,11 @@ mod tests {
             let t = PidTerms::of(&s, &trace).unwrap().expect("a PID run");
             for (a, fb) in [&trace.ux_fb, &trace.uy_fb].into_iter().enumerate() {
                 assert_eq!(t.p[a].len(), trace.len());
-                for k in 0..trace.len() {
+                for (k, f) in fb.iter().enumerate() {
                     let sum = t.p[a][k] + t.i[a][k] + t.d[a][k];
                     assert_eq!(
                         sum.to_bits(),
-                        fb[k].to_bits(),
+                        f.to_bits(),
                         "{contour:?} axis {a} period {k}"
                     );
                 }

@@ -15,7 +15,7 @@ pub fn MetricsPanel() -> impl IntoView {
     let shown = st.metrics;
     let summary = move || {
         st.run.with(|r| match r {
-            Ok(run) => scored_text(&run.scenario, run.trace.len(), shown.get()),
+            Ok(run) => scored_text(&run.scenario, run.trace.len(), run.metrics()),
             Err(e) => format!("The run failed: {e}"),
         })
     };
@@ -116,6 +116,8 @@ fn scored_text(
     let window = s.scoring_window().unwrap_or_default();
     let from = window.skip;
     let to = window.until.map_or(run_end, |u| u.min(run_end));
+    // The run's own count once it is scored (the strip may still show the last run's
+    // indices meanwhile); until then what the window will hold, the samples of the trace.
     let scored = m.map_or(samples, |m| m.samples);
     let whole = if s.scoring.is_whole_run() {
         "the whole run".to_string()
