@@ -10,9 +10,12 @@ bench:   ## criterion benchmarks (native)
 	cargo bench -p xytune-core
 reproduce: ## the paper's Table 2 reproduction
 	cargo run --release -p xytune-rig -- reproduce
-presets: ## regenerate assets/scenarios/*.json from the code's presets
+presets: ## regenerate assets/scenarios/*.json and assets/studies/*.json from the code's presets
 	cargo build -q --release -p xytune-rig
 	for n in $$(target/release/xytune preset --list); do \
 	  target/release/xytune preset $$n > assets/scenarios/$$n.json; done
+	mkdir -p assets/studies
+	for n in $$(target/release/xytune study preset --list); do \
+	  target/release/xytune study preset $$n > assets/studies/$$n.json; done
 figures: ## regenerate the comparison tables in README.md and docs/reproduction.md
 	bash scripts/figures.sh

@@ -28,6 +28,7 @@ pub mod scenario;
 pub mod sensor;
 pub mod sim;
 pub mod sim_stage;
+pub mod study;
 pub mod supervised;
 pub mod timelaw;
 pub mod tune;

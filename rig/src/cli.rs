@@ -102,6 +102,10 @@ pub enum Command {
     /// and the held-out validation contours. A progress bar with ETA and the best objective
     /// so far goes to stderr. Exit status 2 on invalid input.
     Tune(TuneArgs),
+    /// Monte-Carlo robustness studies and sweeps: plan one, run it (sharded, resumable),
+    /// merge the results into statistics per contour and controller.
+    #[command(subcommand)]
+    Study(StudyCommand),
 }
 
 // The argument structs carry no doc comment of their own: the variant's comment above is the
@@ -253,4 +257,55 @@ impl From<PlantsArg> for xytune_core::tune::PlantSet {
             PlantsArg::Robust => xytune_core::tune::PlantSet::Robust,
         }
     }
+}
+
+/// `xytune study`.
+#[derive(Debug, Subcommand)]
+pub enum StudyCommand {
+    /// Print the number of runs and an estimate of the time on this machine (from a few
+    /// timed runs).
+    Plan {
+        /// The study JSON file.
+        study: PathBuf,
+        /// Threads the estimate is for (default: one per core).
+        #[arg(long)]
+        jobs: Option<usize>,
+    },
+    /// Run a study, or shard K of N of it, writing one JSON line per run; an existing
+    /// results file of the same study is resumed (its finished runs are not made again).
+    Run {
+        /// The study JSON file.
+        study: PathBuf,
+        /// Run only shard K of N (0 ≤ K < N): the runs whose index is K modulo N.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// Threads (default: one per core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// The results file (JSON lines; its first line names the study).
+        #[arg(long, default_value = "results.jsonl")]
+        out: PathBuf,
+    },
+    /// Print an example study as JSON (the files of assets/studies).
+    Preset {
+        /// Study name.
+        #[arg(required_unless_present = "list")]
+        name: Option<String>,
+        /// List the names.
+        #[arg(long)]
+        list: bool,
+    },
+    /// Merge results files of one study: per grid point, contour and controller, the
+    /// mean, median, 95th percentile and worst of each index, and the worst run.
+    Merge {
+        /// Results files (of shards, or of one run).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Print the summary as JSON.
+        #[arg(long, conflicts_with = "csv")]
+        json: bool,
+        /// Print the summary as CSV, one row per group and index.
+        #[arg(long)]
+        csv: bool,
+    },
 }

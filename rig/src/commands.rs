@@ -6,6 +6,7 @@ pub mod preset;
 pub mod reproduce;
 pub mod run;
 pub mod sim;
+pub mod study;
 pub mod token;
 pub mod tune;
 
@@ -61,5 +62,6 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         Command::Emulate(args) => emulate::emulate(&args),
         Command::Run(args) => run::run(&args),
         Command::Tune(args) => tune::tune(&args),
+        Command::Study(c) => study::study(c),
     }
 }

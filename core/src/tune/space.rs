@@ -310,7 +310,7 @@ fn resolve(p: &FreeParam, base: &Scenario, json: &Value) -> Result<Dimension, Tu
 
 /// The JSON node at a dotted path; `.x` / `.y` index a two-element array (as
 /// `disturbance.step_force.x` names `step_force[0]`).
-fn node<'a>(root: &'a Value, path: &str) -> Option<&'a Value> {
+pub(crate) fn node<'a>(root: &'a Value, path: &str) -> Option<&'a Value> {
     path.split('.').try_fold(root, |v, key| match v {
         Value::Object(m) => m.get(key),
         Value::Array(a) => a.get(axis_index(key)?),
@@ -318,7 +318,7 @@ fn node<'a>(root: &'a Value, path: &str) -> Option<&'a Value> {
     })
 }
 
-fn node_mut<'a>(root: &'a mut Value, path: &str) -> Option<&'a mut Value> {
+pub(crate) fn node_mut<'a>(root: &'a mut Value, path: &str) -> Option<&'a mut Value> {
     path.split('.').try_fold(root, |v, key| match v {
         Value::Object(m) => m.get_mut(key),
         Value::Array(a) => a.get_mut(axis_index(key)?),
