@@ -41,6 +41,14 @@ if ! have_version wasm-pack "$WASM_PACK_VERSION"; then
   cargo install --debug wasm-pack --version "$WASM_PACK_VERSION" --locked --force
 fi
 
+# GNU parallel fans a study's shards out (scripts/cluster/study-parallel.sh; tested).
+if ! command -v parallel >/dev/null 2>&1; then
+  log "installing Debian's GNU parallel"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq parallel >/dev/null
+fi
+
 if ! command -v chromium >/dev/null 2>&1 || ! command -v chromedriver >/dev/null 2>&1; then
   log "installing Debian's chromium and chromium-driver"
   export DEBIAN_FRONTEND=noninteractive

@@ -259,3 +259,40 @@ fn hostile_studies_and_arguments_exit_2_naming_the_problem() {
     assert_eq!(code, 2);
     assert!(err.contains("line 1 is not a study's header"), "{err}");
 }
+
+#[test]
+fn gnu_parallel_fans_the_shards_out_and_merges_them_to_the_same_bytes() {
+    let study = study_file("reproduction-c1-sweep", 0.4, "parallel.json");
+    let one = tmp("parallel-one.jsonl");
+    let (code, _, err) = xytune(&["study", "run", s(&study), "--out", s(&one)]);
+    assert_eq!(code, 0, "{err}");
+    let dir = tmp("parallel-out");
+    let _ = std::fs::remove_dir_all(&dir);
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../scripts/cluster/study-parallel.sh");
+    let run = Command::new("bash")
+        .args([script, s(&study), "3", s(&dir)])
+        .env("XYTUNE", env!("CARGO_BIN_EXE_xytune"))
+        .output()
+        .expect("bash");
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        run.status.success(),
+        "the fan-out failed (GNU parallel is installed by scripts/setup.sh): {err}"
+    );
+    let summary = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    assert_eq!(summary, merged(&[&one], "--json"));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("summary.txt")).unwrap(),
+        merged(&[&one], "")
+    );
+    for k in 0..3 {
+        assert!(dir.join(format!("shard-{k}.jsonl")).exists());
+    }
+    // A bad shard count is refused before anything runs.
+    let bad = Command::new("bash")
+        .args([script, s(&study), "0", s(&dir)])
+        .env("XYTUNE", env!("CARGO_BIN_EXE_xytune"))
+        .output()
+        .expect("bash");
+    assert_eq!(bad.status.code(), Some(2));
+}
