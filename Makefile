@@ -1,9 +1,11 @@
 # The two commands of the README.
-.PHONY: serve test page bench reproduce presets figures
+.PHONY: serve test test-slurm page bench reproduce presets figures
 serve:   ## set up, build the dashboard, serve it on http://127.0.0.1:8080
 	bash scripts/serve.sh
 test:    ## set up and run every test: native, wasm in headless Chromium, end-to-end
 	bash scripts/test.sh
+test-slurm: ## a one-node Slurm cluster on this machine runs a study as a job array (root; installs slurm-wlm)
+	bash scripts/cluster/slurm-localhost-test.sh
 page:    ## release build into dist/ and print the wasm size
 	bash scripts/setup.sh && bash scripts/build-page.sh
 bench:   ## criterion benchmarks (native)
