@@ -18,6 +18,8 @@ pub mod io;
 pub mod metric_display;
 pub mod notice;
 pub mod plots;
+pub mod robustness;
+pub mod robustness_session;
 pub mod run;
 pub mod run_queue;
 pub mod scenario_diff;

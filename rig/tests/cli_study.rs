@@ -268,7 +268,10 @@ fn gnu_parallel_fans_the_shards_out_and_merges_them_to_the_same_bytes() {
     assert_eq!(code, 0, "{err}");
     let dir = tmp("parallel-out");
     let _ = std::fs::remove_dir_all(&dir);
-    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../scripts/cluster/study-parallel.sh");
+    let script = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../scripts/cluster/study-parallel.sh"
+    );
     let run = Command::new("bash")
         .args([script, s(&study), "3", s(&dir)])
         .env("XYTUNE", env!("CARGO_BIN_EXE_xytune"))

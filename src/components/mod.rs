@@ -13,6 +13,7 @@ pub mod plant_panel;
 pub mod plot_card;
 pub mod plots_panel;
 pub mod point_editor;
+pub mod robustness_panel;
 pub mod run_panel;
 pub mod settings_tabs;
 pub mod time_law;

@@ -10,6 +10,7 @@ use xytune_core::nurbs::ContourPreset;
 use xytune_core::tune::{objective::COMPLETED_CAP, Aggregate, PlantSet, Scale};
 
 use crate::components::fair_panel::FairSection;
+use crate::components::robustness_panel::RobustnessSection;
 use crate::fair_session::FairSession;
 use crate::fields::{format_number, format_sig, Field};
 use crate::plots::canvas_size;
@@ -413,6 +414,7 @@ pub fn TunePanel() -> impl IntoView {
                 _ => None,
             }}
             <FairSection ts=ts fs=fs />
+            <RobustnessSection />
         </div>
     }
 }

@@ -86,8 +86,8 @@ pub struct Outcome {
     pub point: u64,
     /// Its sample.
     pub sample: u32,
-    /// Its contour.
-    pub contour: ContourPreset,
+    /// Its contour (`None`: the base scenario's own).
+    pub contour: Option<ContourPreset>,
     /// Its controller.
     pub controller: ControllerKind,
     /// The values the swept and varied fields took, (path, value).
@@ -185,8 +185,8 @@ pub struct Group {
     pub point: u64,
     /// The sweeps' values there.
     pub at: Vec<(String, f64)>,
-    /// The contour.
-    pub contour: ContourPreset,
+    /// The contour (`None`: the base scenario's own).
+    pub contour: Option<ContourPreset>,
     /// The controller.
     pub controller: ControllerKind,
     /// Runs that gave indices.
@@ -224,8 +224,13 @@ impl Summary {
         sorted.dedup_by_key(|o| o.run);
         let runs = sorted.len();
         let mut groups = Vec::new();
+        let contours: Vec<Option<ContourPreset>> = if study.contours.is_empty() {
+            vec![None]
+        } else {
+            study.contours.iter().copied().map(Some).collect()
+        };
         for point in 0..study.points() {
-            for &contour in &study.contours {
+            for &contour in &contours {
                 for &controller in &study.controllers {
                     let mine: Vec<&&Outcome> = sorted
                         .iter()
@@ -252,7 +257,7 @@ impl Summary {
 fn group(
     study: &Study,
     point: u64,
-    contour: ContourPreset,
+    contour: Option<ContourPreset>,
     controller: ControllerKind,
     runs: &[&&Outcome],
 ) -> Group {

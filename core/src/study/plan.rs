@@ -19,8 +19,9 @@ pub struct RunId {
     pub point: u64,
     /// The Monte-Carlo sample.
     pub sample: u32,
-    /// The contour.
-    pub contour: ContourPreset,
+    /// The contour: a preset, or `None` for the base scenario's own (a study that lists no
+    /// contours).
+    pub contour: Option<ContourPreset>,
     /// The controller.
     pub controller: ControllerKind,
 }
@@ -33,12 +34,12 @@ impl Study {
     /// contour, the sample, and the grid point slowest.
     pub fn run_id(&self, index: u64) -> RunId {
         let k = self.controllers.len() as u64;
-        let c = self.contours.len() as u64;
+        let c = self.contours.len().max(1) as u64;
         let n = u64::from(self.samples);
         RunId {
             index,
             controller: self.controllers[(index % k) as usize],
-            contour: self.contours[((index / k) % c) as usize],
+            contour: self.contours.get(((index / k) % c) as usize).copied(),
             sample: ((index / (k * c)) % n) as u32,
             point: index / (k * c * n),
         }
@@ -75,11 +76,11 @@ impl Study {
     /// value), or why it is not a valid scenario (a sample can break a cross-field rule,
     /// static friction below Coulomb friction, say: that run is reported, not hidden).
     pub fn scenario_of(&self, id: &RunId) -> Result<(Scenario, Vec<(String, f64)>), ScenarioError> {
-        let base = self
-            .base
-            .clone()
-            .with_contour(id.contour)
-            .with_controller(id.controller);
+        let on = match id.contour {
+            Some(p) => self.base.clone().with_contour(p),
+            None => self.base.clone(),
+        };
+        let base = on.with_controller(id.controller);
         let mut json = serde_json::to_value(&base).unwrap_or_default();
         let mut values = self.point_values(id.point);
         for (path, v) in &values {

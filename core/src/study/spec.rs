@@ -169,7 +169,8 @@ pub struct Study {
     /// The swept fields: the grid is their product, the first sweep the slowest.
     #[serde(default)]
     pub sweep: Vec<Sweep>,
-    /// The contours run.
+    /// The contours run; none: the base scenario's own contour (which may be any).
+    #[serde(default)]
     pub contours: Vec<ContourPreset>,
     /// The controllers run.
     pub controllers: Vec<ControllerKind>,
@@ -216,7 +217,7 @@ impl Study {
     pub fn runs(&self) -> u64 {
         self.points()
             .saturating_mul(u64::from(self.samples))
-            .saturating_mul(self.contours.len() as u64)
+            .saturating_mul(self.contours.len().max(1) as u64)
             .saturating_mul(self.controllers.len() as u64)
     }
 
@@ -251,7 +252,7 @@ impl Study {
                 ControllerKind::ALL.len(),
             ),
         ] {
-            if n == 0 {
+            if n == 0 && name == "controllers" {
                 return Err(err(name, "give at least one"));
             }
             if n > all {

@@ -205,3 +205,26 @@ fn hostile_studies_are_refused_naming_the_problem() {
     };
     assert_eq!(t.validate().unwrap_err().field, "sweep[0].values");
 }
+
+#[test]
+fn a_study_without_contours_runs_the_base_scenarios_own() {
+    let mut s = small();
+    s.contours.clear();
+    s.validate().unwrap();
+    assert_eq!(s.runs(), 5 * 4 * 2);
+    // A custom contour: the heart with a point moved.
+    let mut spec = crate::nurbs::ContourPreset::Heart.spec();
+    spec.points[2][0] += 0.002;
+    s.base.contour = spec.clone();
+    let id = s.run_id(3);
+    assert_eq!(id.contour, None);
+    let (scenario, _) = s.scenario_of(&id).unwrap();
+    assert_eq!(scenario.contour, spec);
+    let outcomes: Vec<Outcome> = (0..s.runs()).map(|i| s.run(&s.run_id(i))).collect();
+    let summary = Summary::of(&s, &outcomes);
+    assert_eq!(summary.groups.len(), 5 * 2);
+    assert!(summary
+        .groups
+        .iter()
+        .all(|g| g.contour.is_none() && g.runs == 4));
+}

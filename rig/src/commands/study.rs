@@ -360,7 +360,7 @@ fn merge(files: &[PathBuf], json: bool, csv: bool) -> Result<ExitCode> {
                 w.write_record([
                     g.point.to_string(),
                     at_text(g),
-                    g.contour.name().to_string(),
+                    contour_name(g).to_string(),
                     g.controller.id().to_string(),
                     g.runs.to_string(),
                     g.failed.to_string(),
@@ -378,6 +378,11 @@ fn merge(files: &[PathBuf], json: bool, csv: bool) -> Result<ExitCode> {
         print_summary(&summary, &token);
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The group's contour: a preset's name, or the base scenario's own.
+fn contour_name(g: &Group) -> &'static str {
+    g.contour.map_or("base contour", |c| c.name())
 }
 
 fn at_text(g: &Group) -> String {
@@ -400,7 +405,7 @@ fn print_summary(s: &Summary, token: &dyn Fn(&Group) -> Option<String>) {
             .collect();
         println!(
             "{} · {}{}{} — {} runs{}{}",
-            g.contour.name(),
+            contour_name(g),
             g.controller.label(),
             if at.is_empty() { "" } else { " · " },
             at,
