@@ -12,6 +12,7 @@ import path from 'node:path';
 import os from 'node:os';
 import { serveDist } from '../tests/e2e/serve.mjs';
 import { launch } from '../tests/e2e/browser.mjs';
+import { openTuneTab } from './open.mjs';
 
 const SAMPLES = Number(process.env.XY_SAMPLES ?? 50);
 const DURATION = process.env.XY_DURATION;
@@ -20,27 +21,7 @@ const dir = process.argv[2] ?? 'dist';
 const srv = await serveDist(path.resolve(dir));
 const ctx = await launch();
 
-async function open(cores) {
-  const page = await ctx.newPage();
-  await page.addInitScript((n) => {
-    Object.defineProperty(Navigator.prototype, 'hardwareConcurrency', { get: () => n });
-    Object.defineProperty(WorkerNavigator.prototype, 'hardwareConcurrency', { get: () => n });
-  }, cores);
-  await page.goto(srv.base + 'blank');
-  await page.evaluate(() => localStorage.clear());
-  await page.goto(srv.base);
-  await page.waitForFunction(
-    () => /µm$/.test(document.querySelector('[data-testid=metric-ate]')?.textContent ?? ''),
-    null, { timeout: 30000 },
-  );
-  if (DURATION) {
-    await page.click('[data-testid=tab-run]');
-    await page.fill('[data-testid="field-duration"]', DURATION);
-    await page.press('[data-testid="field-duration"]', 'Enter');
-  }
-  await page.click('[data-testid=tab-tune]');
-  return page;
-}
+const open = (cores) => openTuneTab(ctx, srv.base, cores, DURATION);
 
 /** Run a study of `samples` plants; its wall time (ms), runs and the long tasks meanwhile. */
 async function study(page, samples) {
