@@ -54,6 +54,56 @@ fn spread(name: &str, text: &str) -> Result<f64, String> {
 }
 
 impl RobustnessSettings {
+    /// The settings as the share link's `r=` entry: mass, friction and K_t spreads (%),
+    /// samples and the controllers as 0/1 in [`ControllerKind::ALL`] order, comma-separated
+    /// (`30,30,0,12,1100`); `None` for the defaults, which the link leaves out.
+    pub fn to_param(&self) -> Option<String> {
+        (*self != RobustnessSettings::default()).then(|| {
+            let bits: String = self
+                .controllers
+                .iter()
+                .map(|&on| if on { '1' } else { '0' })
+                .collect();
+            [
+                self.mass.as_str(),
+                &self.friction,
+                &self.kt,
+                &self.samples,
+                &bits,
+            ]
+            .map(|v| v.trim().to_string())
+            .join(",")
+        })
+    }
+
+    /// The settings of a link's `r=` entry, or why it cannot be read (a study it would not
+    /// start is refused here too, so a link never carries what the panel would refuse).
+    pub fn from_param(text: &str) -> Result<RobustnessSettings, String> {
+        let parts: Vec<&str> = text.split(',').collect();
+        let [mass, friction, kt, samples, bits] = parts[..] else {
+            return Err(format!(
+                "give five comma-separated values (mass, friction and K_t in %, samples, controllers), not {}",
+                parts.len()
+            ));
+        };
+        let mut controllers = [false; 4];
+        if bits.len() != 4 || !bits.chars().all(|c| c == '0' || c == '1') {
+            return Err(format!("controllers '{bits}' must be four 0s and 1s"));
+        }
+        for (slot, c) in controllers.iter_mut().zip(bits.chars()) {
+            *slot = c == '1';
+        }
+        let t = RobustnessSettings {
+            mass: mass.into(),
+            friction: friction.into(),
+            kt: kt.into(),
+            samples: samples.into(),
+            controllers,
+        };
+        t.study(&xytune_core::presets::reproduction())?;
+        Ok(t)
+    }
+
     /// The study of these settings on `base`: its own contour, the chosen controllers, each
     /// non-zero spread a uniform factor of `plant.mismatch.*` on [1 − p, 1 + p], seed 0.
     pub fn study(&self, base: &Scenario) -> Result<Study, String> {
@@ -330,6 +380,29 @@ mod tests {
         ] {
             let e = change.study(&base).unwrap_err();
             assert!(e.contains(says), "{says}: {e}");
+        }
+    }
+
+    #[test]
+    fn the_settings_round_trip_through_the_link_and_a_bad_entry_is_refused() {
+        assert_eq!(RobustnessSettings::default().to_param(), None);
+        let t = RobustnessSettings {
+            samples: "12".into(),
+            controllers: [true, true, false, false],
+            ..Default::default()
+        };
+        let p = t.to_param().unwrap();
+        assert_eq!(p, "30,30,0,12,1100");
+        assert_eq!(RobustnessSettings::from_param(&p).unwrap(), t);
+        for (bad, says) in [
+            ("30,30,0,12", "five comma-separated values"),
+            ("30,30,0,12,11x0", "four 0s and 1s"),
+            ("95,30,0,12,1100", "mass must be 0 to 90 %"),
+            ("30,30,0,12,0000", "at least one controller"),
+            ("30,30,0,1e9,1111", "samples must be"),
+        ] {
+            let e = RobustnessSettings::from_param(bad).unwrap_err();
+            assert!(e.contains(says), "{bad}: {e}");
         }
     }
 

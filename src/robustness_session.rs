@@ -49,7 +49,7 @@ impl StudyStatus {
 #[derive(Debug, Clone, Copy)]
 pub struct StudySession {
     st: AppState,
-    /// What the panel sets.
+    /// What the panel sets (the dashboard's, part of the share link).
     pub settings: RwSignal<RobustnessSettings>,
     /// Where it is.
     pub status: RwSignal<StudyStatus>,
@@ -70,7 +70,7 @@ impl StudySession {
     pub fn new(st: AppState) -> Self {
         StudySession {
             st,
-            settings: RwSignal::new(RobustnessSettings::default()),
+            settings: st.robustness,
             status: RwSignal::new(StudyStatus::Idle),
             study: RwSignal::new(None),
             samples: RwSignal::new(Vec::new()),

@@ -132,6 +132,8 @@ pub struct AppState {
     pub theme: ThemeState,
     /// The share token of the scenario as last written to the URL.
     pub share_token: RwSignal<String>,
+    /// The Tune tab's robustness study, part of the share link when not the default.
+    pub robustness: RwSignal<crate::robustness::RobustnessSettings>,
     /// Edit-to-redraw timing.
     pub timer: RedrawTimer,
     /// Undo and redo of scenario changes.
@@ -190,6 +192,7 @@ impl AppState {
             },
             theme: ThemeState::new(),
             share_token: RwSignal::new(token),
+            robustness: RwSignal::new(crate::robustness::RobustnessSettings::default()),
             timer: RedrawTimer::new(),
             history: RwSignal::new(History::default()),
         }
@@ -253,6 +256,35 @@ impl AppState {
         next.validate().map_err(|e| e.to_string())?;
         self.commit(next, Some(Change::Replacement));
         Ok(())
+    }
+
+    /// The URL fragment of `token` with the robustness study, when it is not the default.
+    pub fn fragment(&self, token: &str) -> String {
+        // Only a study the panel would start: settings being typed are not shared.
+        let study = self.robustness.with_untracked(|r| {
+            r.to_param()
+                .filter(|p| crate::robustness::RobustnessSettings::from_param(p).is_ok())
+        });
+        url::fragment_with(token, study.as_deref())
+    }
+
+    /// Take the robustness study of the page's link (`&r=…`), if it has one; one that
+    /// cannot be read is named in the banner and the study keeps its settings.
+    fn read_study_link(&self) {
+        let Some(r) = url::param_from_fragment(&url::current_fragment(), url::STUDY_KEY) else {
+            return;
+        };
+        match crate::robustness::RobustnessSettings::from_param(&r) {
+            Ok(t) => {
+                if self.robustness.with_untracked(|now| *now != t) {
+                    self.robustness.set(t);
+                }
+            }
+            Err(e) => self.report(
+                NoticeKind::Link,
+                format!("The link's robustness study (r={r}) cannot be read: {e}. The Tune tab keeps its own."),
+            ),
+        }
     }
 
     /// Go back one step of [`AppState::history`]; false when there is none, or while a
@@ -548,18 +580,21 @@ impl AppState {
         st.restore_history();
         let hide = window_event_listener(leptos::ev::pagehide, move |_| st.keep_history());
 
+        // The link's robustness study, read before the fragment is first written.
+        st.read_study_link();
         // The URL fragment, debounced so typing or dragging does not flood replaceState.
         let mut write_url = debounce(URL_DEBOUNCE, move |()| {
             let token = st.scenario.with_untracked(Scenario::to_token);
-            url::write_token(&token);
+            url::write_fragment(&st.fragment(&token));
             st.share_token.set(token);
         });
         Effect::new(move |prev: Option<()>| {
             st.scenario.track();
+            st.robustness.track();
             if prev.is_none() {
                 // Opening the page writes the fragment at once.
                 let token = st.scenario.with_untracked(Scenario::to_token);
-                url::write_token(&token);
+                url::write_fragment(&st.fragment(&token));
                 st.share_token.set(token);
             } else {
                 write_url(());
@@ -602,6 +637,7 @@ impl AppState {
                     st.load_text(&tok, NoticeKind::Link, "The shared link");
                 }
             }
+            st.read_study_link();
         });
         // A canvas that changes size (layout, not only the window) redraws.
         crate::plots::canvas_size::on_resize(move || {

@@ -115,7 +115,10 @@ pub fn Header() -> impl IntoView {
     let preset = Memo::new(move |_| st.scenario.with(state::preset_of));
     let kind = Memo::new(move |_| st.scenario.with(|s| s.controller));
     let name = Memo::new(move |_| st.scenario.with(|s| s.name.clone()));
-    let link = move || url::share_link(&url::current_base(), &st.share_token.get());
+    let link = move || {
+        st.robustness.track();
+        url::link_with(&url::current_base(), &st.fragment(&st.share_token.get()))
+    };
 
     let on_preset = move |ev: leptos::ev::Event| {
         if let Some(p) = ContourPreset::from_name(&event_target_value(&ev)) {
@@ -142,9 +145,10 @@ pub fn Header() -> impl IntoView {
     };
     let copy_link = move |_| {
         let token = st.scenario.with_untracked(|s| s.to_token());
-        url::write_token(&token);
-        st.share_token.set(token.clone());
-        copy_to_clipboard(st, url::share_link(&url::current_base(), &token));
+        let fragment = st.fragment(&token);
+        url::write_fragment(&fragment);
+        st.share_token.set(token);
+        copy_to_clipboard(st, url::link_with(&url::current_base(), &fragment));
         if let Some(input) = web_sys::window()
             .and_then(|w| w.document())
             .and_then(|d| d.get_element_by_id("share-url"))

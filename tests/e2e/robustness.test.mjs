@@ -12,6 +12,8 @@ const env = servedDist(before, after);
 
 const state = (page) => page.getAttribute('[data-testid=robust-status]', 'data-state');
 const done = async (page) => Number(await page.getAttribute('[data-testid=robust-progress]', 'data-done'));
+/** The scenario's part of a fragment (the study's settings follow it as `&r=…`). */
+const scenarioPart = async (page) => (await steadyFragment(page)).split('&r=')[0];
 
 test('a robustness study runs in the pool, shows each controller\'s spread, opens its worst run, and cancels', async () => {
   const { page, errors } = await pageWithErrors(env.ctx);
@@ -20,7 +22,7 @@ test('a robustness study runs in the pool, shows each controller\'s spread, open
   await page.click('[data-testid=tab-run]');
   await page.fill('[data-testid="field-duration"]', '1');
   await page.press('[data-testid="field-duration"]', 'Enter');
-  const start = await steadyFragment(page);
+  const start = await scenarioPart(page);
   await page.click('[data-testid=tab-tune]');
 
   // Bad settings are refused, naming the problem.
@@ -49,7 +51,7 @@ test('a robustness study runs in the pool, shows each controller\'s spread, open
   }
   assert.ok(await inkedPixels(page, 'robust-cdf-ate') > 100, 'the ATE distribution is drawn');
   assert.ok(await inkedPixels(page, 'robust-cdf-contour') > 100, 'the contour error distribution is drawn');
-  assert.equal(await steadyFragment(page), start, 'the study itself does not change the scenario');
+  assert.equal(await scenarioPart(page), start, 'the study itself does not change the scenario');
   await page.locator('[data-testid=robust-section]').screenshot({ path: path.join(ARTIFACTS, 'robustness-done.png') });
   assert.deepEqual(await axeViolations(page), [], 'axe violations of the tune tab with a study');
 
@@ -63,11 +65,11 @@ test('a robustness study runs in the pool, shows each controller\'s spread, open
 
   // Open DFCMACSMC's worst run: one step (its plant is the sampled one); undo returns.
   await page.click('[data-testid=robust-open-dfcmacsmc]');
-  const opened = await steadyFragment(page);
+  const opened = await scenarioPart(page);
   assert.notEqual(opened, start);
   assert.match(await page.inputValue('[data-testid=scenario-name]'), /worst of dfcmacsmc \(mass ×[\d.]+, friction ×[\d.]+\)/);
   await page.click('[data-testid=undo]');
-  assert.equal(await steadyFragment(page), start, 'one undo step');
+  assert.equal(await scenarioPart(page), start, 'one undo step');
 
   // A large study, cancelled part way: no run is counted after Cancel.
   await page.fill('[data-testid=robust-samples]', '2000');
@@ -80,7 +82,48 @@ test('a robustness study runs in the pool, shows each controller\'s spread, open
   await page.waitForTimeout(500);
   assert.equal(await done(page), atCancel, 'no run is counted after Cancel');
   assert.ok(atCancel < 4000);
-  assert.equal(await steadyFragment(page), start);
+  assert.equal(await scenarioPart(page), start);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('the study is part of the share link; a link with an unreadable one says so and keeps the panel', async () => {
+  const { page, errors } = await pageWithErrors(env.ctx);
+  await openFresh(page, env.srv.base);
+  await page.click('[data-testid=tab-tune]');
+  const plain = await steadyFragment(page);
+  assert.doesNotMatch(plain, /&r=/, 'the default study is left out of the link');
+  await page.fill('[data-testid=robust-samples]', '12');
+  await page.press('[data-testid=robust-samples]', 'Tab');
+  await page.uncheck('[data-testid=robust-controller-pid_ff]');
+  await page.uncheck('[data-testid=robust-controller-smc]');
+  const shared = await steadyFragment(page);
+  assert.match(shared, /&r=30,30,0,12,1100$/);
+  assert.equal(shared.split('&r=')[0], plain, 'the scenario is the same');
+  // Settings being typed are not shared: the link drops them until they are a study.
+  await page.fill('[data-testid=robust-mass]', 'lots');
+  await page.press('[data-testid=robust-mass]', 'Tab');
+  assert.equal(await steadyFragment(page), plain);
+  await page.fill('[data-testid=robust-mass]', '30');
+  await page.press('[data-testid=robust-mass]', 'Tab');
+  assert.equal(await steadyFragment(page), shared);
+
+  // The link opens the same study in a fresh page.
+  const fresh = await env.ctx.newPage();
+  await fresh.goto(env.srv.base + shared);
+  await fresh.waitForSelector('[data-testid=run-status][data-running=false]', { state: 'attached' });
+  await fresh.click('[data-testid=tab-tune]');
+  assert.equal(await fresh.inputValue('[data-testid=robust-samples]'), '12');
+  assert.equal(await fresh.isChecked('[data-testid=robust-controller-pid_ff]'), false);
+  assert.equal(await fresh.isChecked('[data-testid=robust-controller-dfcmacsmc]'), true);
+  // An unreadable study in a link: named in the banner; the scenario still opens.
+  await fresh.goto(env.srv.base + 'blank');
+  await fresh.goto(env.srv.base + plain + '&r=30,30,0,12,11x0');
+  const banner = await fresh.waitForSelector('[data-testid=error-banner]', { timeout: 5000 });
+  assert.match(await banner.textContent(), /robustness study \(r=30,30,0,12,11x0\) cannot be read: controllers '11x0' must be four 0s and 1s/);
+  await fresh.click('[data-testid=tab-tune]');
+  assert.equal(await fresh.inputValue('[data-testid=robust-samples]'), '50', 'the defaults');
+  await fresh.close();
   assert.deepEqual(errors, []);
   await page.close();
 });
