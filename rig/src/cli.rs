@@ -63,7 +63,8 @@ pub enum Command {
         /// A scenario JSON file or a share token.
         #[arg(long)]
         scenario: String,
-        /// Write the trace as CSV (SI units: s, m, A).
+        /// Write the trace as CSV (SI units: s, m, A); `-` writes it to stdout, and the
+        /// indices are then not printed.
         #[arg(long)]
         csv: Option<PathBuf>,
         /// Print metrics as JSON.

@@ -1,10 +1,23 @@
 //! What `xytune run` and `xytune emulate` ask of the host process: real-time scheduling,
-//! and Ctrl-C handlers.
+//! and Ctrl-C handlers; and, for every command, the default action on a closed pipe.
 
 use std::sync::atomic::{AtomicBool, AtomicU32};
 use std::sync::Arc;
 
 use xytune_rig::realtime;
+
+/// Let a write to a closed pipe end the process quietly, as it does any Unix tool
+/// (`xytune reproduce | head`), instead of failing the write (Rust ignores SIGPIPE, so
+/// `println!` would panic on the broken pipe).
+pub fn default_sigpipe() {
+    #[cfg(target_os = "linux")]
+    #[allow(unsafe_code)]
+    // SAFETY: signal(2) with SIG_DFL installs no handler; called once, before any thread
+    // is started.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
 
 /// Ask for SCHED_FIFO and locked memory; print a warning for each part refused.
 pub fn request_realtime() {

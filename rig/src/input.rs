@@ -26,12 +26,32 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
 #[error("{0}")]
 pub struct InvalidInput(pub String);
 
+/// The text of the file at `path`, read up to `cap` bytes: a larger file (or an endless one,
+/// `/dev/zero`) is refused after reading one byte past the cap, naming the cap.
+pub fn read_capped(path: &Path, cap: usize) -> Result<String> {
+    use std::io::Read as _;
+    let file = std::fs::File::open(path)
+        .map_err(|e| InvalidInput(format!("cannot read {}: {e}", path.display())))?;
+    let mut bytes = Vec::new();
+    file.take(cap as u64 + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| InvalidInput(format!("cannot read {}: {e}", path.display())))?;
+    if bytes.len() > cap {
+        return Err(InvalidInput(format!(
+            "{}: larger than {cap} bytes, not read",
+            path.display()
+        ))
+        .into());
+    }
+    String::from_utf8(bytes)
+        .map_err(|_| InvalidInput(format!("{}: not UTF-8 text", path.display())).into())
+}
+
 /// A scenario from a file path or a share token.
 pub fn load_scenario(arg: &str) -> Result<Scenario> {
     let path = Path::new(arg);
     if path.exists() {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| InvalidInput(format!("cannot read {arg}: {e}")))?;
+        let text = read_capped(path, xytune_core::scenario::MAX_JSON_LEN)?;
         Scenario::from_token_or_json(&text).with_context(|| format!("invalid scenario in {arg}"))
     } else if arg.trim_start().starts_with('{') || arg.starts_with("xy") {
         Scenario::from_token_or_json(arg).context("invalid scenario token")

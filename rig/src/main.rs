@@ -15,6 +15,7 @@ use std::process::ExitCode;
 use clap::Parser as _;
 
 fn main() -> ExitCode {
+    host::default_sigpipe();
     let cli = cli::Cli::parse();
     match commands::dispatch(cli) {
         Ok(code) => code,

@@ -350,3 +350,68 @@ fn sim_scores_the_scenarios_own_window_and_skip_replaces_its_start() {
         "{err}"
     );
 }
+
+#[test]
+fn csv_dash_writes_the_trace_to_stdout_alone() {
+    let f = short_circle("csv-dash.json");
+    let file = tmp("csv-dash.csv");
+    let (code, _, err) = xytune(&[
+        "sim",
+        "--scenario",
+        &f,
+        "--csv",
+        file.to_str().expect("utf8"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, out, err) = xytune(&["sim", "--scenario", &f, "--csv", "-"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.starts_with("t,xd,yd,x,y,"),
+        "{}",
+        &out[..40.min(out.len())]
+    );
+    assert_eq!(out, std::fs::read_to_string(&file).expect("csv"));
+    assert!(!std::path::Path::new("-").exists(), "no file named -");
+}
+
+#[test]
+fn an_endless_or_huge_scenario_file_is_refused_after_the_cap() {
+    let (code, out, err) = xytune(&["sim", "--scenario", "/dev/zero"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(out.is_empty());
+    assert!(
+        err.contains("/dev/zero: larger than 262144 bytes, not read"),
+        "{err}"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn a_closed_pipe_ends_the_command_quietly() {
+    use std::io::{BufRead as _, BufReader};
+    use std::process::Stdio;
+    // A 10 s trace (a few MB of CSV, more than a pipe holds), read for one line (`| head -1`).
+    let (_, json, _) = xytune(&["preset", "circle"]);
+    let file = tmp("pipe.json");
+    std::fs::write(&file, json).expect("write");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_xytune"))
+        .args([
+            "sim",
+            "--scenario",
+            file.to_str().expect("utf8"),
+            "--csv",
+            "-",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let mut line = String::new();
+    BufReader::new(child.stdout.take().expect("stdout"))
+        .read_line(&mut line)
+        .expect("a line");
+    assert!(line.starts_with("t,xd,yd"), "{line}");
+    let out = child.wait_with_output().expect("wait");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.is_empty(), "quiet, no error or panic: {err}");
+}

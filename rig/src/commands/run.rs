@@ -56,8 +56,7 @@ fn setup_error(e: SetupError) -> anyhow::Error {
 fn limits_for(s: &Scenario, path: Option<&PathBuf>) -> Result<SafetyLimits> {
     match path {
         Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .map_err(|e| InvalidInput(format!("cannot read {}: {e}", p.display())))?;
+            let text = crate::input::read_capped(p, 64 * 1024)?;
             let l: SafetyLimits = serde_json::from_str(&text)
                 .map_err(|e| InvalidInput(format!("invalid limits in {}: {e}", p.display())))?;
             l.validate().map_err(|e| InvalidInput(e.to_string()))?;

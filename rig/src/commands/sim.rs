@@ -18,8 +18,19 @@ pub fn sim(scenario: &str, csv: Option<&Path>, json: bool, skip: Option<f64>) ->
     let window = scoring_window(skip, &s)?;
     let trace = sim::run(&s)?;
     let m = report::metrics(&s, &trace, window.unwrap_or_default())?;
-    if let Some(path) = csv {
-        write_csv(path, &trace)?;
+    let csv_to_stdout = csv.is_some_and(|p| p == Path::new("-"));
+    match csv {
+        Some(_) if csv_to_stdout => {
+            // `--csv -`: stdout is the CSV alone; the indices are not printed.
+            use std::io::Write as _;
+            let bytes = xytune_rig::runlog::trace_csv(&trace)?;
+            std::io::stdout()
+                .write_all(&bytes)
+                .context("cannot write the CSV to stdout")?;
+            return Ok(ExitCode::SUCCESS);
+        }
+        Some(path) => write_csv(path, &trace)?,
+        None => {}
     }
     let d = Diagnostics::of(&s, &trace)?;
     let h = Health::of(&s, &trace)?;

@@ -64,8 +64,7 @@ fn preset(name: Option<&str>, list: bool) -> Result<ExitCode> {
 }
 
 fn load(path: &Path) -> Result<Study> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| InvalidInput(format!("cannot read {}: {e}", path.display())))?;
+    let text = crate::input::read_capped(path, xytune_core::study::MAX_JSON_LEN)?;
     Study::from_json(&text).with_context(|| format!("invalid study in {}", path.display()))
 }
 
