@@ -71,6 +71,7 @@ impl Association {
 
 /// Structure of a two-input CMAC.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CmacLayout {
     /// Number of layers (each shifted by 1/layers of a block), 1..=16.
     pub layers: usize,

@@ -61,7 +61,7 @@ pub trait Controller {
 
 /// How the reaching term uses the sliding variable.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Switching {
     /// The paper's sgn(s).
     Sign,
@@ -95,6 +95,7 @@ impl Switching {
 /// single hypercube; see [`crate::cmac`]), so at equal r₁ their effective adaptation gains
 /// Σξ² differ (about 1.57× at the origin with the shipped layout).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CmacSmcGains {
     /// Sliding-surface slope c₁, 1/s.
     pub c1: f64,
@@ -188,6 +189,7 @@ impl Controller for CmacSmc {
 /// PID with velocity and acceleration feed-forward (LinuxCNC's FF1/FF2) and friction
 /// feed-forward.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PidGains {
     /// Proportional gain, A/m.
     pub kp: f64,
@@ -309,6 +311,7 @@ fn friction_direction(v: f64, boundary: f64) -> f64 {
 
 /// Gains of the classic model-based sliding-mode controller.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SmcGains {
     /// Sliding-surface slope c₁, 1/s.
     pub c1: f64,

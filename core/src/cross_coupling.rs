@@ -20,6 +20,7 @@ pub const MIN_SPEED: f64 = 1e-9;
 
 /// Gains of the cross-coupled contour controller (both zero = off).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CrossCoupling {
     /// Proportional gain k_p on the contour error, 1/s² (m/s² per m).
     pub kp: f64,

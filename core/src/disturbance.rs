@@ -6,6 +6,7 @@ use crate::noise::NoiseSource;
 
 /// Disturbance description for both axes (index 0 = X, 1 = Y). All zero = none.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct DisturbanceSpec {
     /// Step force added from `step_time` on, N.
     pub step_force: [f64; 2],

@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 /// Physical parameters of one axis. SI units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AxisParams {
     /// Force constant K_t, N/A.
     pub kt: f64,
@@ -106,6 +107,7 @@ pub fn exp_neg(x: f64) -> f64 {
 
 /// Multipliers from the controller's nominal model to the simulated plant (1 = exact model).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Mismatch {
     /// Plant mass ÷ nominal mass.
     pub mass: f64,

@@ -82,6 +82,7 @@ impl ControllerKind {
 /// Gains of every controller; the scenario's `controller` picks which one runs. The two
 /// CMAC controllers read the same `cmac` gains: they differ only in the basis.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ControllerGains {
     /// DFCMACSMC and conventional CMAC SMC.
     pub cmac: CmacSmcGains,
@@ -99,6 +100,7 @@ pub struct ControllerGains {
 
 /// A complete, versioned run description. SI units.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Scenario {
     /// Format version, [`VERSION`].
     pub version: u32,
@@ -451,9 +453,30 @@ fn json_error(e: &serde_path_to_error::Error<serde_json::Error>) -> ScenarioErro
     let message = if inner.contains("null") && inner.contains("f64") {
         format!("not a finite number ({inner})")
     } else {
-        inner
+        with_suggestion(inner)
     };
     ScenarioError::new(field, message)
+}
+
+/// serde's "unknown field `mas`, expected one of `kt`, `mass`, …" with the closest known
+/// name added ("; did you mean `mass`?"); any other message as it is.
+pub fn with_suggestion(message: String) -> String {
+    let Some(rest) = message.strip_prefix("unknown field `") else {
+        return message;
+    };
+    let Some((unknown, expected)) = rest.split_once('`') else {
+        return message;
+    };
+    let best = expected
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .map(|name| (strsim::jaro_winkler(unknown, name), name))
+        .max_by(|a, b| a.0.total_cmp(&b.0));
+    match best {
+        Some((_, name)) => format!("{message}; did you mean `{name}`?"),
+        None => message,
+    }
 }
 
 fn check_axis(c: &mut Check, r: &AxisRanges, a: &AxisParams) {

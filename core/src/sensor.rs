@@ -6,6 +6,7 @@ use crate::noise::NoiseSource;
 
 /// How positions are measured and velocities estimated.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SensingSpec {
     /// Encoder resolution, m (0.5 µm = 5e-7). 0 = ideal.
     pub resolution: f64,

@@ -18,6 +18,7 @@ use crate::sensor::{Encoder, SensingSpec};
 /// Everything physical about the stage: the nominal parameters the controller is designed
 /// with, and how the simulated plant departs from them.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PlantSpec {
     /// Nominal X axis.
     pub x: AxisParams,

@@ -23,7 +23,7 @@ use crate::Vec2;
 
 /// How the reference parameter advances with time.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum TimeLaw {
     /// The paper's law u = t/T over the contour period T (s).
     Paper {

@@ -415,3 +415,32 @@ fn a_closed_pipe_ends_the_command_quietly() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.is_empty(), "quiet, no error or panic: {err}");
 }
+
+#[test]
+fn a_limits_file_with_a_misspelt_key_is_refused_naming_the_closest_one() {
+    use xytune_core::control_loop::ControlLoop;
+    use xytune_core::safety::SafetyLimits;
+    let s = xytune_core::presets::reproduction();
+    let limits = SafetyLimits::for_scenario(&s, ControlLoop::new(&s).expect("loop").plan());
+    let json = serde_json::to_string(&limits).expect("json");
+    let first = json.split('"').nth(1).expect("a key").to_string();
+    let typo = format!("{first}x");
+    let file = tmp("limits-typo.json");
+    std::fs::write(&file, json.replacen(&first, &typo, 1)).expect("write");
+    let scenario = short_circle("limits-typo-scenario.json");
+    let (code, _, err) = xytune(&[
+        "run",
+        "--stage",
+        "sim",
+        "--scenario",
+        &scenario,
+        "--limits",
+        file.to_str().expect("utf8"),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains(&format!("unknown field `{typo}`"))
+            && err.contains(&format!("did you mean `{first}`?")),
+        "{err}"
+    );
+}

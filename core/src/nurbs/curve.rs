@@ -6,6 +6,7 @@ use crate::Vec2;
 
 /// serde form stored in scenarios; coordinates in metres.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct NurbsSpec {
     /// Curve degree `k` (2 for quadratic). Order is `degree + 1`.
     pub degree: usize,

@@ -8,6 +8,7 @@ use crate::timelaw::ReferencePlan;
 
 /// Braking and holding model of one axis, from its nominal parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AxisBrake {
     /// Current per unit acceleration, M/K_t, A·s²/m.
     pub current_per_accel: f64,
@@ -17,6 +18,7 @@ pub struct AxisBrake {
 
 /// The limits the supervisor enforces. SI units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SafetyLimits {
     /// Largest current command per axis, A.
     pub current_limit: [f64; AXES],

@@ -57,8 +57,13 @@ fn limits_for(s: &Scenario, path: Option<&PathBuf>) -> Result<SafetyLimits> {
     match path {
         Some(p) => {
             let text = crate::input::read_capped(p, 64 * 1024)?;
-            let l: SafetyLimits = serde_json::from_str(&text)
-                .map_err(|e| InvalidInput(format!("invalid limits in {}: {e}", p.display())))?;
+            let l: SafetyLimits = serde_json::from_str(&text).map_err(|e| {
+                InvalidInput(format!(
+                    "invalid limits in {}: {}",
+                    p.display(),
+                    xytune_core::scenario::with_suggestion(e.to_string())
+                ))
+            })?;
             l.validate().map_err(|e| InvalidInput(e.to_string()))?;
             Ok(l)
         }
