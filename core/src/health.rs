@@ -20,8 +20,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::control_loop::{AxisController, ControlLoop};
-use crate::hw::{Feedback, AXES};
+use crate::control_loop::AxisController;
+use crate::hw::AXES;
+use crate::replay::replay;
 use crate::scenario::{Scenario, ScenarioError};
 use crate::sim::Trace;
 
@@ -106,20 +107,13 @@ impl Health {
 
     /// The health of `trace`, a plain simulation of `scenario`.
     pub fn of(scenario: &Scenario, trace: &Trace) -> Result<Health, ScenarioError> {
-        let mut lp = ControlLoop::new(scenario)?;
         let n = trace.len();
         let limit = scenario.plant.current_limit;
         let mut saturated = 0usize;
         let mut weight_max = [0.0f64; AXES];
         let mut clamped = [0usize; AXES];
         let mut max_error = 0.0f64;
-        for k in 0..n {
-            lp.compute(Feedback {
-                pos: [trace.x[k], trace.y[k]],
-                enabled: true,
-                faulted: false,
-                fresh: true,
-            });
+        let lp = replay(scenario, trace, |k, lp| {
             max_error = max_error.max(libm::hypot(trace.ex[k], trace.ey[k]));
             if trace.ux[k].abs() >= limit || trace.uy[k].abs() >= limit {
                 saturated += 1;
@@ -142,7 +136,7 @@ impl Health {
                     AxisController::Smc(_) => {}
                 }
             }
-        }
+        })?;
         let fraction = |count: usize| count as f64 / n.max(1) as f64;
         let [first, second] = lp.controllers();
         let weight_use = match (first, second) {

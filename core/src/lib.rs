@@ -22,6 +22,7 @@ pub mod pid_terms;
 pub mod plant;
 pub mod presets;
 pub mod ranges;
+pub mod replay;
 pub mod resume;
 pub mod safety;
 pub mod scenario;

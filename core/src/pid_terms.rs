@@ -1,12 +1,11 @@
 //! The PID+FF controller's proportional, integral and derivative terms over a run, per axis:
-//! the trace holds only their sum (`u_fb`), so they are replayed from it. As for
-//! [`Health::of`](crate::health::Health::of), the scenario's control loop runs again on the
-//! trace's own measured positions; the controllers are deterministic, so each period's terms
-//! are the run's, and P + I + D is the trace's feedback term bit for bit (with cross-coupled
-//! contour control off; on, the feedback also holds its correction).
+//! the trace holds only their sum (`u_fb`), so they are [replayed](crate::replay) from it:
+//! each period's terms are the run's, and P + I + D is the trace's feedback term bit for bit
+//! (with cross-coupled contour control off; on, the feedback also holds its correction).
 
-use crate::control_loop::{AxisController, ControlLoop};
-use crate::hw::{Feedback, AXES};
+use crate::control_loop::AxisController;
+use crate::hw::AXES;
+use crate::replay::replay;
 use crate::scenario::{ControllerKind, Scenario, ScenarioError};
 use crate::sim::Trace;
 
@@ -27,19 +26,12 @@ impl PidTerms {
         if scenario.controller != ControllerKind::PidFf {
             return Ok(None);
         }
-        let mut lp = ControlLoop::new(scenario)?;
         let n = trace.len();
         let mut out = PidTerms::default();
         for v in out.p.iter_mut().chain(&mut out.i).chain(&mut out.d) {
             v.reserve_exact(n);
         }
-        for k in 0..n {
-            lp.compute(Feedback {
-                pos: [trace.x[k], trace.y[k]],
-                enabled: true,
-                faulted: false,
-                fresh: true,
-            });
+        replay(scenario, trace, |_, lp| {
             for (a, c) in lp.controllers().iter().enumerate() {
                 let [p, i, d] = match c {
                     AxisController::Pid(c) => c.terms(),
@@ -49,7 +41,7 @@ impl PidTerms {
                 out.i[a].push(i);
                 out.d[a].push(d);
             }
-        }
+        })?;
         Ok(Some(out))
     }
 }
