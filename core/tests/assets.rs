@@ -16,22 +16,27 @@ fn load(name: &str) -> Scenario {
     Scenario::from_json(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
+/// The names of the JSON files in `assets/<dir>`, sorted.
+fn shipped(dir: &str) -> Vec<String> {
+    let dir = format!("{}/../assets/{dir}", env!("CARGO_MANIFEST_DIR"));
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter_map(|f| f.strip_suffix(".json").map(str::to_string))
+        .collect();
+    names.sort();
+    names
+}
+
 #[test]
 fn shipped_presets_match_the_code() {
     for name in presets::NAMES {
         assert_eq!(Some(load(name)), presets::by_name(name), "{name}");
     }
     // And nothing else is shipped.
-    let dir = format!("{}/../assets/scenarios", env!("CARGO_MANIFEST_DIR"));
-    let mut shipped: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter_map(|f| f.strip_suffix(".json").map(str::to_string))
-        .collect();
-    shipped.sort();
     let mut names = presets::NAMES.map(str::to_string).to_vec();
     names.sort();
-    assert_eq!(shipped, names);
+    assert_eq!(shipped("scenarios"), names);
 }
 
 #[test]
@@ -50,13 +55,7 @@ fn shipped_studies_match_the_code() {
             "{name}: the file is the code's JSON"
         );
     }
-    let mut shipped: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter_map(|f| f.strip_suffix(".json").map(str::to_string))
-        .collect();
-    shipped.sort();
     let mut names: Vec<String> = presets.iter().map(|(n, _)| n.to_string()).collect();
     names.sort();
-    assert_eq!(shipped, names);
+    assert_eq!(shipped("studies"), names);
 }

@@ -2,25 +2,8 @@
 
 #![allow(clippy::expect_used)]
 
-use std::process::Command;
-
-fn xytune(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_xytune"))
-        .args(args)
-        .output()
-        .expect("run xytune");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn tmp(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("xytune-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("tmp dir");
-    dir.join(name)
-}
+mod cli;
+use cli::{tmp, xytune};
 
 #[test]
 fn reproduce_json_has_every_contour_and_controller() {
@@ -389,7 +372,7 @@ fn an_endless_or_huge_scenario_file_is_refused_after_the_cap() {
 #[test]
 fn a_closed_pipe_ends_the_command_quietly() {
     use std::io::{BufRead as _, BufReader};
-    use std::process::Stdio;
+    use std::process::{Command, Stdio};
     // A 10 s trace (a few MB of CSV, more than a pipe holds), read for one line (`| head -1`).
     let (_, json, _) = xytune(&["preset", "circle"]);
     let file = tmp("pipe.json");

@@ -8,22 +8,12 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn xytune(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_xytune"))
-        .args(args)
-        .output()
-        .expect("run xytune");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod cli;
+use cli::xytune;
 
+/// `name` in the scratch directory, removed if a file of that name is there.
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("xytune-study-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("tmp dir");
-    let p = dir.join(name);
+    let p = cli::tmp(name);
     let _ = std::fs::remove_file(&p);
     p
 }

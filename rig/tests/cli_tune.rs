@@ -3,25 +3,8 @@
 
 #![allow(clippy::expect_used)]
 
-use std::process::Command;
-
-fn xytune(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_xytune"))
-        .args(args)
-        .output()
-        .expect("run xytune");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn tmp(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("xytune-tune-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("tmp dir");
-    dir.join(name)
-}
+mod cli;
+use cli::{tmp, xytune};
 
 /// The reproduction preset cut to `seconds`, written to a file.
 fn short_scenario(name: &str, seconds: f64) -> String {
