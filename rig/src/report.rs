@@ -11,6 +11,7 @@ use xytune_core::nurbs::ContourPreset;
 use xytune_core::safety::StopEvent;
 use xytune_core::scenario::{Scenario, ScenarioError};
 use xytune_core::sim::Trace;
+use xytune_core::study::Indices;
 use xytune_rig::link::LinkStats;
 use xytune_rig::paper;
 use xytune_rig::realtime::JitterStats;
@@ -36,14 +37,9 @@ pub fn metrics(s: &Scenario, trace: &Trace, window: ScoringWindow) -> Result<Met
 pub struct MetricsReport {
     contour: String,
     controller: &'static str,
-    ate_um: f64,
-    tesd_um: f64,
-    max_um: f64,
-    rms_um: f64,
-    contour_mean_um: f64,
-    contour_max_um: f64,
-    effort_a: f64,
-    chattering_a_per_s: f64,
+    /// The indices in µm, A and A/s (the same fields as a study's outcome).
+    #[serde(flatten)]
+    indices: Indices,
     /// Seconds skipped at the start (only with `--skip`).
     #[serde(skip_serializing_if = "Option::is_none")]
     skip_s: Option<f64>,
@@ -100,14 +96,7 @@ impl MetricsReport {
         MetricsReport {
             contour: contour_name(s),
             controller: s.controller.id(),
-            ate_um: m.ate * 1e6,
-            tesd_um: m.tesd * 1e6,
-            max_um: m.max * 1e6,
-            rms_um: m.rms * 1e6,
-            contour_mean_um: m.contour_mean * 1e6,
-            contour_max_um: m.contour_max * 1e6,
-            effort_a: m.effort,
-            chattering_a_per_s: m.chattering,
+            indices: Indices::of(m),
             skip_s: window.map(|w| w.skip),
             until_s: window.and_then(|w| w.until),
             samples: m.samples,
@@ -252,27 +241,30 @@ pub fn print_reproduction(base: &Scenario, rows: &[MetricsReport], window: Optio
     for (i, (name, conv, dfc)) in paper::TABLE2.iter().enumerate() {
         let r = &rows[i * 3..i * 3 + 3];
         for (k, row) in r.iter().enumerate() {
-            sums[k][0] += row.ate_um / 4.0;
-            sums[k][1] += row.tesd_um / 4.0;
+            sums[k][0] += row.indices.ate_um / 4.0;
+            sums[k][1] += row.indices.tesd_um / 4.0;
         }
         let gain = if r[0].diverged() || r[1].diverged() {
             "diverged".to_string()
         } else {
-            format!("{:.1} %", 100.0 * (1.0 - r[1].ate_um / r[0].ate_um))
+            format!(
+                "{:.1} %",
+                100.0 * (1.0 - r[1].indices.ate_um / r[0].indices.ate_um)
+            )
         };
         println!(
             "{:<9} {:>7.2} / {:>5.2} ({:>5.2}/{:>5.2}) {:>7.2} / {:>5.2} ({:>5.2}/{:>5.2}) {:>7.2} / {:>6.2} {:>9}",
             name,
-            r[0].ate_um,
-            r[0].tesd_um,
+            r[0].indices.ate_um,
+            r[0].indices.tesd_um,
             conv[0],
             conv[1],
-            r[1].ate_um,
-            r[1].tesd_um,
+            r[1].indices.ate_um,
+            r[1].indices.tesd_um,
             dfc[0],
             dfc[1],
-            r[2].ate_um,
-            r[2].tesd_um,
+            r[2].indices.ate_um,
+            r[2].indices.tesd_um,
             gain,
         );
     }

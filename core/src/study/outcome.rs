@@ -13,7 +13,8 @@ use crate::sim;
 use super::plan::RunId;
 use super::spec::Study;
 
-/// The indices of one run in the paper's units (µm, A, A/s).
+/// The indices of one run in the paper's units (µm, A, A/s), as study results and the JSON
+/// of `xytune sim` and `reproduce` give them.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Indices {
     /// ATE, µm.
