@@ -167,6 +167,34 @@ fn table_view(ss: StudySession, spreads: Vec<Spread>) -> impl IntoView {
     }
 }
 
+/// One distribution's plot: `title`, a PNG button (saved as `file`), the canvas
+/// (`robust-cdf-{id}`, of `what`).
+fn cdf_block(
+    canvas: NodeRef<html::Canvas>,
+    title: &'static str,
+    id: &'static str,
+    what: &'static str,
+    file: &'static str,
+    save: impl Fn(NodeRef<html::Canvas>, &'static str) + Copy + 'static,
+) -> impl IntoView {
+    view! {
+        <div>
+            <div class="card-head">
+                <h4>{title}</h4>
+                <button type="button" class="ghost small" data-testid=format!("robust-png-{id}") on:click=move |_| save(canvas, file)>"PNG"</button>
+            </div>
+            <div class="canvas-wrap plot">
+                <canvas
+                    node_ref=canvas
+                    data-testid=format!("robust-cdf-{id}")
+                    role="img"
+                    aria-label=format!("Empirical CDF of {what} of each controller over the plants")
+                ></canvas>
+            </div>
+        </div>
+    }
+}
+
 /// The robustness study of the current scenario.
 #[component]
 pub fn RobustnessSection() -> impl IntoView {
@@ -179,13 +207,24 @@ pub fn RobustnessSection() -> impl IntoView {
         ss.samples
             .with(|v| (!v.is_empty()).then(|| spreads(&study, v)))
     });
+    // Redrawn once per frame however many runs arrive in it (the pool can deliver dozens).
+    let frame_pending = StoredValue::new(false);
     Effect::new(move |_| {
         st.view.layout_tick.track();
-        let pal = Palette::of(st.theme.current.get());
-        if let Some(sp) = spread.get() {
-            draw_cdf(ate_canvas, &sp, |s| &s.ate_sorted, &pal);
-            draw_cdf(cmax_canvas, &sp, |s| &s.contour_max_sorted, &pal);
+        st.theme.current.track();
+        spread.track();
+        if frame_pending.get_value() {
+            return;
         }
+        frame_pending.set_value(true);
+        request_animation_frame(move || {
+            frame_pending.set_value(false);
+            let pal = Palette::of(st.theme.current.get_untracked());
+            if let Some(sp) = spread.get_untracked() {
+                draw_cdf(ate_canvas, &sp, |s| &s.ate_sorted, &pal);
+                draw_cdf(cmax_canvas, &sp, |s| &s.contour_max_sorted, &pal);
+            }
+        });
     });
     let status_text = move || match ss.status.get() {
         StudyStatus::Idle => String::new(),
@@ -298,24 +337,8 @@ pub fn RobustnessSection() -> impl IntoView {
             <div hidden=move || spread.with(Option::is_none)>
                 <div class="legend">{legend}</div>
                 <div class="robust-plots">
-                    <div>
-                        <div class="card-head">
-                            <h4>"ATE (µm): fraction of plants at or below"</h4>
-                            <button type="button" class="ghost small" data-testid="robust-png-ate" on:click=move |_| save(ate_canvas, "robustness-ate")>"PNG"</button>
-                        </div>
-                        <div class="canvas-wrap plot">
-                            <canvas node_ref=ate_canvas data-testid="robust-cdf-ate" role="img" aria-label="Empirical CDF of the ATE of each controller over the plants"></canvas>
-                        </div>
-                    </div>
-                    <div>
-                        <div class="card-head">
-                            <h4>"Largest contour error (µm)"</h4>
-                            <button type="button" class="ghost small" data-testid="robust-png-contour" on:click=move |_| save(cmax_canvas, "robustness-contour-max")>"PNG"</button>
-                        </div>
-                        <div class="canvas-wrap plot">
-                            <canvas node_ref=cmax_canvas data-testid="robust-cdf-contour" role="img" aria-label="Empirical CDF of the largest contour error of each controller over the plants"></canvas>
-                        </div>
-                    </div>
+                    {cdf_block(ate_canvas, "ATE (µm): fraction of plants at or below", "ate", "the ATE", "robustness-ate", save)}
+                    {cdf_block(cmax_canvas, "Largest contour error (µm)", "contour", "the largest contour error", "robustness-contour-max", save)}
                 </div>
                 {move || spread.get().map(|sp| table_view(ss, sp))}
             </div>
