@@ -1,12 +1,15 @@
 //! The one generic control loop: reference → feedback → controller → command, for any
 //! [`Stage`]. The simulator, the stage driver and the tests all run this code.
 
+use std::sync::Arc;
+
 use crate::cmac::Basis;
 use crate::control::{
     AxisMeasurement, AxisReference, CmacSmc, ControlOutput, Controller, PidFf, Smc,
 };
 use crate::cross_coupling::{ContourState, CrossCoupling};
 use crate::hw::{Command, Feedback, Stage, AXES};
+use crate::ilc::FeedForward;
 use crate::scenario::{ControllerKind, Scenario, ScenarioError};
 use crate::sensor::VelocityEstimator;
 use crate::timelaw::{Reference, ReferencePlan};
@@ -101,6 +104,8 @@ pub struct ControlLoop {
     velocity: [f64; AXES],
     /// Cross-coupled contour control and each axis' nominal b = K_t/M, when it is on.
     coupling: Option<(CrossCoupling, [f64; AXES])>,
+    /// A learned feed-forward ([`crate::ilc`]), added to the command period by period.
+    feedforward: Option<Arc<FeedForward>>,
 }
 
 impl ControlLoop {
@@ -140,7 +145,14 @@ impl ControlLoop {
                 let b = |i: usize| scenario.plant.axis(i).gain();
                 (scenario.gains.ccc, [b(0), b(1)])
             }),
+            feedforward: None,
         })
+    }
+
+    /// Add `ff` to the command from the next cycle on, indexed by cycle number (the loop's
+    /// equivalent / feed-forward term carries it).
+    pub fn set_feedforward(&mut self, ff: FeedForward) {
+        self.feedforward = Some(Arc::new(ff));
     }
 
     /// The reference plan.
@@ -217,6 +229,15 @@ impl ControlLoop {
             for (o, d) in output.iter_mut().zip(du) {
                 o.feedback += d;
                 o.u += d;
+            }
+        }
+        // Off, nothing is added (not even a zero, which would turn a −0 into a +0).
+        if let Some(ff) = &self.feedforward {
+            let k = self.cycle as usize;
+            for (axis, o) in output.iter_mut().enumerate() {
+                let v = ff.at(axis, k);
+                o.equivalent += v;
+                o.u += v;
             }
         }
         self.velocity = velocity;

@@ -14,6 +14,7 @@ pub mod diagnostics;
 pub mod disturbance;
 pub mod health;
 pub mod hw;
+pub mod ilc;
 pub mod integrator;
 pub mod metrics;
 pub mod noise;

@@ -14,7 +14,9 @@
 //! * `duration` is at most [`MAX_STEPS`] control periods (so at most
 //!   `MAX_STEPS · CONTROL_PERIOD.max` = 20 000 s, the table's bound);
 //! * `plant.x.stiction` (and `y`) is at least the axis's Coulomb friction;
-//! * `time_law.*` and `gains.cmac.switching.phi` exist only in their variant.
+//! * `time_law.*`, `gains.cmac.switching.phi` and `ilc.law.*` exist only in their variant;
+//! * `ilc.cutoff` lies below the Nyquist frequency 1/(2·`control_period`), and `ilc.trials`
+//!   times the run's control periods is at most ten of the longest runs.
 //!
 //! ```
 //! use xytune_core::ranges;
@@ -375,10 +377,28 @@ pub const SCORING_SKIP: FieldRange = FieldRange::closed(
     0.0,
     MAX_STEPS * CONTROL_PERIOD.max.value / 2.0,
 );
+/// ILC trials per run (an integer).
+pub const ILC_TRIALS: FieldRange =
+    FieldRange::integer("ilc.trials", 1.0, crate::ilc::MAX_TRIALS as f64);
+/// P-type ILC learning gain, A/m.
+pub const ILC_GAIN: FieldRange = FieldRange::closed("ilc.law.gain", "A/m", 0.0, 1e7);
+/// Model-inverse ILC: the fraction of the inverse applied per trial.
+pub const ILC_FRACTION: FieldRange = FieldRange::closed("ilc.law.fraction", "", 0.0, 2.0);
+/// ILC time lead, control periods (an integer).
+pub const ILC_LEAD: FieldRange = FieldRange::integer("ilc.lead", 0.0, 1000.0);
+/// Cut-off of the ILC's zero-phase Q filter, Hz (also below the Nyquist frequency).
+pub const ILC_CUTOFF: FieldRange = FieldRange {
+    max: Bound::open(0.5 / CONTROL_PERIOD.min.value),
+    ..FieldRange::positive("ilc.cutoff", "Hz", 0.0)
+};
+/// Largest learned feed-forward per sample, A.
+pub const ILC_BOUND: FieldRange = FieldRange::positive("ilc.bound", "A", 100.0);
+/// ILC divergence guard: the fraction by which a trial may exceed the best ATE.
+pub const ILC_GUARD: FieldRange = FieldRange::closed("ilc.guard", "", 0.0, 100.0);
 /// Seed of every random source: any `u64`.
 pub const SEED: FieldRange = FieldRange::integer("seed", 0.0, u64::MAX as f64);
 
-/// Every numeric scenario field's range.
+/// Every numeric scenario field's range but the `ilc` section's ([`ILC`]).
 pub const ALL: [FieldRange; 78] = {
     let (px, py, gx, gy) = (PLANT_X.all(), PLANT_Y.all(), PID_X.all(), PID_Y.all());
     [
@@ -463,7 +483,19 @@ pub const ALL: [FieldRange; 78] = {
     ]
 };
 
+/// The ranges of the `ilc` section's numeric fields ([`crate::ilc`]), which the dashboard
+/// does not edit yet (so they are not in [`ALL`], the dashboard's table).
+pub const ILC: [FieldRange; 7] = [
+    ILC_TRIALS,
+    ILC_GAIN,
+    ILC_FRACTION,
+    ILC_LEAD,
+    ILC_CUTOFF,
+    ILC_BOUND,
+    ILC_GUARD,
+];
+
 /// The entry of the field at `path`, if it is a numeric scenario field.
 pub fn by_path(path: &str) -> Option<FieldRange> {
-    ALL.into_iter().find(|r| r.path == path)
+    ALL.into_iter().chain(ILC).find(|r| r.path == path)
 }

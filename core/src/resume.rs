@@ -95,9 +95,23 @@ impl Rerun {
     }
 
     /// Validate and run `scenario`, reusing what the previous run shares with it. The
-    /// trace is the one [`crate::sim::run`] gives for it. On an invalid scenario the
+    /// trace is the one [`crate::sim::run`] gives for it (with an `ilc` section, the last
+    /// trial's, as [`crate::ilc::trials::run`] gives it). On an invalid scenario the
     /// previous run stays kept.
     pub fn run(&mut self, scenario: &Scenario) -> Result<(&Trace, Resumed), ScenarioError> {
+        if scenario.ilc.is_some() {
+            // A series of ILC trials: each trial depends on the whole of the one before, so
+            // nothing is resumed; the trace is the last trial's ([`crate::ilc::trials`]).
+            let trials = crate::ilc::trials::run(scenario)?;
+            let periods = trials.last.len();
+            let kept = self.kept.insert(Kept {
+                rest: rest_of(scenario),
+                trace: trials.last,
+                references: Vec::new(),
+                checkpoints: Vec::new(),
+            });
+            return Ok((&kept.trace, Resumed { reused: 0, periods }));
+        }
         let fresh = Simulation::new(scenario)?;
         let steps = scenario.steps();
         let every = CHECKPOINT_EVERY.max(steps.div_ceil(MAX_CHECKPOINTS));

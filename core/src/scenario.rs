@@ -11,6 +11,7 @@ use crate::cmac::CmacLayout;
 use crate::control::{CmacSmcGains, PidGains, SmcGains, Switching};
 use crate::cross_coupling::CrossCoupling;
 use crate::disturbance::DisturbanceSpec;
+use crate::ilc::{IlcLaw, IlcSpec};
 use crate::integrator::Integrator;
 use crate::metrics::{Scoring, ScoringWindow};
 use crate::nurbs::{ContourPreset, NurbsSpec};
@@ -141,6 +142,11 @@ pub struct Scenario {
     /// is the whole run.
     #[serde(default, skip_serializing_if = "Scoring::is_whole_run")]
     pub scoring: Scoring,
+    /// Iterative learning control over repeated trials ([`crate::ilc`]). Absent (the
+    /// default, and every scenario written before it existed) means one trial with no
+    /// learned feed-forward: today's run, byte for byte. Not written when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ilc: Option<IlcSpec>,
     /// Run length, s.
     pub duration: f64,
     /// Seed of every random source.
@@ -289,6 +295,9 @@ impl Scenario {
             if let Err(e) = self.scoring_window() {
                 c.first = Some(e);
             }
+        }
+        if let Some(ilc) = &self.ilc {
+            check_ilc(&mut c, ilc, self.control_period, self.steps());
         }
         // Every u64 is a valid seed; checked for the table's completeness.
         c.range(&ranges::SEED, self.seed as f64);
@@ -511,6 +520,39 @@ fn check_cmac(c: &mut Check, g: &CmacSmcGains) {
     }
     c.range(&ranges::CMAC_WEIGHT_BOUND, g.weight_bound);
     c.range(&ranges::CMAC_LEAKAGE, g.leakage);
+}
+
+fn check_ilc(c: &mut Check, ilc: &IlcSpec, ts: f64, steps: usize) {
+    c.range(&ranges::ILC_TRIALS, f64::from(ilc.trials));
+    match ilc.law {
+        IlcLaw::P { gain } => c.range(&ranges::ILC_GAIN, gain),
+        IlcLaw::ModelInverse { fraction } => c.range(&ranges::ILC_FRACTION, fraction),
+    }
+    c.range(&ranges::ILC_LEAD, f64::from(ilc.lead));
+    if let Some(fc) = ilc.cutoff {
+        c.range(&ranges::ILC_CUTOFF, fc);
+        if fc.is_finite() && ts > 0.0 && fc >= 0.5 / ts {
+            c.fail(
+                "ilc.cutoff",
+                format!(
+                    "{fc} Hz must be below the Nyquist frequency {} Hz",
+                    0.5 / ts
+                ),
+            );
+        }
+    }
+    c.range(&ranges::ILC_BOUND, ilc.bound);
+    c.range(&ranges::ILC_GUARD, ilc.guard);
+    if f64::from(ilc.trials) * steps as f64 > 10.0 * MAX_STEPS {
+        c.fail(
+            "ilc.trials",
+            format!(
+                "{} trials of {steps} control periods are over {} periods in all",
+                ilc.trials,
+                10.0 * MAX_STEPS
+            ),
+        );
+    }
 }
 
 fn check_layout(c: &mut Check, l: &CmacLayout) {

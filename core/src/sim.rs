@@ -2,6 +2,7 @@
 
 use crate::control_loop::{ControlLoop, CycleRecord};
 use crate::hw::Stage as _;
+use crate::ilc::FeedForward;
 use crate::scenario::{Scenario, ScenarioError};
 use crate::sim_stage::SimStage;
 use crate::timelaw::ReferencePlan;
@@ -263,6 +264,12 @@ impl Simulation {
             control,
             steps: scenario.steps(),
         })
+    }
+
+    /// Add the learned feed-forward `ff` to every command ([`crate::ilc`]).
+    pub fn with_feedforward(mut self, ff: FeedForward) -> Self {
+        self.control.set_feedforward(ff);
+        self
     }
 
     /// One control period.

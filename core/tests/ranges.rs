@@ -47,6 +47,19 @@ fn base_for(path: &str) -> Scenario {
         s.control_period = 0.1;
         s.substep = 1e-3;
     }
+    if let Some(field) = path.strip_prefix("ilc.") {
+        let mut ilc = xytune_core::ilc::IlcSpec::default();
+        if field == "law.gain" {
+            ilc.law = xytune_core::ilc::IlcLaw::P { gain: 1.0 };
+        }
+        if field == "cutoff" {
+            // The shortest period, for the highest Nyquist frequency.
+            s.control_period = ranges::CONTROL_PERIOD.min.value;
+            s.substep = s.control_period;
+            s.duration = 1.0;
+        }
+        s.ilc = Some(ilc);
+    }
     for axis in [&mut s.plant.x, &mut s.plant.y] {
         // stiction ≥ coulomb: free each of the two from the other.
         if path.ends_with(".stiction") {
@@ -124,7 +137,7 @@ fn rejected(r: &FieldRange, v: Value) {
 
 #[test]
 fn every_entry_accepts_its_range_and_rejects_just_outside() {
-    for r in &ranges::ALL {
+    for r in ranges::ALL.iter().chain(&ranges::ILC) {
         let (lo, hi) = (r.min.value, r.max.value);
         let step = |v: f64, dir: f64| {
             if r.integer {
@@ -179,6 +192,7 @@ fn every_entry_accepts_its_range_and_rejects_just_outside() {
 fn infinite_upper_bounds() {
     let open_above: Vec<&str> = ranges::ALL
         .iter()
+        .chain(&ranges::ILC)
         .filter(|r| r.max.value.is_infinite())
         .map(|r| r.path)
         .collect();
@@ -192,12 +206,16 @@ fn infinite_upper_bounds() {
 
 #[test]
 fn the_table_has_every_numeric_field_once() {
-    let mut paths: Vec<&str> = ranges::ALL.iter().map(|r| r.path).collect();
+    let mut paths: Vec<&str> = ranges::ALL
+        .iter()
+        .chain(&ranges::ILC)
+        .map(|r| r.path)
+        .collect();
     paths.sort_unstable();
     let n = paths.len();
     paths.dedup();
     assert_eq!(paths.len(), n, "duplicate paths");
-    for r in &ranges::ALL {
+    for r in ranges::ALL.iter().chain(&ranges::ILC) {
         assert_eq!(ranges::by_path(r.path), Some(*r));
         assert!(r.min.value <= r.max.value, "{}", r.path);
     }
@@ -206,7 +224,11 @@ fn the_table_has_every_numeric_field_once() {
 
 #[test]
 fn non_finite_values_are_refused_by_name() {
-    for r in ranges::ALL.iter().filter(|r| !r.integer) {
+    for r in ranges::ALL
+        .iter()
+        .chain(&ranges::ILC)
+        .filter(|r| !r.integer)
+    {
         assert_eq!(
             r.check(f64::NAN).unwrap_err(),
             if r.max.value.is_infinite() {
