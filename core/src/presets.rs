@@ -4,6 +4,7 @@ use crate::cmac::{Association, CmacLayout};
 use crate::control::{CmacSmcGains, PidFf, PidGains, SmcGains, Switching, FF_FRICTION_VELOCITY};
 use crate::cross_coupling::CrossCoupling;
 use crate::disturbance::DisturbanceSpec;
+use crate::ilc::{IlcLaw, IlcSpec};
 use crate::integrator::Integrator;
 use crate::metrics::Scoring;
 use crate::nurbs::ContourPreset;
@@ -86,19 +87,21 @@ pub fn reproduction() -> Scenario {
         integrator: Integrator::Exact,
         loop_delay: 0,
         scoring: Scoring::default(),
+        ilc: None,
         duration: 10.0,
         seed: 1,
     }
 }
 
-/// Every preset name [`by_name`] knows, in the order `xytune preset` lists them: the four
+/// Every preset name [`by_name`] knows, in the order `xytune preset` lists them: the five
 /// scenario presets (each shipped as `assets/scenarios/<name>.json`), then the contour
 /// presets, [`ContourPreset::name`] in [`ContourPreset::ALL`] order (each the reproduction
 /// conditions on that contour, [`for_contour`]).
-pub const NAMES: [&str; 8] = [
+pub const NAMES: [&str; 9] = [
     "reproduction",
     "robustness",
     "robustness-ccc",
+    "robustness-ilc",
     "paper-switching",
     "circle",
     "bowknot",
@@ -112,6 +115,7 @@ pub fn by_name(name: &str) -> Option<Scenario> {
         "reproduction" => Some(reproduction()),
         "robustness" => Some(robustness()),
         "robustness-ccc" => Some(robustness_ccc()),
+        "robustness-ilc" => Some(robustness_ilc()),
         "paper-switching" => Some(paper_switching()),
         _ => ContourPreset::from_name(name).map(for_contour),
     }
@@ -152,6 +156,19 @@ pub fn robustness_ccc() -> Scenario {
     let mut s = robustness();
     s.name = "robustness, cross-coupled — circle — dfcmacsmc".into();
     s.gains.ccc = CrossCoupling { kp: 1e4, kd: 200.0 };
+    s
+}
+
+/// The robustness preset learning over ten trials ([`crate::ilc`]): the loop's inverse
+/// learned at 0.3 per trial (DFCMACSMC's own adaptation competes with a larger fraction),
+/// a one-period lead, Q at 50 Hz, a 1 A bound and a 20 % guard.
+pub fn robustness_ilc() -> Scenario {
+    let mut s = robustness();
+    s.name = "robustness, ILC — circle — dfcmacsmc".into();
+    s.ilc = Some(IlcSpec {
+        law: IlcLaw::ModelInverse { fraction: 0.3 },
+        ..IlcSpec::default()
+    });
     s
 }
 
