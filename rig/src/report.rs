@@ -17,6 +17,10 @@ use xytune_rig::paper;
 use xytune_rig::realtime::JitterStats;
 use xytune_rig::stage_run::RunReport;
 
+mod trials;
+
+pub use trials::print_trials;
+
 /// Print `value` as pretty JSON on a line of its own.
 pub fn print_json<T: Serialize + ?Sized>(value: &T) -> Result<()> {
     println!("{}", serde_json::to_string_pretty(value)?);
@@ -53,6 +57,13 @@ pub struct MetricsReport {
     /// Whether the controller held together (`xytune sim` and `reproduce`).
     #[serde(skip_serializing_if = "Option::is_none")]
     health: Option<HealthReport>,
+    /// Each ILC trial's indices, when the scenario learns over trials (the keys above are
+    /// the last trial's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    trials: Option<Vec<trials::TrialReport>>,
+    /// The ILC series' outcome, beside `trials`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ilc: Option<trials::SeriesReport>,
 }
 
 /// A run's [`Health`] in the report's units.
@@ -102,6 +113,8 @@ impl MetricsReport {
             samples: m.samples,
             diagnostics: None,
             health: None,
+            trials: None,
+            ilc: None,
         }
     }
 

@@ -1,0 +1,79 @@
+//! The report of a series of ILC trials ([`xytune_core::ilc`]).
+
+use serde::Serialize;
+use xytune_core::ilc::trials::{Step, Trials};
+use xytune_core::study::Indices;
+
+use super::MetricsReport;
+
+/// One trial of a series, in the report's units.
+#[derive(Debug, Serialize)]
+pub struct TrialReport {
+    /// Trial number, from 0 (the run with no learned feed-forward).
+    trial: usize,
+    /// The trial's indices in µm, A and A/s.
+    #[serde(flatten)]
+    indices: Indices,
+    /// What the learner did after the trial: `learned`, `guarded` or `held`.
+    after: Step,
+}
+
+/// The series as a whole.
+#[derive(Debug, Serialize)]
+pub struct SeriesReport {
+    /// Trial with the lowest ATE, from 0.
+    best_trial: usize,
+    /// The trial at which the divergence guard stopped learning, if it did.
+    guarded_at: Option<usize>,
+    /// Largest |u_ff| of the feed-forward a next trial would run with, A.
+    feedforward_peak_a: f64,
+}
+
+impl MetricsReport {
+    /// The report with each trial's indices (`trials`) and the series' outcome (`ilc`).
+    pub fn with_trials(self, t: &Trials) -> Self {
+        MetricsReport {
+            trials: Some(
+                t.metrics
+                    .iter()
+                    .zip(&t.steps)
+                    .enumerate()
+                    .map(|(trial, (m, after))| TrialReport {
+                        trial,
+                        indices: Indices::of(m),
+                        after: *after,
+                    })
+                    .collect(),
+            ),
+            ilc: Some(SeriesReport {
+                best_trial: t.best,
+                guarded_at: t.guarded_at,
+                feedforward_peak_a: t.feedforward.peak(),
+            }),
+            ..self
+        }
+    }
+}
+
+/// Print a series' trials as `xytune sim` does: one line per trial.
+pub fn print_trials(t: &Trials) {
+    println!("trial   ATE µm   max µm   contour max µm   then");
+    for (i, (m, after)) in t.metrics.iter().zip(&t.steps).enumerate() {
+        let after = match after {
+            Step::Learned => "learned",
+            Step::Guarded => "guard: learning stopped, best kept",
+            Step::Held => "held",
+        };
+        let best = if i == t.best { " (best)" } else { "" };
+        println!(
+            "{i:5} {:8.3} {:8.3} {:16.3}   {after}{best}",
+            m.ate * 1e6,
+            m.max * 1e6,
+            m.contour_max * 1e6
+        );
+    }
+    println!(
+        "last trial below; learned feed-forward peaks at {:.4} A",
+        t.feedforward.peak()
+    );
+}

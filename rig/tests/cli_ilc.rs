@@ -1,0 +1,91 @@
+//! `xytune sim` on a scenario that learns over ILC trials: the report's keys are the last
+//! trial's, `trials` holds each trial's indices, the CSV is the last trial's trace.
+#![allow(clippy::expect_used, clippy::unwrap_used)]
+
+mod cli;
+
+use cli::{tmp, xytune};
+use serde_json::Value;
+
+/// The `robustness-ilc` preset shortened to `duration` seconds with `trials` trials.
+fn scenario(duration: f64, trials: u32) -> String {
+    let (code, out, err) = xytune(&["preset", "robustness-ilc"]);
+    assert_eq!(code, 0, "{err}");
+    let mut v: Value = serde_json::from_str(&out).unwrap();
+    v["duration"] = duration.into();
+    v["time_law"]["period"] = duration.into();
+    v["ilc"]["trials"] = trials.into();
+    let path = tmp(&format!("ilc-{trials}.json"));
+    std::fs::write(&path, v.to_string()).unwrap();
+    path.to_string_lossy().into_owned()
+}
+
+#[test]
+fn sim_reports_every_trial_and_the_last_ones_indices() {
+    let f = scenario(2.0, 4);
+    let (code, out, err) = xytune(&["sim", "--scenario", &f, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let r: Value = serde_json::from_str(&out).unwrap();
+    let trials = r["trials"].as_array().unwrap();
+    assert_eq!(trials.len(), 4);
+    for (i, t) in trials.iter().enumerate() {
+        assert_eq!(t["trial"], i);
+        assert!(t["ate_um"].as_f64().unwrap() > 0.0);
+        assert!(["learned", "guarded", "held"].contains(&t["after"].as_str().unwrap()));
+    }
+    // Today's keys are the last trial's.
+    assert_eq!(r["ate_um"], trials[3]["ate_um"]);
+    assert_eq!(r["contour_max_um"], trials[3]["contour_max_um"]);
+    assert_ne!(trials[0]["ate_um"], trials[3]["ate_um"]);
+    let best = r["ilc"]["best_trial"].as_u64().unwrap() as usize;
+    let ates: Vec<f64> = trials
+        .iter()
+        .map(|t| t["ate_um"].as_f64().unwrap())
+        .collect();
+    assert!(ates.iter().all(|a| *a >= ates[best]), "{ates:?}");
+    // The text report lists the trials too.
+    let (code, text, _) = xytune(&["sim", "--scenario", &f]);
+    assert_eq!(code, 0);
+    let rows = text
+        .lines()
+        .filter(|l| {
+            l.split_whitespace()
+                .next()
+                .is_some_and(|w| w.parse::<u32>().is_ok())
+        })
+        .count();
+    assert_eq!(rows, 4, "{text}");
+}
+
+#[test]
+fn the_csv_is_the_last_trials_trace_and_one_trial_is_todays_run() {
+    let one = scenario(2.0, 1);
+    let mut plain: Value = serde_json::from_str(&std::fs::read_to_string(&one).unwrap()).unwrap();
+    plain.as_object_mut().unwrap().remove("ilc");
+    let plain_path = tmp("ilc-off.json");
+    std::fs::write(&plain_path, plain.to_string()).unwrap();
+    let csv = |f: &str| {
+        let (code, out, err) = xytune(&["sim", "--scenario", f, "--csv", "-"]);
+        assert_eq!(code, 0, "{err}");
+        out
+    };
+    // One trial learns nothing it runs: it is the run without the section.
+    assert_eq!(csv(&one), csv(plain_path.to_str().unwrap()));
+    let three = scenario(2.0, 3);
+    assert_ne!(csv(&three), csv(&one));
+}
+
+#[test]
+fn a_bad_ilc_section_exits_2_naming_the_field() {
+    let f = scenario(2.0, 3);
+    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
+    v["ilc"]["cutoff"] = 900.0.into();
+    let bad = tmp("ilc-bad.json");
+    std::fs::write(&bad, v.to_string()).unwrap();
+    let (code, _, err) = xytune(&["sim", "--scenario", bad.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("ilc.cutoff") && err.contains("Nyquist"),
+        "{err}"
+    );
+}
