@@ -98,6 +98,17 @@ pub enum Command {
     /// when done, 3 on a safety stop (its reason and cycle are printed), 2 on invalid
     /// input. Ctrl-C performs a category 1 stop (a second Ctrl-C: category 0).
     Run(RunArgs),
+    /// Print the safety limits a run of a scenario uses, as pretty JSON in the form
+    /// `xytune run --limits` reads (derived from the scenario; with --limits, that file
+    /// merged over them). Exit status 2 on invalid input.
+    Limits {
+        /// A scenario JSON file or a share token.
+        #[arg(long)]
+        scenario: String,
+        /// A limits file to merge over the derived limits, as `xytune run --limits`.
+        #[arg(long)]
+        limits: Option<PathBuf>,
+    },
     /// Tune free scenario fields with CMA-ES: each candidate runs on the training contours
     /// (× the plant set) and is scored by the objective; the result is shown on the training
     /// and the held-out validation contours. A progress bar with ETA and the best objective
@@ -148,7 +159,9 @@ pub struct RunArgs {
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Safety limits as JSON (default: derived from the scenario).
+    /// Safety limits as JSON: any of the keys `xytune limits` prints, merged over the limits
+    /// derived from the scenario (an unknown key, a bad value or a current limit above the
+    /// scenario's `plant.current_limit` exits with status 2).
     #[arg(long)]
     pub limits: Option<PathBuf>,
     /// Ask for SCHED_FIFO and locked memory (ignored with a warning where not permitted).

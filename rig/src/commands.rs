@@ -2,6 +2,7 @@
 
 pub mod emulate;
 pub mod fair;
+pub mod limits;
 pub mod preset;
 pub mod reproduce;
 pub mod run;
@@ -61,6 +62,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         Command::Token { scenario } => token::token(&scenario),
         Command::Emulate(args) => emulate::emulate(&args),
         Command::Run(args) => run::run(&args),
+        Command::Limits { scenario, limits } => limits::limits(&scenario, limits.as_deref()),
         Command::Tune(args) => tune::tune(&args),
         Command::Study(c) => study::study(c),
     }

@@ -2,15 +2,11 @@
 //! safety supervisor.
 
 use std::io::Write as _;
-use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::{Context as _, Result};
-use xytune_core::control_loop::ControlLoop;
 use xytune_core::metrics::ScoringWindow;
-use xytune_core::safety::SafetyLimits;
-use xytune_core::scenario::Scenario;
 use xytune_core::supervised::{SetupError, SupervisedLoop};
 use xytune_rig::clock::{MockClock, MonotonicClock};
 use xytune_rig::link::{HostLink, LinkConfig, LinkStats};
@@ -53,32 +49,11 @@ fn setup_error(e: SetupError) -> anyhow::Error {
     }
 }
 
-fn limits_for(s: &Scenario, path: Option<&PathBuf>) -> Result<SafetyLimits> {
-    match path {
-        Some(p) => {
-            let text = crate::input::read_capped(p, 64 * 1024)?;
-            let l: SafetyLimits = serde_json::from_str(&text).map_err(|e| {
-                InvalidInput(format!(
-                    "invalid limits in {}: {}",
-                    p.display(),
-                    xytune_core::scenario::with_suggestion(e.to_string())
-                ))
-            })?;
-            l.validate().map_err(|e| InvalidInput(e.to_string()))?;
-            Ok(l)
-        }
-        None => {
-            let control = ControlLoop::new(s)?;
-            Ok(SafetyLimits::for_scenario(s, control.plan()))
-        }
-    }
-}
-
 /// `xytune run`: exit status 0 when done, 3 on a safety stop.
 pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let s = load_scenario(&args.scenario)?;
     let stage = parse_stage(&args.stage)?;
-    let limits = limits_for(&s, args.limits.as_ref())?;
+    let limits = super::limits::for_run(&s, args.limits.as_deref())?;
     let mut lp = SupervisedLoop::new(&s, limits).map_err(setup_error)?;
     if args.lockstep && !matches!(stage, StageArg::Sim) {
         return Err(InvalidInput("--lockstep needs --stage sim".into()).into());
