@@ -8,7 +8,7 @@ use xytune_core::health::Health;
 use xytune_core::hw::StageStats;
 use xytune_core::metrics::{Metrics, ScoringWindow};
 use xytune_core::nurbs::ContourPreset;
-use xytune_core::safety::StopEvent;
+use xytune_core::safety::{SafetyLimits, StopEvent};
 use xytune_core::scenario::{Scenario, ScenarioError};
 use xytune_core::sim::Trace;
 use xytune_core::study::Indices;
@@ -331,6 +331,32 @@ pub struct RunSummary<'a> {
     stage_stats: StageCounters,
     link: Option<LinkStats>,
     log: Option<String>,
+    /// What made the run: the limits used, the command line, the version.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    provenance: Option<Provenance>,
+}
+
+/// What made a run, for its summary: `version` (of the `xytune` binary; it embeds no git
+/// commit), `command_line` (the arguments, the program's name first) and `limits` (the
+/// safety limits the supervisor enforced: the derived ones with any `--limits` file merged).
+#[derive(Debug, Clone, Serialize)]
+pub struct Provenance {
+    version: &'static str,
+    command_line: Vec<String>,
+    limits: SafetyLimits,
+}
+
+impl Provenance {
+    /// This process's version and command line, and `limits`.
+    pub fn of_this_process(limits: SafetyLimits) -> Self {
+        Provenance {
+            version: env!("CARGO_PKG_VERSION"),
+            command_line: std::env::args_os()
+                .map(|a| a.to_string_lossy().into_owned())
+                .collect(),
+            limits,
+        }
+    }
 }
 
 #[derive(Debug, Serialize)]
@@ -372,6 +398,15 @@ impl<'a> RunSummary<'a> {
             stage_stats: report.stage.into(),
             link,
             log,
+            provenance: None,
+        }
+    }
+
+    /// The summary with what made the run.
+    pub fn with_provenance(self, p: &Provenance) -> Self {
+        RunSummary {
+            provenance: Some(p.clone()),
+            ..self
         }
     }
 }

@@ -17,7 +17,7 @@ use xytune_rig::{runlog, simulated_stage};
 use crate::cli::RunArgs;
 use crate::host;
 use crate::input::{load_scenario, InvalidInput};
-use crate::report::{self, RunSummary};
+use crate::report::{self, Provenance, RunSummary};
 
 /// A safety stop exits with this status.
 pub const EXIT_SAFETY_STOP: u8 = 3;
@@ -103,9 +103,11 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         }
     };
     let m = report::metrics(&s, &report.trace, ScoringWindow::default())?;
+    let provenance = Provenance::of_this_process(limits);
     let log_dir = match &args.log {
         Some(root) => {
-            let summary = RunSummary::new(&args.stage, &s, &m, &report, link, None);
+            let summary = RunSummary::new(&args.stage, &s, &m, &report, link, None)
+                .with_provenance(&provenance);
             let json = serde_json::to_string_pretty(&summary)?;
             let dir =
                 runlog::write_run_log(root, &s.to_token(), &report.trace, &report.events, &json)
@@ -116,7 +118,8 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         }
         None => None,
     };
-    let summary = RunSummary::new(&args.stage, &s, &m, &report, link, log_dir);
+    let summary =
+        RunSummary::new(&args.stage, &s, &m, &report, link, log_dir).with_provenance(&provenance);
     if args.json {
         report::print_json(&summary)?;
     } else {
