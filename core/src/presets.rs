@@ -192,9 +192,10 @@ mod tests {
         assert_eq!(by_name("reproduction"), Some(reproduction()));
         assert_eq!(by_name("robustness"), Some(robustness()));
         assert_eq!(by_name("robustness-ccc"), Some(robustness_ccc()));
+        assert_eq!(by_name("robustness-ilc"), Some(robustness_ilc()));
         assert_eq!(by_name("paper-switching"), Some(paper_switching()));
         let contours: Vec<&str> = ContourPreset::ALL.iter().map(|p| p.name()).collect();
-        assert_eq!(&NAMES[4..], &contours[..]);
+        assert_eq!(&NAMES[5..], &contours[..]);
         for p in ContourPreset::ALL {
             assert_eq!(by_name(p.name()), Some(for_contour(p)));
         }

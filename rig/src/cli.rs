@@ -75,7 +75,7 @@ pub enum Command {
         #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
         skip: Option<f64>,
     },
-    /// Print a preset scenario as JSON: reproduction, robustness, robustness-ccc, paper-switching, circle, bowknot, heart or star.
+    /// Print a preset scenario as JSON: reproduction, robustness, robustness-ccc, robustness-ilc, paper-switching, circle, bowknot, heart or star.
     Preset {
         /// Preset name.
         #[arg(required_unless_present = "list")]
