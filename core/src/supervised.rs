@@ -76,6 +76,12 @@ impl SupervisedLoop {
         Self::new(scenario, limits)
     }
 
+    /// Add the learned feed-forward `ff` to the controller's command from the next cycle on
+    /// ([`crate::ilc`]); the supervisor checks the sum like any command.
+    pub fn set_feedforward(&mut self, ff: crate::ilc::FeedForward) {
+        self.control.set_feedforward(ff);
+    }
+
     /// The control loop.
     pub fn control(&self) -> &ControlLoop {
         &self.control

@@ -156,19 +156,22 @@ fn a_saved_feedforward_must_fit_the_scenario() {
     let mut l = trials::Learner::new(&s).unwrap();
     let n = s.steps();
     assert!(l
-        .resume_from(FeedForward::zeros(n - 1))
+        .resume_from(FeedForward::zeros(n - 1), 0)
         .unwrap_err()
         .contains("axis x"));
     let mut ff = FeedForward::zeros(n);
     ff.u[1][3] = f64::NAN;
-    assert!(l.resume_from(ff).unwrap_err().contains("non-finite"));
+    assert!(l.resume_from(ff, 0).unwrap_err().contains("non-finite"));
     let mut ff = FeedForward::zeros(n);
     ff.u[0][3] = 1.5;
-    assert!(l.resume_from(ff).unwrap_err().contains("bound"));
+    assert!(l.resume_from(ff, 0).unwrap_err().contains("bound"));
     let mut ff = FeedForward::zeros(n);
     ff.u[0][3] = 0.5;
-    l.resume_from(ff.clone()).unwrap();
+    l.resume_from(ff.clone(), 7).unwrap();
     assert_eq!(l.feedforward(), &ff);
+    // The seeds continue from the trials learned before.
+    let fresh = trials::Learner::new(&s).unwrap();
+    assert_eq!(l.scenario_of(0).seed, fresh.scenario_of(7).seed);
 }
 
 #[test]

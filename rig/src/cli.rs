@@ -174,6 +174,17 @@ pub struct RunArgs {
     /// (category 0), 1 to 1000.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub max_overruns: u32,
+    /// Run N trials back to back, learning a feed-forward from each (the scenario's `ilc`
+    /// section gives the law; docs/ilc.md), 1 to 50. More than one needs `--stage sim`.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=50))]
+    pub trials: Option<u32>,
+    /// Start from a feed-forward saved by an earlier series (`--ilc-out`).
+    #[arg(long)]
+    pub ilc_from: Option<PathBuf>,
+    /// With `--trials`: save the learned feed-forward to FILE after each completed trial
+    /// (atomically; a trial ended by a safety stop leaves the last one saved).
+    #[arg(long)]
+    pub ilc_out: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

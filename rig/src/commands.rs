@@ -9,6 +9,7 @@ pub mod run;
 pub mod sim;
 pub mod study;
 pub mod token;
+pub mod trials;
 pub mod tune;
 
 use std::process::ExitCode;

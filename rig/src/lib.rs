@@ -18,6 +18,7 @@ pub mod paper;
 pub mod realtime;
 pub mod runlog;
 pub mod stage_run;
+pub mod stage_trials;
 pub mod tuning;
 pub mod udp;
 pub mod wire;

@@ -89,3 +89,129 @@ fn a_bad_ilc_section_exits_2_naming_the_field() {
         "{err}"
     );
 }
+
+fn run(args: &[&str]) -> (i32, String, String) {
+    let mut all = vec!["run", "--stage", "sim", "--lockstep"];
+    all.extend_from_slice(args);
+    xytune(&all)
+}
+
+#[test]
+fn run_trials_saves_the_feedforward_after_each_and_a_resumed_series_continues() {
+    let f = scenario(2.0, 10);
+    let ff = tmp("ff.json");
+    let logs = tmp("trial-logs");
+    let _ = std::fs::remove_dir_all(&logs);
+    let (code, out, err) = run(&[
+        "--scenario",
+        &f,
+        "--trials",
+        "3",
+        "--ilc-out",
+        ff.to_str().unwrap(),
+        "--log",
+        logs.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let r: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(r["trials"].as_array().unwrap().len(), 3);
+    assert_eq!(r["trials_learned"], 3);
+    assert_eq!(
+        std::fs::read_dir(&logs).unwrap().count(),
+        3,
+        "one log per trial"
+    );
+    let saved: Value = serde_json::from_str(&std::fs::read_to_string(&ff).unwrap()).unwrap();
+    assert_eq!(saved["format"], "xytune-ilc-feedforward");
+    assert_eq!(saved["trials_learned"], 3);
+    assert_eq!(saved["u"][0].as_array().unwrap().len(), 2000);
+    // The same series in one go: trials 3 and 4 are the resumed series' 0 and 1.
+    let (_, whole, _) = run(&["--scenario", &f, "--trials", "5", "--json"]);
+    let whole: Value = serde_json::from_str(&whole).unwrap();
+    let ff2 = tmp("ff2.json");
+    let (code, out, err) = run(&[
+        "--scenario",
+        &f,
+        "--trials",
+        "2",
+        "--ilc-from",
+        ff.to_str().unwrap(),
+        "--ilc-out",
+        ff2.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let resumed: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(resumed["trials_learned"], 5);
+    for i in 0..2 {
+        assert_eq!(resumed["trials"][i]["seed"], whole["trials"][i + 3]["seed"]);
+        assert_eq!(
+            resumed["trials"][i]["ate_um"],
+            whole["trials"][i + 3]["ate_um"]
+        );
+    }
+    // And the simulator's trials are the stage's.
+    let (_, sim, _) = xytune(&["sim", "--scenario", &f, "--json"]);
+    let sim: Value = serde_json::from_str(&sim).unwrap();
+    for i in 0..5 {
+        assert_eq!(
+            sim["trials"][i]["ate_um"], whole["trials"][i]["ate_um"],
+            "trial {i}"
+        );
+    }
+    // A single run (no --trials) takes the saved feed-forward too.
+    let (code, _, err) = run(&["--scenario", &f, "--ilc-from", ff2.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+}
+
+#[test]
+fn run_trials_refuses_what_it_cannot_do_and_a_safety_stop_ends_the_series() {
+    let f = scenario(2.0, 3);
+    let (_, plain, _) = xytune(&["preset", "circle"]);
+    let plain_path = tmp("plain.json");
+    std::fs::write(&plain_path, plain).unwrap();
+    let (code, _, err) = run(&["--scenario", plain_path.to_str().unwrap(), "--trials", "2"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("`ilc` section"), "{err}");
+    let (code, _, err) = xytune(&[
+        "run",
+        "--stage",
+        "udp://127.0.0.1:9",
+        "--scenario",
+        &f,
+        "--trials",
+        "2",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--stage sim"), "{err}");
+    let (code, _, err) = run(&["--scenario", &f, "--ilc-out", "/tmp/x.json"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--trials"), "{err}");
+    let (code, _, err) = run(&["--scenario", &f, "--trials", "2", "--ilc-from", &f]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("--ilc-from") && err.contains("not a saved feed-forward"),
+        "{err}"
+    );
+    let (code, _, err) = run(&["--scenario", &f, "--trials", "51"]);
+    assert_eq!(code, 2, "{err}");
+    // A velocity limit the contour exceeds trips the first trial: exit 3, nothing saved.
+    let limits = tmp("slow.json");
+    std::fs::write(&limits, r#"{"velocity_limit": 0.001}"#).unwrap();
+    let ff = tmp("never.json");
+    let _ = std::fs::remove_file(&ff);
+    let (code, out, err) = run(&[
+        "--scenario",
+        &f,
+        "--trials",
+        "3",
+        "--limits",
+        limits.to_str().unwrap(),
+        "--ilc-out",
+        ff.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 3, "{out}{err}");
+    assert!(err.contains("trial 0"), "{err}");
+    assert!(!ff.exists());
+}

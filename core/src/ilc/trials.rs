@@ -37,6 +37,8 @@ pub struct Learner {
     learning: bool,
     guarded_at: Option<usize>,
     history: Vec<Metrics>,
+    /// Trials learned before this series (a resumed feed-forward's): seeds continue from it.
+    offset: u32,
 }
 
 impl Learner {
@@ -63,6 +65,7 @@ impl Learner {
             learning: true,
             guarded_at: None,
             history: Vec::new(),
+            offset: 0,
         })
     }
 
@@ -82,10 +85,11 @@ impl Learner {
     }
 
     /// The scenario of trial `trial`: the series' own with the trial's seed
-    /// ([`trial_seed`]), so random forces and encoder noise are drawn afresh.
+    /// ([`trial_seed`] of the trial's number counted over every series resumed into this
+    /// one), so random forces and encoder noise are drawn afresh.
     pub fn scenario_of(&self, trial: u32) -> Scenario {
         Scenario {
-            seed: trial_seed(self.base.seed, trial),
+            seed: trial_seed(self.base.seed, self.offset.saturating_add(trial)),
             ..self.base.clone()
         }
     }
@@ -95,9 +99,10 @@ impl Learner {
         &self.ff
     }
 
-    /// Start with `ff` instead of none (a feed-forward saved by an earlier series); it must
-    /// have one value per control period of the scenario.
-    pub fn resume_from(&mut self, ff: FeedForward) -> Result<(), String> {
+    /// Start with `ff` instead of none: a feed-forward saved by an earlier series after
+    /// `learned` trials, whose numbering (and so whose seeds) this series continues. It must
+    /// have one finite value within the bound per control period of the scenario.
+    pub fn resume_from(&mut self, ff: FeedForward, learned: u32) -> Result<(), String> {
         let n = self.base.steps();
         if let Some((axis, u)) = ff.u.iter().enumerate().find(|(_, u)| u.len() != n) {
             return Err(format!(
@@ -117,6 +122,7 @@ impl Learner {
             ));
         }
         self.ff = ff;
+        self.offset = learned;
         Ok(())
     }
 

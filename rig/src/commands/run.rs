@@ -6,7 +6,9 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::{Context as _, Result};
+use xytune_core::ilc::trials::Learner;
 use xytune_core::metrics::ScoringWindow;
+use xytune_core::scenario::Scenario;
 use xytune_core::supervised::{SetupError, SupervisedLoop};
 use xytune_rig::clock::{MockClock, MonotonicClock};
 use xytune_rig::link::{HostLink, LinkConfig, LinkStats};
@@ -22,12 +24,12 @@ use crate::report::{self, Provenance, RunSummary};
 /// A safety stop exits with this status.
 pub const EXIT_SAFETY_STOP: u8 = 3;
 
-enum StageArg {
+pub(crate) enum StageArg {
     Sim,
     Udp(String),
 }
 
-fn parse_stage(arg: &str) -> Result<StageArg> {
+pub(crate) fn parse_stage(arg: &str) -> Result<StageArg> {
     if arg == "sim" {
         return Ok(StageArg::Sim);
     }
@@ -42,19 +44,53 @@ fn parse_stage(arg: &str) -> Result<StageArg> {
     .into())
 }
 
-fn setup_error(e: SetupError) -> anyhow::Error {
+pub(crate) fn setup_error(e: SetupError) -> anyhow::Error {
     match e {
         SetupError::Scenario(e) => e.into(),
         SetupError::Limits(e) => InvalidInput(e.to_string()).into(),
     }
 }
 
+/// The drive at `addr` over UDP, reset (the operator's explicit reset: latched faults
+/// cleared with both axes disabled), ready to enable.
+pub(crate) fn connect_udp(
+    addr: &str,
+    s: &Scenario,
+    clock: MonotonicClock,
+) -> Result<HostLink<UdpTransport<MonotonicClock>, MonotonicClock>> {
+    let period = Duration::from_secs_f64(s.control_period);
+    let target =
+        udp::resolve(addr).map_err(|e| InvalidInput(format!("--stage udp://{addr}: {e}")))?;
+    let transport = UdpTransport::connect(target, clock)
+        .with_context(|| format!("cannot open a UDP socket to {target}"))?;
+    let mut link = HostLink::connect(
+        transport,
+        clock,
+        LinkConfig::new(period, s.plant.current_limit),
+    )
+    .with_context(|| format!("no drive at udp://{target}"))?;
+    xytune_core::hw::Stage::reset(&mut link)
+        .with_context(|| format!("the drive at {target} refused the reset"))?;
+    Ok(link)
+}
+
 /// `xytune run`: exit status 0 when done, 3 on a safety stop.
 pub fn run(args: &RunArgs) -> Result<ExitCode> {
+    if let Some(trials) = args.trials {
+        return super::trials::run_trials(args, trials);
+    }
+    if args.ilc_out.is_some() {
+        return Err(InvalidInput("--ilc-out needs --trials".into()).into());
+    }
     let s = load_scenario(&args.scenario)?;
     let stage = parse_stage(&args.stage)?;
     let limits = super::limits::for_run(&s, args.limits.as_deref())?;
     let mut lp = SupervisedLoop::new(&s, limits).map_err(setup_error)?;
+    if let Some(path) = &args.ilc_from {
+        let mut learner = Learner::new(&with_ilc(&s)).map_err(anyhow::Error::from)?;
+        super::trials::resume(&mut learner, &s, path)?;
+        lp.set_feedforward(learner.feedforward().clone());
+    }
     if args.lockstep && !matches!(stage, StageArg::Sim) {
         return Err(InvalidInput("--lockstep needs --stage sim".into()).into());
     }
@@ -83,20 +119,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         }
         StageArg::Udp(addr) => {
             let clock = MonotonicClock::new(spin);
-            let target = udp::resolve(addr)
-                .map_err(|e| InvalidInput(format!("--stage udp://{addr}: {e}")))?;
-            let transport = UdpTransport::connect(target, clock)
-                .with_context(|| format!("cannot open a UDP socket to {target}"))?;
-            let mut link = HostLink::connect(
-                transport,
-                clock,
-                LinkConfig::new(period, s.plant.current_limit),
-            )
-            .with_context(|| format!("no drive at udp://{target}"))?;
-            // Starting a run is the operator's explicit reset: clear latched drive faults
-            // with both axes disabled, then enable.
-            xytune_core::hw::Stage::reset(&mut link)
-                .with_context(|| format!("the drive at {target} refused the reset"))?;
+            let mut link = connect_udp(addr, &s, clock)?;
             enable(&mut lp)?;
             let r = stage_run::run(&mut lp, &mut link, clock, &opts);
             (r, Some(link.link_stats()))
@@ -133,4 +156,16 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         }
         None => Ok(ExitCode::SUCCESS),
     }
+}
+
+/// `s` with an `ilc` section, so that a feed-forward saved by a series can be checked
+/// against it: its own, or one bounded by the plant's current limit when it has none.
+pub(crate) fn with_ilc(s: &Scenario) -> Scenario {
+    let mut s = s.clone();
+    let bound = s.plant.current_limit;
+    s.ilc.get_or_insert_with(|| xytune_core::ilc::IlcSpec {
+        bound,
+        ..Default::default()
+    });
+    s
 }
