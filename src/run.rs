@@ -46,6 +46,8 @@ pub struct Scored {
     pub diagnostics: Option<Arc<Diagnostics>>,
     /// Whether the controller held together, when the worker could compute it.
     pub health: Option<Arc<Health>>,
+    /// Each ILC trial's indices (empty without ILC); `metrics` are the last one's.
+    pub trials: Arc<Vec<Metrics>>,
 }
 
 impl Run {
@@ -78,6 +80,13 @@ impl Run {
         self.pid
             .get_or_init(|| PidTerms::of(&self.scenario, &self.trace).ok().flatten())
             .as_ref()
+    }
+
+    /// Each ILC trial's indices, once scored (tracked; empty without ILC).
+    pub fn trials(&self) -> Arc<Vec<Metrics>> {
+        self.scores
+            .with(|s| s.as_ref().map(|s| s.trials.clone()))
+            .unwrap_or_default()
     }
 
     /// The run's controller diagnostics, once scored (tracked).
@@ -137,6 +146,7 @@ pub fn record_scores(
         metrics: scores.metrics,
         diagnostics: scores.diagnostics.map(Arc::new),
         health: scores.health.map(|h| Arc::new(*h)),
+        trials: Arc::new(scores.trials),
     }));
     Ok(())
 }
@@ -168,6 +178,12 @@ fn run_scored(s: Scenario, done: impl FnOnce(Result<Run, String>) + 'static) {
             }
         },
     );
+}
+
+/// Run `s` in the worker and hand the scored run to `done` (a run beside the current one, such
+/// as ILC's trial 0 to pin as the baseline).
+pub fn run_and_score(s: Scenario, done: impl FnOnce(Result<Run, String>) + 'static) {
+    run_scored(s, done);
 }
 
 /// A trace imported from a run-log CSV, shown over the plots.

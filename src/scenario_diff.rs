@@ -42,7 +42,30 @@ pub fn differences(base: &Scenario, now: &Scenario) -> Vec<String> {
             now.integrator.label()
         ));
     }
+    match (&base.ilc, &now.ilc) {
+        (None, Some(_)) => out.push("Iterative learning: off → on".into()),
+        (Some(_), None) => out.push("Iterative learning: on → off".into()),
+        (Some(a), Some(b)) => {
+            if std::mem::discriminant(&a.law) != std::mem::discriminant(&b.law) {
+                out.push("Learning law: changed kind".into());
+            }
+            if a.cutoff.is_some() != b.cutoff.is_some() {
+                out.push(format!(
+                    "Zero-phase Q filter: {} → {}",
+                    on_off(a.cutoff.is_some()),
+                    on_off(b.cutoff.is_some())
+                ));
+            }
+        }
+        (None, None) => {}
+    }
+    let ilc_both = base.ilc.is_some() && now.ilc.is_some();
     for f in fields::all() {
+        // ILC's numbers only mean something while it is on in both (the line above says
+        // when it is not).
+        if f.key.starts_with("ilc.") && !ilc_both {
+            continue;
+        }
         let (a, b) = (f.display_value(base), f.display_value(now));
         // A field of a variant only one of them has (Φ of sgn switching, the feed-rate law's
         // fields) reads as NaN there: the kind change above says it.
@@ -63,6 +86,14 @@ pub fn differences(base: &Scenario, now: &Scenario) -> Vec<String> {
         ));
     }
     out
+}
+
+fn on_off(on: bool) -> &'static str {
+    if on {
+        "on"
+    } else {
+        "off"
+    }
 }
 
 /// " (X)" or " (Y)" for a per-axis field whose label does not say it.
@@ -86,6 +117,32 @@ mod tests {
     fn the_same_scenario_differs_in_nothing() {
         let s = presets::reproduction();
         assert!(differences(&s, &s).is_empty());
+    }
+
+    #[test]
+    fn ilc_on_off_is_one_line_and_its_numbers_count_only_while_on_in_both() {
+        let a = presets::robustness();
+        let b = presets::robustness_ilc();
+        assert_eq!(
+            differences(&a, &b),
+            ["Iterative learning: off → on".to_string()]
+        );
+        assert_eq!(
+            differences(&b, &a),
+            ["Iterative learning: on → off".to_string()]
+        );
+        let mut c = b.clone();
+        c.ilc = b.ilc.map(|i| xytune_core::ilc::IlcSpec {
+            trials: 3,
+            cutoff: None,
+            ..i
+        });
+        let d = differences(&b, &c);
+        assert!(d.contains(&"Trials: 10 → 3".to_string()), "{d:?}");
+        assert!(
+            d.contains(&"Zero-phase Q filter: on → off".to_string()),
+            "{d:?}"
+        );
     }
 
     #[test]

@@ -209,6 +209,7 @@ fn on_message(ev: MessageEvent) {
         }),
         Some(Message::Run(unpacking)) => unpack_in_steps(unpacking, arrived),
         Some(Message::Scores(id, scores)) => {
+            let scores = *scores;
             // A long run's scores can come while its trace is still being unpacked.
             let scored = RUNNER.with_borrow_mut(|r| match r.waiting.get_mut(&id) {
                 Some(w) => {

@@ -296,10 +296,12 @@ fn a_worker_request_answered_and_unpacked_is_the_run_itself() {
         "the scores are not a run"
     );
     match xytune_worker::read(&msgs[1].0) {
-        Some(xytune_worker::Message::Scores(7, Ok(scores))) => {
+        Some(xytune_worker::Message::Scores(7, scores)) if scores.is_ok() => {
+            let scores = scores.expect("ok");
             assert_eq!(scores.metrics, metrics);
             let d = xytune_core::diagnostics::Diagnostics::of(&s, &want).expect("valid");
             assert_eq!(scores.diagnostics, Some(d), "the diagnostics, to the bit");
+            assert!(scores.trials.is_empty(), "no ILC, no trials");
         }
         other => panic!("the scores of run 7, not {other:?}"),
     }
@@ -327,10 +329,33 @@ fn a_worker_request_answered_and_unpacked_is_the_run_itself() {
     }
     js_sys::Reflect::set(&bad, &"id".into(), &9.into()).expect("set");
     match xytune_worker::read(&bad.into()) {
-        Some(xytune_worker::Message::Scores(9, Err(e))) => {
+        Some(xytune_worker::Message::Scores(9, scores)) if scores.is_err() => {
+            let e = scores.expect_err("an error");
             assert!(e.contains("bad metrics"), "{e}")
         }
         other => panic!("an error for run 9, not {other:?}"),
+    }
+}
+
+#[wasm_bindgen_test]
+fn an_ilc_run_through_the_worker_is_the_last_trial_with_every_trials_indices() {
+    let mut s = xytune_core::presets::robustness_ilc();
+    s.duration = 1.0;
+    s.ilc = s.ilc.map(|i| xytune_core::ilc::IlcSpec { trials: 3, ..i });
+    let msgs = answered(&xytune_worker::request(11, &s).into());
+    let got = xytune_worker::unpack(&msgs[0].0)
+        .expect("a reply")
+        .outcome
+        .expect("a run");
+    let want = xytune_core::ilc::trials::run(&s).expect("valid");
+    assert_eq!(got.trace, want.last, "the last trial, to the bit in wasm");
+    match xytune_worker::read(&msgs[1].0) {
+        Some(xytune_worker::Message::Scores(11, scores)) if scores.is_ok() => {
+            let scores = scores.expect("ok");
+            assert_eq!(scores.trials, want.metrics, "every trial's indices");
+            assert_eq!(scores.metrics, want.metrics[2]);
+        }
+        other => panic!("the scores of run 11, not {other:?}"),
     }
 }
 

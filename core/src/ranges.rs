@@ -387,10 +387,7 @@ pub const ILC_FRACTION: FieldRange = FieldRange::closed("ilc.law.fraction", "", 
 /// ILC time lead, control periods (an integer).
 pub const ILC_LEAD: FieldRange = FieldRange::integer("ilc.lead", 0.0, 1000.0);
 /// Cut-off of the ILC's zero-phase Q filter, Hz (also below the Nyquist frequency).
-pub const ILC_CUTOFF: FieldRange = FieldRange {
-    max: Bound::open(0.5 / CONTROL_PERIOD.min.value),
-    ..FieldRange::positive("ilc.cutoff", "Hz", 0.0)
-};
+pub const ILC_CUTOFF: FieldRange = FieldRange::positive("ilc.cutoff", "Hz", 1e4);
 /// Largest learned feed-forward per sample, A.
 pub const ILC_BOUND: FieldRange = FieldRange::positive("ilc.bound", "A", 100.0);
 /// ILC divergence guard: the fraction by which a trial may exceed the best ATE.
@@ -398,8 +395,8 @@ pub const ILC_GUARD: FieldRange = FieldRange::closed("ilc.guard", "", 0.0, 100.0
 /// Seed of every random source: any `u64`.
 pub const SEED: FieldRange = FieldRange::integer("seed", 0.0, u64::MAX as f64);
 
-/// Every numeric scenario field's range but the `ilc` section's ([`ILC`]).
-pub const ALL: [FieldRange; 78] = {
+/// Every numeric scenario field's range.
+pub const ALL: [FieldRange; 85] = {
     let (px, py, gx, gy) = (PLANT_X.all(), PLANT_Y.all(), PID_X.all(), PID_Y.all());
     [
         TIME_LAW_PERIOD,
@@ -479,23 +476,18 @@ pub const ALL: [FieldRange; 78] = {
         LOOP_DELAY,
         DURATION,
         SCORING_SKIP,
+        ILC_TRIALS,
+        ILC_GAIN,
+        ILC_FRACTION,
+        ILC_LEAD,
+        ILC_CUTOFF,
+        ILC_BOUND,
+        ILC_GUARD,
         SEED,
     ]
 };
 
-/// The ranges of the `ilc` section's numeric fields ([`crate::ilc`]), which the dashboard
-/// does not edit yet (so they are not in [`ALL`], the dashboard's table).
-pub const ILC: [FieldRange; 7] = [
-    ILC_TRIALS,
-    ILC_GAIN,
-    ILC_FRACTION,
-    ILC_LEAD,
-    ILC_CUTOFF,
-    ILC_BOUND,
-    ILC_GUARD,
-];
-
 /// The entry of the field at `path`, if it is a numeric scenario field.
 pub fn by_path(path: &str) -> Option<FieldRange> {
-    ALL.into_iter().chain(ILC).find(|r| r.path == path)
+    ALL.into_iter().find(|r| r.path == path)
 }

@@ -54,6 +54,8 @@ struct Kept {
     references: Vec<ReferenceBits>,
     /// The simulation before period `k`, for some `k ≥ 1`, in increasing `k`.
     checkpoints: Vec<(usize, Simulation)>,
+    /// Each trial's indices when the run was a series of ILC trials (empty otherwise).
+    trials: Vec<crate::metrics::Metrics>,
 }
 
 /// The scenario's fields other than the contour, time law, duration and name, as JSON
@@ -94,6 +96,12 @@ impl Rerun {
         Rerun::default()
     }
 
+    /// Each trial's indices of the last run when it was a series of ILC trials (in the
+    /// scenario's scoring window), else none.
+    pub fn trials(&self) -> &[crate::metrics::Metrics] {
+        self.kept.as_ref().map_or(&[], |k| &k.trials)
+    }
+
     /// Validate and run `scenario`, reusing what the previous run shares with it. The
     /// trace is the one [`crate::sim::run`] gives for it (with an `ilc` section, the last
     /// trial's, as [`crate::ilc::trials::run`] gives it). On an invalid scenario the
@@ -109,6 +117,7 @@ impl Rerun {
                 trace: trials.last,
                 references: Vec::new(),
                 checkpoints: Vec::new(),
+                trials: trials.metrics,
             });
             return Ok((&kept.trace, Resumed { reused: 0, periods }));
         }
@@ -167,6 +176,7 @@ impl Rerun {
             trace,
             references,
             checkpoints,
+            trials: Vec::new(),
         });
         Ok((
             &kept.trace,

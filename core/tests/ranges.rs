@@ -137,7 +137,7 @@ fn rejected(r: &FieldRange, v: Value) {
 
 #[test]
 fn every_entry_accepts_its_range_and_rejects_just_outside() {
-    for r in ranges::ALL.iter().chain(&ranges::ILC) {
+    for r in ranges::ALL.iter() {
         let (lo, hi) = (r.min.value, r.max.value);
         let step = |v: f64, dir: f64| {
             if r.integer {
@@ -192,7 +192,6 @@ fn every_entry_accepts_its_range_and_rejects_just_outside() {
 fn infinite_upper_bounds() {
     let open_above: Vec<&str> = ranges::ALL
         .iter()
-        .chain(&ranges::ILC)
         .filter(|r| r.max.value.is_infinite())
         .map(|r| r.path)
         .collect();
@@ -206,16 +205,12 @@ fn infinite_upper_bounds() {
 
 #[test]
 fn the_table_has_every_numeric_field_once() {
-    let mut paths: Vec<&str> = ranges::ALL
-        .iter()
-        .chain(&ranges::ILC)
-        .map(|r| r.path)
-        .collect();
+    let mut paths: Vec<&str> = ranges::ALL.iter().map(|r| r.path).collect();
     paths.sort_unstable();
     let n = paths.len();
     paths.dedup();
     assert_eq!(paths.len(), n, "duplicate paths");
-    for r in ranges::ALL.iter().chain(&ranges::ILC) {
+    for r in ranges::ALL.iter() {
         assert_eq!(ranges::by_path(r.path), Some(*r));
         assert!(r.min.value <= r.max.value, "{}", r.path);
     }
@@ -224,11 +219,7 @@ fn the_table_has_every_numeric_field_once() {
 
 #[test]
 fn non_finite_values_are_refused_by_name() {
-    for r in ranges::ALL
-        .iter()
-        .chain(&ranges::ILC)
-        .filter(|r| !r.integer)
-    {
+    for r in ranges::ALL.iter().filter(|r| !r.integer) {
         assert_eq!(
             r.check(f64::NAN).unwrap_err(),
             if r.max.value.is_infinite() {

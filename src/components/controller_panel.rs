@@ -5,6 +5,7 @@ use leptos::prelude::*;
 use xytune_core::control::{PidFf, Switching};
 use xytune_core::scenario::ControllerKind;
 
+use crate::components::ilc_panel::IlcPanel;
 use crate::fields::{association_of, CCC, CMAC, CMAC_ASSOCIATIONS, CMAC_PHI, PID_X, PID_Y, SMC};
 use crate::state::AppState;
 use crate::widgets::number_field::NumberField;
@@ -119,6 +120,7 @@ pub fn ControllerPanel() -> impl IntoView {
                     {CCC.into_iter().map(|f| view! { <NumberField field=f /> }).collect_view()}
                 </div>
             </fieldset>
+            <IlcPanel />
         </div>
     }
 }

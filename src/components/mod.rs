@@ -7,6 +7,7 @@ pub mod disturbance_panel;
 pub mod error_banner;
 pub mod fair_panel;
 pub mod header;
+pub mod ilc_panel;
 pub mod keyboard;
 pub mod metrics_panel;
 pub mod plant_panel;

@@ -9,7 +9,10 @@ use xytune_core::ranges::{self, FieldRange};
 use xytune_core::scenario::Scenario;
 use xytune_core::timelaw::TimeLaw;
 
+mod ilc;
 pub mod typed;
+
+pub use ilc::{ILC, ILC_CUTOFF, ILC_FRACTION, ILC_GAIN};
 
 /// One editable number of a [`Scenario`].
 #[derive(Debug, Clone, Copy)]
@@ -845,6 +848,8 @@ pub fn all() -> Vec<Field> {
     v.extend(DISTURBANCE);
     v.extend(RUN);
     v.extend(SCORING);
+    v.extend(ILC);
+    v.extend([ILC_GAIN, ILC_FRACTION, ILC_CUTOFF]);
     v
 }
 

@@ -168,6 +168,21 @@ fn every_field_reads_writes_and_its_range_is_valid() {
             // Cross-field limits: substep ≤ Ts and duration ≤ MAX_STEPS·Ts.
             s.control_period = 0.1;
         }
+        if f.key.starts_with("ilc.") {
+            s.ilc = Some(xytune_core::ilc::IlcSpec::default());
+        }
+        if f.key == "ilc.law.gain" {
+            s.ilc = Some(xytune_core::ilc::IlcSpec {
+                law: xytune_core::ilc::IlcLaw::P { gain: 1e3 },
+                ..Default::default()
+            });
+        }
+        if f.key == "ilc.cutoff" {
+            // The highest cut-off needs the shortest period (Nyquist).
+            s.control_period = xytune_core::ranges::CONTROL_PERIOD.min.value;
+            s.substep = s.control_period;
+            s.duration = 1.0;
+        }
         if f.key == "scoring.skip" {
             // The skip must leave some of the run scored: the longest run.
             s.control_period = 0.1;

@@ -56,6 +56,8 @@ pub struct Scores {
     pub health: Option<Box<Health>>,
     /// Duration of the metrics, ms.
     pub metrics_ms: f64,
+    /// Each ILC trial's indices, the last one's being `metrics` (empty without ILC).
+    pub trials: Vec<Metrics>,
 }
 
 /// A reply unpacked on the page.
@@ -78,8 +80,9 @@ pub enum Message {
     Ready,
     /// A run (or why there is none), its trace still to be copied.
     Run(Unpacking),
-    /// The scores of run `id`, or why they could not be read.
-    Scores(u32, Result<Scores, String>),
+    /// The scores of run `id`, or why they could not be read (boxed: they are the largest
+    /// message, and rare beside the runs).
+    Scores(u32, Box<Result<Scores, String>>),
     /// The evaluation of tuning candidate `id`, or why there is none.
     Evaluation(u32, Result<Evaluation, String>),
 }
@@ -117,6 +120,7 @@ pub fn compute_with<R>(
                 diagnostics,
                 health,
                 metrics_ms: now_ms() - t1,
+                trials: rerun.trials().to_vec(),
             },
         ))
     })
@@ -230,6 +234,10 @@ pub fn answer(request: &JsValue, mut post: impl FnMut(Object, Array)) {
                 set(&msg, "health", &h.into());
             }
             set(&msg, "metrics_ms", &scores.metrics_ms.into());
+            if !scores.trials.is_empty() {
+                let t = serde_json::to_string(&scores.trials).unwrap_or_default();
+                set(&msg, "trials", &t.into());
+            }
             post(msg, Array::new());
         }
         Err(e) => {
@@ -261,9 +269,13 @@ pub fn read(data: &JsValue) -> Option<Message> {
                         .as_string()
                         .and_then(|h| serde_json::from_str(&h).ok()),
                     metrics_ms: get(data, "metrics_ms").as_f64().unwrap_or(0.0),
+                    trials: get(data, "trials")
+                        .as_string()
+                        .and_then(|t| serde_json::from_str(&t).ok())
+                        .unwrap_or_default(),
                 })
                 .map_err(|e| format!("the simulation worker sent bad metrics: {e}"));
-            Some(Message::Scores(id, scores))
+            Some(Message::Scores(id, Box::new(scores)))
         }
         "evaluation" => evaluation::read_evaluation(data).map(|(id, e)| Message::Evaluation(id, e)),
         _ => None,
