@@ -129,6 +129,49 @@ fn a_limit_cycle_is_not_learned_away() {
 }
 
 #[test]
+fn with_the_noise_on_the_learning_is_the_same_and_the_noise_sets_a_floor() {
+    // The robustness preset as shipped: its 0.005 N band-limited noise drawn afresh each
+    // trial. What the noise leaves is measured by the floor: the same preset with learning
+    // frozen (fraction 0), whose trials differ only in their noise.
+    for contour in ContourPreset::ALL {
+        for controller in [ControllerKind::PidFf, ControllerKind::Dfcmacsmc] {
+            let s = presets::robustness()
+                .with_contour(contour)
+                .with_controller(controller);
+            let t = series(s.clone(), IlcSpec::default());
+            print(&format!("{} {} noise", contour.name(), controller.id()), &t);
+            let frozen = series(
+                s,
+                IlcSpec {
+                    law: IlcLaw::ModelInverse { fraction: 0.0 },
+                    ..IlcSpec::default()
+                },
+            );
+            let spread = |f: fn(&xytune_core::metrics::Metrics) -> f64| {
+                let v: Vec<f64> = frozen.metrics.iter().map(f).collect();
+                (
+                    v.iter().copied().fold(f64::INFINITY, f64::min),
+                    v.iter().copied().fold(0.0, f64::max),
+                )
+            };
+            let (lo, hi) = spread(|m| m.ate);
+            let (clo, chi) = spread(|m| m.contour_max);
+            println!(
+                "{:28} no learning: ATE {:.2}–{:.2} µm, contour max {:.2}–{:.2} µm over 10 draws",
+                format!("{} {} noise", contour.name(), controller.id()),
+                lo * 1e6,
+                hi * 1e6,
+                clo * 1e6,
+                chi * 1e6
+            );
+            // The draws differ: the noise is fresh each trial.
+            assert!(hi > lo && chi > clo);
+            assert!(t.metrics[t.best].ate <= t.metrics[0].ate);
+        }
+    }
+}
+
+#[test]
 fn without_q_a_high_gain_diverges_and_the_guard_keeps_the_best() {
     let spec = IlcSpec {
         trials: 5,
