@@ -245,6 +245,14 @@ pub fn print_reproduction(base: &Scenario, rows: &[MetricsReport], window: Optio
     if let Some(w) = window {
         println!("scored: the first {} s of each run skipped", w.skip);
     }
+    if let Some(ilc) = &base.ilc {
+        println!(
+            "ILC: each row is the last of {} trials ({} law, lead {}); trial 0's ATE below the table",
+            ilc.trials,
+            ilc.law.id(),
+            ilc.lead
+        );
+    }
     println!();
     println!(
         "{:<9} {:>26} {:>26} {:>17} {:>8}",
@@ -315,6 +323,15 @@ pub fn print_reproduction(base: &Scenario, rows: &[MetricsReport], window: Optio
             "diverged (error over 1 mm or still growing): {}",
             diverged.join(", ")
         );
+    }
+    if base.ilc.is_some() {
+        println!();
+        println!("ILC, ATE in µm from trial 0 to the last:");
+        for r in rows {
+            if let Some(line) = r.trials_summary() {
+                println!("  {:<9} {:<9} {line}", r.contour, r.controller);
+            }
+        }
     }
 }
 

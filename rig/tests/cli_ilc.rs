@@ -15,7 +15,7 @@ fn scenario(duration: f64, trials: u32) -> String {
     v["duration"] = duration.into();
     v["time_law"]["period"] = duration.into();
     v["ilc"]["trials"] = trials.into();
-    let path = tmp(&format!("ilc-{trials}.json"));
+    let path = tmp(&format!("ilc-{duration}-{trials}.json"));
     std::fs::write(&path, v.to_string()).unwrap();
     path.to_string_lossy().into_owned()
 }
@@ -214,4 +214,36 @@ fn run_trials_refuses_what_it_cannot_do_and_a_safety_stop_ends_the_series() {
     assert_eq!(code, 3, "{out}{err}");
     assert!(err.contains("trial 0"), "{err}");
     assert!(!ff.exists());
+}
+
+#[test]
+fn reproduce_runs_every_trial_of_every_row() {
+    let f = scenario(1.0, 3);
+    let (code, out, err) = xytune(&["reproduce", "--scenario", &f, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let rows: Vec<Value> = serde_json::from_str(&out).unwrap();
+    assert_eq!(rows.len(), 12);
+    for r in &rows {
+        let t = r["trials"].as_array().unwrap();
+        assert_eq!(t.len(), 3, "{r}");
+        assert_eq!(r["ate_um"], t[2]["ate_um"], "the row is the last trial");
+    }
+    // Each row is `sim` of that contour and controller (scored over the whole run, as
+    // `reproduce` scores every row).
+    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
+    v["controller"] = "pid_ff".into();
+    let one = tmp("ilc-pid.json");
+    std::fs::write(&one, v.to_string()).unwrap();
+    let (_, sim, _) = xytune(&["sim", "--scenario", one.to_str().unwrap(), "--json"]);
+    let sim: Value = serde_json::from_str(&sim).unwrap();
+    assert_eq!(rows[2]["trials"], sim["trials"]);
+    let (code, text, _) = xytune(&["reproduce", "--scenario", &f]);
+    assert_eq!(code, 0);
+    assert!(
+        text.contains("ILC: each row is the last of 3 trials"),
+        "{text}"
+    );
+    // Without the section, no row has trials.
+    let (_, plain, _) = xytune(&["reproduce", "--json"]);
+    assert!(!plain.contains("\"trials\""));
 }

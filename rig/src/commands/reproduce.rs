@@ -6,7 +6,8 @@ use std::process::ExitCode;
 use anyhow::Result;
 use xytune_core::diagnostics::Diagnostics;
 use xytune_core::health::Health;
-use xytune_core::metrics::ScoringWindow;
+use xytune_core::ilc::trials;
+use xytune_core::metrics::{Scoring, ScoringWindow};
 use xytune_core::nurbs::ContourPreset;
 use xytune_core::presets;
 use xytune_core::scenario::{ControllerKind, Scenario};
@@ -39,6 +40,26 @@ pub fn reproduce(
     Ok(ExitCode::SUCCESS)
 }
 
+/// One row of a base that learns over ILC trials: every trial run, the row's indices the
+/// last trial's, each trial's in `trials`. The trials are scored (and guarded) in the
+/// table's window, not the scenario's own, as every row is.
+fn ilc_row(s: &Scenario, window: Option<ScoringWindow>) -> Result<MetricsReport> {
+    let mut scored = s.clone();
+    scored.scoring = Scoring {
+        skip: window.map_or(0.0, |w| w.skip),
+        to_path_end: false,
+    };
+    let t = trials::run(&scored)?;
+    let last = &t.last_scenario;
+    let m = report::metrics(last, &t.last, window.unwrap_or_default())?;
+    let d = Diagnostics::of(last, &t.last)?;
+    let h = Health::of(last, &t.last)?;
+    Ok(MetricsReport::new(last, &m, window)
+        .with_diagnostics(d)
+        .with_health(&h)
+        .with_trials(&t))
+}
+
 /// The metrics of `base` with each contour of [`ContourPreset::ALL`] and, for each, the
 /// conventional CMAC SMC, DFCMACSMC and PID+FF, in that order, scored in `window`.
 fn table_rows(base: &Scenario, window: Option<ScoringWindow>) -> Result<Vec<MetricsReport>> {
@@ -62,6 +83,9 @@ fn table_rows(base: &Scenario, window: Option<ScoringWindow>) -> Result<Vec<Metr
                 scope.spawn(move || {
                     part.iter()
                         .map(|s| {
+                            if s.ilc.is_some() {
+                                return ilc_row(s, window);
+                            }
                             let trace = sim::run(s)?;
                             let m = report::metrics(s, &trace, window.unwrap_or_default())?;
                             let d = Diagnostics::of(s, &trace)?;

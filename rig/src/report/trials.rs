@@ -55,6 +55,21 @@ impl MetricsReport {
     }
 }
 
+impl MetricsReport {
+    /// "first → last (best b at trial i)" of the ATE, when the report has trials.
+    pub fn trials_summary(&self) -> Option<String> {
+        let t = self.trials.as_ref()?;
+        let (first, last) = (t.first()?, t.last()?);
+        let best = self.ilc.as_ref().map_or(0, |s| s.best_trial);
+        Some(format!(
+            "{:.3} → {:.3} (best {:.3} at trial {best})",
+            first.indices.ate_um,
+            last.indices.ate_um,
+            t.get(best).map_or(f64::NAN, |b| b.indices.ate_um)
+        ))
+    }
+}
+
 /// Print a series' trials as `xytune sim` does: one line per trial.
 pub fn print_trials(t: &Trials) {
     println!("trial   ATE µm   max µm   contour max µm   then");
