@@ -8,8 +8,8 @@ use crate::control::{
     AxisMeasurement, AxisReference, CmacSmc, ControlOutput, Controller, PidFf, Smc,
 };
 use crate::cross_coupling::{ContourState, CrossCoupling};
+use crate::feedforward::FeedForward;
 use crate::hw::{Command, Feedback, Stage, AXES};
-use crate::ilc::FeedForward;
 use crate::scenario::{ControllerKind, Scenario, ScenarioError};
 use crate::sensor::VelocityEstimator;
 use crate::timelaw::{Reference, ReferencePlan};

@@ -12,6 +12,7 @@ pub mod control_loop;
 pub mod cross_coupling;
 pub mod diagnostics;
 pub mod disturbance;
+pub mod feedforward;
 pub mod health;
 pub mod hw;
 pub mod ilc;

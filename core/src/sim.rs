@@ -1,8 +1,8 @@
 //! The deterministic simulation runner: scenario in, columnar trace out.
 
 use crate::control_loop::{ControlLoop, CycleRecord};
+use crate::feedforward::FeedForward;
 use crate::hw::Stage as _;
-use crate::ilc::FeedForward;
 use crate::scenario::{Scenario, ScenarioError};
 use crate::sim_stage::SimStage;
 use crate::timelaw::ReferencePlan;

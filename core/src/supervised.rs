@@ -78,7 +78,7 @@ impl SupervisedLoop {
 
     /// Add the learned feed-forward `ff` to the controller's command from the next cycle on
     /// ([`crate::ilc`]); the supervisor checks the sum like any command.
-    pub fn set_feedforward(&mut self, ff: crate::ilc::FeedForward) {
+    pub fn set_feedforward(&mut self, ff: crate::feedforward::FeedForward) {
         self.control.set_feedforward(ff);
     }
 

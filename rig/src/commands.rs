@@ -7,6 +7,7 @@ pub mod preset;
 pub mod reproduce;
 pub mod run;
 pub mod sim;
+pub mod stage;
 pub mod study;
 pub mod token;
 pub mod trials;
@@ -62,7 +63,10 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         },
         Command::Token { scenario } => token::token(&scenario),
         Command::Emulate(args) => emulate::emulate(&args),
-        Command::Run(args) => run::run(&args),
+        Command::Run(args) => match args.trials {
+            Some(n) => trials::run_trials(&args, n),
+            None => run::run(&args),
+        },
         Command::Limits { scenario, limits } => limits::limits(&scenario, limits.as_deref()),
         Command::Tune(args) => tune::tune(&args),
         Command::Study(c) => study::study(c),

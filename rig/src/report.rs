@@ -131,6 +131,21 @@ impl MetricsReport {
         }
     }
 
+    /// The report with each trial's indices (`trials`) and the series' outcome (`ilc`).
+    pub fn with_trials(self, t: &xytune_core::ilc::trials::Trials) -> Self {
+        MetricsReport {
+            trials: Some(trials::TrialReport::all(t)),
+            ilc: Some(trials::SeriesReport::of(t)),
+            ..self
+        }
+    }
+
+    /// "first → last (best b at trial i)" of the ATE, when the report has trials.
+    pub fn trials_summary(&self) -> Option<String> {
+        let best = self.ilc.as_ref().map_or(0, |s| s.best_trial);
+        trials::ate_summary(self.trials.as_ref()?, best)
+    }
+
     /// The report with the run's controller diagnostics.
     pub fn with_diagnostics(self, d: Diagnostics) -> Self {
         MetricsReport {

@@ -6,7 +6,7 @@ use xytune_core::ilc::{IlcLaw, IlcSpec};
 use xytune_core::ranges;
 use xytune_core::scenario::Scenario;
 
-use super::Field;
+use super::field::Field;
 
 fn spec(s: &Scenario) -> IlcSpec {
     s.ilc.unwrap_or_default()

@@ -2,7 +2,6 @@
 //! supervisor, the learned feed-forward saved after each completed trial
 //! ([`xytune_rig::stage_trials`]).
 
-use std::path::Path;
 use std::process::ExitCode;
 use std::time::Duration;
 
@@ -17,26 +16,11 @@ use xytune_rig::stage_run::RunOptions;
 use xytune_rig::stage_trials::{self, SavedFeedForward, Series, SeriesError};
 use xytune_rig::{runlog, simulated_stage};
 
-use super::run::{connect_udp, parse_stage, setup_error, StageArg, EXIT_SAFETY_STOP};
+use super::stage::{connect_udp, parse_stage, resume, setup_error, StageArg, EXIT_SAFETY_STOP};
 use crate::cli::RunArgs;
 use crate::host;
-use crate::input::{load_scenario, read_capped, InvalidInput};
+use crate::input::{load_scenario, InvalidInput};
 use crate::report::{self, Provenance, RunSummary};
-
-/// Largest saved feed-forward read, bytes (two axes of the longest run, as JSON).
-const MAX_FEEDFORWARD_LEN: usize = 32 * 1024 * 1024;
-
-/// Start `learner` (a series of `s`) from the feed-forward saved in `path`; the trials it
-/// was learned over.
-pub(crate) fn resume(learner: &mut Learner, s: &Scenario, path: &Path) -> Result<u32> {
-    let text = read_capped(path, MAX_FEEDFORWARD_LEN)?;
-    let bad = |e: String| InvalidInput(format!("--ilc-from {}: {e}", path.display()));
-    let saved = SavedFeedForward::from_json(&text, s).map_err(bad)?;
-    learner
-        .resume_from(FeedForward { u: saved.u }, saved.trials_learned)
-        .map_err(bad)?;
-    Ok(saved.trials_learned)
-}
 
 /// One trial as `--json` reports it.
 #[derive(Debug, Serialize)]

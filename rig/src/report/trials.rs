@@ -4,8 +4,6 @@ use serde::Serialize;
 use xytune_core::ilc::trials::{Step, Trials};
 use xytune_core::study::Indices;
 
-use super::MetricsReport;
-
 /// One trial of a series, in the report's units.
 #[derive(Debug, Serialize)]
 pub struct TrialReport {
@@ -22,52 +20,49 @@ pub struct TrialReport {
 #[derive(Debug, Serialize)]
 pub struct SeriesReport {
     /// Trial with the lowest ATE, from 0.
-    best_trial: usize,
+    pub best_trial: usize,
     /// The trial at which the divergence guard stopped learning, if it did.
     guarded_at: Option<usize>,
     /// Largest |u_ff| of the feed-forward a next trial would run with, A.
     feedforward_peak_a: f64,
 }
 
-impl MetricsReport {
-    /// The report with each trial's indices (`trials`) and the series' outcome (`ilc`).
-    pub fn with_trials(self, t: &Trials) -> Self {
-        MetricsReport {
-            trials: Some(
-                t.metrics
-                    .iter()
-                    .zip(&t.steps)
-                    .enumerate()
-                    .map(|(trial, (m, after))| TrialReport {
-                        trial,
-                        indices: Indices::of(m),
-                        after: *after,
-                    })
-                    .collect(),
-            ),
-            ilc: Some(SeriesReport {
-                best_trial: t.best,
-                guarded_at: t.guarded_at,
-                feedforward_peak_a: t.feedforward.peak(),
-            }),
-            ..self
+impl TrialReport {
+    /// Each trial of `t`, in order.
+    pub fn all(t: &Trials) -> Vec<TrialReport> {
+        t.metrics
+            .iter()
+            .zip(&t.steps)
+            .enumerate()
+            .map(|(trial, (m, after))| TrialReport {
+                trial,
+                indices: Indices::of(m),
+                after: *after,
+            })
+            .collect()
+    }
+}
+
+impl SeriesReport {
+    /// The outcome of `t`.
+    pub fn of(t: &Trials) -> SeriesReport {
+        SeriesReport {
+            best_trial: t.best,
+            guarded_at: t.guarded_at,
+            feedforward_peak_a: t.feedforward.peak(),
         }
     }
 }
 
-impl MetricsReport {
-    /// "first → last (best b at trial i)" of the ATE, when the report has trials.
-    pub fn trials_summary(&self) -> Option<String> {
-        let t = self.trials.as_ref()?;
-        let (first, last) = (t.first()?, t.last()?);
-        let best = self.ilc.as_ref().map_or(0, |s| s.best_trial);
-        Some(format!(
-            "{:.3} → {:.3} (best {:.3} at trial {best})",
-            first.indices.ate_um,
-            last.indices.ate_um,
-            t.get(best).map_or(f64::NAN, |b| b.indices.ate_um)
-        ))
-    }
+/// "first → last (best b at trial i)" of the ATE over `trials`, the best being trial `best`.
+pub fn ate_summary(trials: &[TrialReport], best: usize) -> Option<String> {
+    let (first, last) = (trials.first()?, trials.last()?);
+    Some(format!(
+        "{:.3} → {:.3} (best {:.3} at trial {best})",
+        first.indices.ate_um,
+        last.indices.ate_um,
+        trials.get(best).map_or(f64::NAN, |b| b.indices.ate_um)
+    ))
 }
 
 /// Print a series' trials as `xytune sim` does: one line per trial.
