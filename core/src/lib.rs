@@ -6,6 +6,7 @@
 //! No I/O, no clocks, no web-sys: the browser, the command line and the stage driver all
 //! call the same code. SI units throughout (m, s, kg, N, A).
 
+pub mod approach;
 pub mod cmac;
 pub mod control;
 pub mod control_loop;

@@ -98,6 +98,11 @@ pub enum Command {
     /// when done, 3 on a safety stop (its reason and cycle are printed), 2 on invalid
     /// input. Ctrl-C performs a category 1 stop (a second Ctrl-C: category 0).
     Run(RunArgs),
+    /// Move the stage to a point (jog, park): a jerk-limited straight move from where it is,
+    /// with the scenario's controller under the limits a run of it uses. A target or a stage
+    /// outside the soft limits is refused before anything moves (exit status 2); 3 on a
+    /// safety stop. With `--stage sim` the simulated stage starts at the contour's start.
+    Move(MoveArgs),
     /// Print the safety limits a run of a scenario uses, as pretty JSON in the form
     /// `xytune run --limits` reads (derived from the scenario; with --limits, that file
     /// merged over them). Exit status 2 on invalid input.
@@ -185,6 +190,31 @@ pub struct RunArgs {
     /// (atomically; a trial ended by a safety stop leaves the last one saved).
     #[arg(long)]
     pub ilc_out: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct MoveArgs {
+    /// `sim` or `udp://HOST:PORT`, as for `xytune run`.
+    #[arg(long)]
+    pub stage: String,
+    /// A scenario JSON file or a share token: the controller, the plant and the limits.
+    #[arg(long)]
+    pub scenario: String,
+    /// The target, `X,Y` in mm.
+    #[arg(long, allow_hyphen_values = true)]
+    pub to: String,
+    /// Safety limits as for `xytune run --limits`.
+    #[arg(long)]
+    pub limits: Option<PathBuf>,
+    /// With `--stage sim`: run on a virtual clock, as fast as possible.
+    #[arg(long)]
+    pub lockstep: bool,
+    /// Ask for SCHED_FIFO and locked memory (ignored with a warning where not permitted).
+    #[arg(long)]
+    pub realtime: bool,
+    /// Print the move's report as JSON.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Args)]

@@ -3,6 +3,7 @@
 pub mod emulate;
 pub mod fair;
 pub mod limits;
+pub mod moves;
 pub mod preset;
 pub mod reproduce;
 pub mod run;
@@ -67,6 +68,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
             Some(n) => trials::run_trials(&args, n),
             None => run::run(&args),
         },
+        Command::Move(args) => moves::move_to(&args),
         Command::Limits { scenario, limits } => limits::limits(&scenario, limits.as_deref()),
         Command::Tune(args) => tune::tune(&args),
         Command::Study(c) => study::study(c),

@@ -197,6 +197,12 @@ impl<T: Transport, C: Clock> HostLink<T, C> {
         }
     }
 
+    /// The position in the drive's last good feedback frame (the one `connect` waited for,
+    /// before any run), m.
+    pub fn last_position(&self) -> [f64; AXES] {
+        self.last.pos
+    }
+
     /// Link counters.
     pub fn link_stats(&self) -> LinkStats {
         self.stats

@@ -366,6 +366,26 @@ pub struct RunSummary<'a> {
     /// What made the run: the limits used, the command line, the version.
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     provenance: Option<Provenance>,
+    /// The move to the contour's start before the run, when the stage was elsewhere.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    approach: Option<MoveReport>,
+}
+
+/// What a move to a point did (the approach before a run, or `xytune move`).
+#[derive(Debug, Clone, Serialize)]
+pub struct MoveReport {
+    /// Where the stage was, mm.
+    pub from_mm: [f64; 2],
+    /// Where it was sent, mm.
+    pub to_mm: [f64; 2],
+    /// Straight-line distance, mm.
+    pub distance_mm: f64,
+    /// Length of the move with its settling time, s.
+    pub duration_s: f64,
+    /// Distance from the target at the move's last cycle, µm.
+    pub final_error_um: f64,
+    /// The safety stop that ended the move, if one did.
+    pub stop: Option<String>,
 }
 
 /// What made a run, for its summary: `version` (of the `xytune` binary; it embeds no git
@@ -431,6 +451,7 @@ impl<'a> RunSummary<'a> {
             link,
             log,
             provenance: None,
+            approach: None,
         }
     }
 
@@ -441,11 +462,27 @@ impl<'a> RunSummary<'a> {
             ..self
         }
     }
+
+    /// The summary with the move to the contour's start that came before the run.
+    pub fn with_approach(self, approach: Option<MoveReport>) -> Self {
+        RunSummary { approach, ..self }
+    }
+}
+
+/// Print a move as one line, `what` first (`approach`, `move`).
+pub fn print_move(what: &str, a: &MoveReport) {
+    println!(
+        "{what:<11} {:.3} mm from ({:.3}, {:.3}) to ({:.3}, {:.3}) mm in {:.2} s, {:.1} µm from the target at its end",
+        a.distance_mm, a.from_mm[0], a.from_mm[1], a.to_mm[0], a.to_mm[1], a.duration_s, a.final_error_um
+    );
 }
 
 /// Print a stage run as text: the metrics as `xytune sim` does, the loop's jitter, the
 /// link's counters (over UDP) and the run log's directory.
 pub fn print_run(s: &Scenario, m: &Metrics, report: &RunReport, summary: &RunSummary<'_>) {
+    if let Some(a) = &summary.approach {
+        print_move("approach", a);
+    }
     print_metrics(s, m, None);
     let j = &report.jitter;
     println!(

@@ -178,3 +178,30 @@ where
     }
     Ok(series)
 }
+
+/// A stage borrowed from a `RefCell` for one trial: the same drive connection for every
+/// trial of a series (`stage_for` lends it out again for each).
+#[derive(Debug)]
+pub struct Borrowed<'a, S>(pub std::cell::RefMut<'a, S>);
+
+impl<S: Stage> Stage for Borrowed<'_, S> {
+    type Error = S::Error;
+    fn capabilities(&self) -> xytune_core::hw::Capabilities {
+        self.0.capabilities()
+    }
+    fn read_feedback(&mut self) -> Result<xytune_core::hw::Feedback, Self::Error> {
+        self.0.read_feedback()
+    }
+    fn write_command(&mut self, cmd: &xytune_core::hw::Command) -> Result<(), Self::Error> {
+        self.0.write_command(cmd)
+    }
+    fn stop(&mut self, category: xytune_core::hw::StopCategory) -> Result<(), Self::Error> {
+        self.0.stop(category)
+    }
+    fn reset(&mut self) -> Result<(), Self::Error> {
+        self.0.reset()
+    }
+    fn statistics(&self) -> xytune_core::hw::StageStats {
+        self.0.statistics()
+    }
+}

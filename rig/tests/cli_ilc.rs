@@ -174,17 +174,6 @@ fn run_trials_refuses_what_it_cannot_do_and_a_safety_stop_ends_the_series() {
     let (code, _, err) = run(&["--scenario", plain_path.to_str().unwrap(), "--trials", "2"]);
     assert_eq!(code, 2);
     assert!(err.contains("`ilc` section"), "{err}");
-    let (code, _, err) = xytune(&[
-        "run",
-        "--stage",
-        "udp://127.0.0.1:9",
-        "--scenario",
-        &f,
-        "--trials",
-        "2",
-    ]);
-    assert_eq!(code, 2);
-    assert!(err.contains("--stage sim"), "{err}");
     let (code, _, err) = run(&["--scenario", &f, "--ilc-out", "/tmp/x.json"]);
     assert_eq!(code, 2);
     assert!(err.contains("--trials"), "{err}");

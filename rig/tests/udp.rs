@@ -317,3 +317,89 @@ fn invalid_input_exits_2() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_run_after_an_aborted_one_approaches_the_start_and_completes() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = temp_dir("approach");
+    let s = scenario_5ms();
+    let file = dir.join("scenario.json");
+    std::fs::write(&file, s.to_json()).unwrap();
+    for attempt in 0..3 {
+        let (_emu, addr) = emulator(&file);
+        let stage = format!("udp://{addr}");
+        // A run stopped by Ctrl-C a second in: the stage is left mid-contour.
+        let child = run_args(&stage, &file)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(1200));
+        let _ = Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status();
+        let first = child.wait_with_output().unwrap();
+        assert_eq!(first.status.code(), Some(3), "{first:?}");
+        let first = json_of(&first);
+        assert_eq!(first["completed"], false);
+        // The next run moves to the start, then runs the whole contour.
+        let out = run_args(&stage, &file).output().unwrap();
+        let run = json_of(&out);
+        if out.status.code() == Some(3) && missed_periods(&run) {
+            eprintln!("attempt {attempt}: stopped after the host missed periods");
+            continue;
+        }
+        assert_eq!(out.status.code(), Some(0), "{out:?}");
+        let a = &run["approach"];
+        eprintln!("attempt {attempt}: approach {a}");
+        assert!(a["distance_mm"].as_f64().unwrap() > 1.0, "{a}");
+        assert!(a["final_error_um"].as_f64().unwrap() < 50.0, "{a}");
+        assert_eq!(run["completed"], true);
+        assert_eq!(run["cycles"].as_u64(), Some(s.steps() as u64));
+        // A jog over UDP: to a point inside the soft limits, then refused outside them.
+        let jog = |to: &str| {
+            Command::new(BIN)
+                .args([
+                    "move",
+                    "--json",
+                    "--realtime",
+                    "--stage",
+                    &stage,
+                    "--to",
+                    to,
+                ])
+                .arg("--scenario")
+                .arg(&file)
+                .output()
+                .unwrap()
+        };
+        let out = jog("0,-10");
+        if out.status.code() == Some(3) {
+            eprintln!("attempt {attempt}: the jog stopped: {out:?}");
+            continue;
+        }
+        assert_eq!(out.status.code(), Some(0), "{out:?}");
+        let mv = json_of(&out);
+        assert_eq!(mv["to_mm"], serde_json::json!([0.0, -10.0]));
+        assert!(mv["final_error_um"].as_f64().unwrap() < 50.0, "{mv}");
+        let out = jog("0,-500");
+        assert_eq!(out.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&out.stderr).contains("outside the soft limits"));
+        // ILC trials back to back on the drive: each begins with the move to the start.
+        let ilc = dir.join("ilc.json");
+        let mut with_ilc = s.clone();
+        with_ilc.ilc = Some(xytune_core::ilc::IlcSpec::default());
+        std::fs::write(&ilc, with_ilc.to_json()).unwrap();
+        let out = run_args(&stage, &ilc).args(["--trials", "2"]).output().unwrap();
+        if out.status.code() == Some(3) {
+            eprintln!("attempt {attempt}: a trial stopped: {out:?}");
+            continue;
+        }
+        assert_eq!(out.status.code(), Some(0), "{out:?}");
+        let series = json_of(&out);
+        assert_eq!(series["trials"].as_array().unwrap().len(), 2, "{series}");
+        let _ = std::fs::remove_dir_all(&dir);
+        return;
+    }
+    panic!("three attempts stopped on real-time overruns: the host is too loaded");
+}

@@ -15,7 +15,7 @@ use xytune_rig::stage_run::{self, RunOptions, RunReport};
 use xytune_rig::{runlog, simulated_stage};
 
 use super::stage::{
-    connect_udp, parse_stage, resume, setup_error, with_ilc, StageArg, EXIT_SAFETY_STOP,
+    connect_udp, move_stage, parse_stage, resume, setup_error, with_ilc, StageArg, EXIT_SAFETY_STOP,
 };
 use crate::cli::RunArgs;
 use crate::host;
@@ -51,6 +51,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         lp.enable()
             .map_err(|e| anyhow::anyhow!("cannot enable the supervisor: {e}"))
     };
+    let mut approach = None;
     let (report, link): (RunReport, Option<LinkStats>) = match &stage {
         StageArg::Sim => {
             let mut st = simulated_stage(&s)?;
@@ -65,6 +66,22 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         StageArg::Udp(addr) => {
             let clock = MonotonicClock::new(spin);
             let mut link = connect_udp(addr, &s, clock)?;
+            // The supervised start: from wherever the stage is to the contour's start.
+            let start = lp.control().plan().sample(0.0).pos;
+            let from = link.last_position();
+            approach = move_stage(
+                &s,
+                &mut link,
+                from,
+                [start[0], start[1]],
+                limits,
+                clock,
+                &opts,
+            )?;
+            if let Some(stop) = approach.as_ref().and_then(|a| a.stop.clone()) {
+                eprintln!("xytune: safety stop during the approach to the contour's start: {stop}");
+                return Ok(ExitCode::from(EXIT_SAFETY_STOP));
+            }
             enable(&mut lp)?;
             let r = stage_run::run(&mut lp, &mut link, clock, &opts);
             (r, Some(link.link_stats()))
@@ -75,7 +92,8 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let log_dir = match &args.log {
         Some(root) => {
             let summary = RunSummary::new(&args.stage, &s, &m, &report, link, None)
-                .with_provenance(&provenance);
+                .with_provenance(&provenance)
+                .with_approach(approach.clone());
             let json = serde_json::to_string_pretty(&summary)?;
             let dir =
                 runlog::write_run_log(root, &s.to_token(), &report.trace, &report.events, &json)
@@ -86,8 +104,9 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         }
         None => None,
     };
-    let summary =
-        RunSummary::new(&args.stage, &s, &m, &report, link, log_dir).with_provenance(&provenance);
+    let summary = RunSummary::new(&args.stage, &s, &m, &report, link, log_dir)
+        .with_provenance(&provenance)
+        .with_approach(approach.clone());
     if args.json {
         report::print_json(&summary)?;
     } else {

@@ -15,6 +15,7 @@ use xytune_rig::stage_trials::SavedFeedForward;
 use xytune_rig::udp::{self, UdpTransport};
 
 use crate::input::{read_capped, InvalidInput};
+use crate::report::MoveReport;
 
 /// A safety stop exits with this status.
 pub const EXIT_SAFETY_STOP: u8 = 3;
@@ -94,4 +95,44 @@ pub(crate) fn with_ilc(s: &Scenario) -> Scenario {
         ..Default::default()
     });
     s
+}
+
+/// Move `stage`, found at `from`, to `to` (m) with `s`'s controller under `limits`, paced by
+/// `clock`: `None` when it is already there. A target or a stage outside the soft limits is
+/// refused before anything moves (exit status 2).
+pub(crate) fn move_stage<S: xytune_core::hw::Stage, C: xytune_rig::clock::Clock>(
+    s: &Scenario,
+    stage: &mut S,
+    from: [f64; 2],
+    to: [f64; 2],
+    limits: xytune_core::safety::SafetyLimits,
+    clock: C,
+    opts: &xytune_rig::stage_run::RunOptions,
+) -> Result<Option<MoveReport>> {
+    let Some(mv) = xytune_core::approach::approach(s, from, to, &limits)
+        .map_err(|e| InvalidInput(format!("cannot move there safely: {e}")))?
+    else {
+        return Ok(None);
+    };
+    let mut lp = xytune_core::supervised::SupervisedLoop::new(&mv, limits).map_err(setup_error)?;
+    lp.enable()
+        .map_err(|e| anyhow::anyhow!("cannot enable the supervisor: {e}"))?;
+    let opts = xytune_rig::stage_run::RunOptions {
+        steps: mv.steps(),
+        ..opts.clone()
+    };
+    let r = xytune_rig::stage_run::run(&mut lp, stage, clock, &opts);
+    let t = &r.trace;
+    let final_error_um = match (t.ex.last(), t.ey.last()) {
+        (Some(x), Some(y)) if r.stop.is_none() => x.hypot(*y) * 1e6,
+        _ => f64::NAN,
+    };
+    Ok(Some(MoveReport {
+        from_mm: from.map(|v| v * 1e3),
+        to_mm: to.map(|v| v * 1e3),
+        distance_mm: (to[0] - from[0]).hypot(to[1] - from[1]) * 1e3,
+        duration_s: mv.duration,
+        final_error_um,
+        stop: r.stop.map(|e| e.to_string()),
+    }))
 }

@@ -5,22 +5,30 @@
 use std::process::ExitCode;
 use std::time::Duration;
 
+use std::cell::RefCell;
+
 use anyhow::{Context as _, Result};
 use serde::Serialize;
+use xytune_core::approach::approach;
 use xytune_core::ilc::trials::{Learner, Step};
 use xytune_core::ilc::FeedForward;
 use xytune_core::metrics::ScoringWindow;
 use xytune_core::scenario::Scenario;
 use xytune_rig::clock::{MockClock, MonotonicClock};
 use xytune_rig::stage_run::RunOptions;
-use xytune_rig::stage_trials::{self, SavedFeedForward, Series, SeriesError};
+use xytune_rig::stage_trials::{self, Borrowed, SavedFeedForward, Series, SeriesError};
 use xytune_rig::{runlog, simulated_stage};
 
-use super::stage::{connect_udp, parse_stage, resume, setup_error, StageArg, EXIT_SAFETY_STOP};
+use super::stage::{
+    connect_udp, move_stage, parse_stage, resume, setup_error, StageArg, EXIT_SAFETY_STOP,
+};
 use crate::cli::RunArgs;
 use crate::host;
 use crate::input::{load_scenario, InvalidInput};
-use crate::report::{self, Provenance, RunSummary};
+use crate::report::{self, MoveReport, Provenance, RunSummary};
+
+/// How a stage's error says the move before a trial ended in a safety stop.
+const APPROACH_STOPPED: &str = "safety stop during the move to the contour's start";
 
 /// One trial as `--json` reports it.
 #[derive(Debug, Serialize)]
@@ -64,15 +72,6 @@ pub fn run_trials(args: &RunArgs, trials: u32) -> Result<ExitCode> {
     ilc.trials = trials;
     s.validate()?;
     let stage = parse_stage(&args.stage)?;
-    if trials > 1 && matches!(stage, StageArg::Udp(_)) {
-        return Err(InvalidInput(
-            "--trials above 1 needs --stage sim: back-to-back trials on a drive need an \
-             approach move to the contour's start, which is not built yet (run one trial at \
-             a time with --ilc-from and --ilc-out)"
-                .into(),
-        )
-        .into());
-    }
     if args.lockstep && !matches!(stage, StageArg::Sim) {
         return Err(InvalidInput("--lockstep needs --stage sim".into()).into());
     }
@@ -125,10 +124,26 @@ pub fn run_trials(args: &RunArgs, trials: u32) -> Result<ExitCode> {
         }
         StageArg::Udp(addr) => {
             let clock = MonotonicClock::new(spin);
-            let mut link = Some(connect_udp(addr, &s, clock)?);
-            let stage_for = |_: u32, _: &Scenario| {
-                link.take()
-                    .ok_or_else(|| "one trial per drive connection".to_string())
+            let link = RefCell::new(connect_udp(addr, &s, clock)?);
+            let start = xytune_core::control_loop::ControlLoop::new(&s)?
+                .plan()
+                .sample(0.0)
+                .pos;
+            let start = [start[0], start[1]];
+            // Refused before anything moves when the start cannot be reached safely.
+            approach(&s, link.borrow().last_position(), start, &limits)
+                .map_err(|e| InvalidInput(format!("cannot reach the contour's start: {e}")))?;
+            // Each trial begins with the move from where the last one left the stage.
+            let stage_for = |_: u32, trial: &Scenario| {
+                let mut l = link.borrow_mut();
+                let from = l.last_position();
+                match move_stage(trial, &mut *l, from, start, limits, clock, &opts) {
+                    Ok(Some(MoveReport {
+                        stop: Some(stop), ..
+                    })) => Err(format!("{APPROACH_STOPPED}: {stop}")),
+                    Ok(_) => Ok(Borrowed(l)),
+                    Err(e) => Err(e.to_string()),
+                }
             };
             stage_trials::run_series(&mut learner, limits, stage_for, clock, &opts, save)
         }
@@ -136,7 +151,15 @@ pub fn run_trials(args: &RunArgs, trials: u32) -> Result<ExitCode> {
     .map_err(|e| match e {
         SeriesError::Setup(e) => setup_error(e),
         other => anyhow::Error::from(other),
-    })?;
+    });
+    let series = match series {
+        Ok(series) => series,
+        Err(e) if e.to_string().contains(APPROACH_STOPPED) => {
+            eprintln!("xytune: {e}; the series ended there");
+            return Ok(ExitCode::from(EXIT_SAFETY_STOP));
+        }
+        Err(e) => return Err(e),
+    };
     report_series(
         args,
         &s,
