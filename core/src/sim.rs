@@ -171,8 +171,16 @@ impl Trace {
 
     /// Append one control cycle.
     pub fn push(&mut self, r: &CycleRecord) {
+        let row = Self::row_of(r);
+        for (c, v) in self.columns_mut().into_iter().zip(row) {
+            c.push(v);
+        }
+    }
+
+    /// The row one control cycle adds, in [`Trace::COLUMNS`] order.
+    pub fn row_of(r: &CycleRecord) -> [f64; 22] {
         let [ox, oy] = &r.output;
-        let row = [
+        [
             r.t,
             r.reference.pos[0],
             r.reference.pos[1],
@@ -195,10 +203,7 @@ impl Trace {
             r.velocity[0],
             r.velocity[1],
             r.param,
-        ];
-        for (c, v) in self.columns_mut().into_iter().zip(row) {
-            c.push(v);
-        }
+        ]
     }
 
     /// Parse a trace from CSV text with a header row naming at least the first nine

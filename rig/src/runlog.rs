@@ -6,11 +6,12 @@
 use std::fs;
 use std::io::{self, Write as _};
 use std::path::{Path, PathBuf};
+use std::sync::mpsc::{sync_channel, SyncSender};
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use xytune_core::sim::Trace;
 
-use crate::stage_run::RunEvent;
+use crate::stage_run::{LogItem, RunEvent};
 
 /// Write `bytes` to `path` atomically: a hidden temporary file beside it, `fsync`, rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
@@ -83,6 +84,119 @@ pub fn create_run_dir(root: &Path) -> io::Result<PathBuf> {
         io::ErrorKind::AlreadyExists,
         "no free run directory name",
     ))
+}
+
+/// A run's log directory, made (with its `scenario.token`) before the run starts, so a path
+/// that cannot be written is found before anything moves. While the run goes, a thread
+/// streams its rows and events into `trace.partial.csv` and `events.partial.csv`
+/// ([`RunLog::stream`]), so a killed run leaves what it had; [`RunLog::finish`] writes the
+/// final files atomically and removes the partial ones.
+#[derive(Debug)]
+pub struct RunLog {
+    dir: PathBuf,
+}
+
+/// The writing side of a [`RunLog`]'s stream: a bounded channel and the thread that drains
+/// it.
+#[derive(Debug)]
+pub struct LogStream {
+    tx: Option<SyncSender<LogItem>>,
+    thread: Option<std::thread::JoinHandle<io::Result<u64>>>,
+}
+
+/// Items the stream holds before the run's sends start to drop (a few seconds at 1 kHz).
+pub const STREAM_CAPACITY: usize = 8192;
+
+impl RunLog {
+    /// A new run directory under `root` holding `scenario.token`.
+    pub fn create(root: &Path, token: &str) -> io::Result<RunLog> {
+        let dir = create_run_dir(root)?;
+        write_atomic(&dir.join("scenario.token"), format!("{token}\n").as_bytes())?;
+        Ok(RunLog { dir })
+    }
+
+    /// The directory.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Start streaming: the sender goes into the run's options, the rows and events it
+    /// receives are appended to the partial files (flushed every 100 rows and at each
+    /// event).
+    pub fn stream(&self) -> io::Result<LogStream> {
+        let mut rows = csv::Writer::from_path(self.dir.join("trace.partial.csv"))?;
+        rows.write_record(Trace::COLUMNS)?;
+        rows.flush()?;
+        let mut events = csv::Writer::from_path(self.dir.join("events.partial.csv"))?;
+        events.write_record(["cycle", "t", "kind", "detail"])?;
+        events.flush()?;
+        let (tx, rx) = sync_channel::<LogItem>(STREAM_CAPACITY);
+        let thread = std::thread::Builder::new()
+            .name("xytune-log".into())
+            .spawn(move || -> io::Result<u64> {
+                let mut n = 0u64;
+                for item in rx {
+                    match item {
+                        LogItem::Row(r) => {
+                            rows.write_record(r.iter().map(|v| format!("{v:e}")))?;
+                            n += 1;
+                            if n.is_multiple_of(100) {
+                                rows.flush()?;
+                            }
+                        }
+                        LogItem::Event(e) => {
+                            events.write_record([
+                                e.cycle.to_string(),
+                                format!("{:e}", e.t),
+                                e.kind.to_string(),
+                                e.detail,
+                            ])?;
+                            events.flush()?;
+                            rows.flush()?;
+                        }
+                    }
+                }
+                rows.flush()?;
+                events.flush()?;
+                Ok(n)
+            })?;
+        Ok(LogStream {
+            tx: Some(tx),
+            thread: Some(thread),
+        })
+    }
+
+    /// Write the final `trace.csv`, `events.csv` and `summary.json` atomically, then remove
+    /// the partial files.
+    pub fn finish(&self, trace: &Trace, events: &[RunEvent], summary_json: &str) -> io::Result<()> {
+        write_atomic(&self.dir.join("trace.csv"), &trace_csv(trace)?)?;
+        write_atomic(&self.dir.join("events.csv"), &events_csv(events)?)?;
+        write_atomic(&self.dir.join("summary.json"), summary_json.as_bytes())?;
+        for partial in ["trace.partial.csv", "events.partial.csv"] {
+            match fs::remove_file(self.dir.join(partial)) {
+                Err(e) if e.kind() != io::ErrorKind::NotFound => return Err(e),
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+}
+
+impl LogStream {
+    /// The sender for the run's options (clones share the one channel).
+    pub fn sender(&self) -> Option<SyncSender<LogItem>> {
+        self.tx.clone()
+    }
+
+    /// Close the stream once every sender is dropped: the rows written, or why not.
+    pub fn close(mut self) -> io::Result<u64> {
+        drop(self.tx.take());
+        match self.thread.take().map(|t| t.join()) {
+            Some(Ok(r)) => r,
+            Some(Err(_)) => Err(io::Error::other("the log thread panicked")),
+            None => Ok(0),
+        }
+    }
 }
 
 /// Write a run's files into a new directory under `root`: `scenario.token`, `trace.csv`,

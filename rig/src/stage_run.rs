@@ -4,6 +4,7 @@
 //! the events.
 
 use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::mpsc::SyncSender;
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -26,6 +27,19 @@ pub struct RunOptions {
     /// Operator stop requests (Ctrl-C presses): the first is a category 1 stop, a second
     /// one category 0.
     pub operator: Option<Arc<AtomicU32>>,
+    /// Where each cycle's row and each event are streamed as they happen (a bounded
+    /// channel, never waited on: a full one drops the item and counts it; see
+    /// [`crate::runlog::RunLog::stream`]).
+    pub log: Option<SyncSender<LogItem>>,
+}
+
+/// What a run streams to its log while it runs.
+#[derive(Debug, Clone)]
+pub enum LogItem {
+    /// One cycle's trace row, in [`Trace::COLUMNS`] order.
+    Row([f64; 22]),
+    /// One event.
+    Event(RunEvent),
 }
 
 impl RunOptions {
@@ -35,6 +49,7 @@ impl RunOptions {
             steps,
             max_overruns: 3,
             operator: None,
+            log: None,
         }
     }
 }
@@ -67,6 +82,8 @@ pub struct RunReport {
     pub cycles: u64,
     /// The stage's counters.
     pub stage: StageStats,
+    /// Rows and events the log stream had no room for (0 without a stream).
+    pub log_dropped: u64,
 }
 
 /// Run `lp` on `stage` paced by `clock`. The supervisor must already be enabled. Returns
@@ -87,12 +104,19 @@ pub fn run<S: Stage, C: Clock>(
     let extra_cap = (1.0 / period).ceil() as usize;
     let mut k: usize = 0;
     let mut last_error = None;
-    events.push(RunEvent {
-        cycle: 0,
-        t: 0.0,
-        kind: "start",
-        detail: format!("{} cycles of {:.3} ms", opts.steps, period * 1e3),
-    });
+    let mut log = Stream {
+        tx: opts.log.as_ref(),
+        dropped: 0,
+    };
+    log.event(
+        &mut events,
+        RunEvent {
+            cycle: 0,
+            t: 0.0,
+            kind: "start",
+            detail: format!("{} cycles of {:.3} ms", opts.steps, period * 1e3),
+        },
+    );
     loop {
         let braking = matches!(lp.state(), SafetyState::Braking(_));
         if k >= opts.steps && (!braking || k >= opts.steps + extra_cap) {
@@ -110,44 +134,59 @@ pub fn run<S: Stage, C: Clock>(
                     StopCategory::Cat1
                 };
                 lp.request_stop(cat, StopReason::Operator);
-                events.push(RunEvent {
-                    cycle: k as u64,
-                    t,
-                    kind: "operator",
-                    detail: format!("Ctrl-C: {cat} stop requested"),
-                });
+                log.event(
+                    &mut events,
+                    RunEvent {
+                        cycle: k as u64,
+                        t,
+                        kind: "operator",
+                        detail: format!(
+                            "operator (Ctrl-C, SIGTERM or SIGHUP): {cat} stop requested"
+                        ),
+                    },
+                );
             }
         }
         let out = lp.cycle(stage);
         trace.push(&out.record);
+        log.row(Trace::row_of(&out.record));
         if let Some(kind) = out.stage_error {
             if last_error != Some(kind) {
-                events.push(RunEvent {
-                    cycle: k as u64,
-                    t,
-                    kind: "stage_error",
-                    detail: format!("{kind:?}"),
-                });
+                log.event(
+                    &mut events,
+                    RunEvent {
+                        cycle: k as u64,
+                        t,
+                        kind: "stage_error",
+                        detail: format!("{kind:?}"),
+                    },
+                );
             }
         }
         last_error = out.stage_error;
         if let Some(e) = out.event {
             stop.get_or_insert(e);
-            events.push(RunEvent {
-                cycle: e.cycle,
-                t: e.cycle as f64 * period,
-                kind: "stop",
-                detail: e.to_string(),
-            });
+            log.event(
+                &mut events,
+                RunEvent {
+                    cycle: e.cycle,
+                    t: e.cycle as f64 * period,
+                    kind: "stop",
+                    detail: e.to_string(),
+                },
+            );
         }
         let end = pacer.end_cycle();
         if end.overrun {
-            events.push(RunEvent {
-                cycle: k as u64,
-                t,
-                kind: "overrun",
-                detail: format!("{} in a row", end.in_a_row),
-            });
+            log.event(
+                &mut events,
+                RunEvent {
+                    cycle: k as u64,
+                    t,
+                    kind: "overrun",
+                    detail: format!("{} in a row", end.in_a_row),
+                },
+            );
             if end.in_a_row >= opts.max_overruns.max(1) {
                 lp.request_stop(
                     StopCategory::Cat0,
@@ -166,15 +205,18 @@ pub fn run<S: Stage, C: Clock>(
     lp.disable();
     let _ = stage.write_command(&Command::default());
     let jitter = pacer.stats();
-    events.push(RunEvent {
-        cycle: k as u64,
-        t: k as f64 * period,
-        kind: "end",
-        detail: match &stop {
-            Some(e) => format!("stopped: {e}"),
-            None => "completed".to_string(),
+    log.event(
+        &mut events,
+        RunEvent {
+            cycle: k as u64,
+            t: k as f64 * period,
+            kind: "end",
+            detail: match &stop {
+                Some(e) => format!("stopped: {e}"),
+                None => "completed".to_string(),
+            },
         },
-    });
+    );
     RunReport {
         trace,
         events,
@@ -182,5 +224,36 @@ pub fn run<S: Stage, C: Clock>(
         jitter,
         cycles: k as u64,
         stage: stage.statistics(),
+        log_dropped: log.dropped,
+    }
+}
+
+/// The run's side of its log stream.
+struct Stream<'a> {
+    tx: Option<&'a SyncSender<LogItem>>,
+    dropped: u64,
+}
+
+impl Stream<'_> {
+    fn send(&mut self, item: LogItem) {
+        if let Some(tx) = self.tx {
+            if tx.try_send(item).is_err() {
+                self.dropped += 1;
+            }
+        }
+    }
+
+    fn row(&mut self, row: [f64; 22]) {
+        if self.tx.is_some() {
+            self.send(LogItem::Row(row));
+        }
+    }
+
+    /// Record `e` in `events` and stream it.
+    fn event(&mut self, events: &mut Vec<RunEvent>, e: RunEvent) {
+        if self.tx.is_some() {
+            self.send(LogItem::Event(e.clone()));
+        }
+        events.push(e);
     }
 }

@@ -390,7 +390,10 @@ fn a_run_after_an_aborted_one_approaches_the_start_and_completes() {
         let mut with_ilc = s.clone();
         with_ilc.ilc = Some(xytune_core::ilc::IlcSpec::default());
         std::fs::write(&ilc, with_ilc.to_json()).unwrap();
-        let out = run_args(&stage, &ilc).args(["--trials", "2"]).output().unwrap();
+        let out = run_args(&stage, &ilc)
+            .args(["--trials", "2"])
+            .output()
+            .unwrap();
         if out.status.code() == Some(3) {
             eprintln!("attempt {attempt}: a trial stopped: {out:?}");
             continue;

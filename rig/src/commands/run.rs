@@ -5,14 +5,15 @@ use std::io::Write as _;
 use std::process::ExitCode;
 use std::time::Duration;
 
-use anyhow::{Context as _, Result};
+use anyhow::Result;
 use xytune_core::ilc::trials::Learner;
 use xytune_core::metrics::ScoringWindow;
 use xytune_core::supervised::SupervisedLoop;
 use xytune_rig::clock::{MockClock, MonotonicClock};
 use xytune_rig::link::LinkStats;
+use xytune_rig::runlog::RunLog;
+use xytune_rig::simulated_stage;
 use xytune_rig::stage_run::{self, RunOptions, RunReport};
-use xytune_rig::{runlog, simulated_stage};
 
 use super::stage::{
     connect_udp, move_stage, parse_stage, resume, setup_error, with_ilc, StageArg, EXIT_SAFETY_STOP,
@@ -47,6 +48,27 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let mut opts = RunOptions::new(s.steps());
     opts.max_overruns = args.max_overruns;
     opts.operator = Some(host::operator_presses());
+    // The log directory is made before anything moves: a path that cannot be written is
+    // refused here (exit 2), not found after the run. The run streams into it as it goes.
+    let log = match &args.log {
+        Some(root) => Some(RunLog::create(root, &s.to_token()).map_err(|e| {
+            InvalidInput(format!(
+                "--log {}: cannot create the run log there: {e}",
+                root.display()
+            ))
+        })?),
+        None => None,
+    };
+    let stream = match &log {
+        Some(l) => Some(l.stream().map_err(|e| {
+            InvalidInput(format!(
+                "--log: cannot start the log in {}: {e}",
+                l.dir().display()
+            ))
+        })?),
+        None => None,
+    };
+    opts.log = stream.as_ref().and_then(|s| s.sender());
     let enable = |lp: &mut SupervisedLoop| {
         lp.enable()
             .map_err(|e| anyhow::anyhow!("cannot enable the supervisor: {e}"))
@@ -87,37 +109,49 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
             (r, Some(link.link_stats()))
         }
     };
+    opts.log = None;
+    let streamed = stream.map(|s| s.close());
     let m = report::metrics(&s, &report.trace, ScoringWindow::default())?;
     let provenance = Provenance::of_this_process(limits);
-    let log_dir = match &args.log {
-        Some(root) => {
-            let summary = RunSummary::new(&args.stage, &s, &m, &report, link, None)
-                .with_provenance(&provenance)
-                .with_approach(approach.clone());
-            let json = serde_json::to_string_pretty(&summary)?;
-            let dir =
-                runlog::write_run_log(root, &s.to_token(), &report.trace, &report.events, &json)
-                    .with_context(|| {
-                        format!("cannot write the run log under {}", root.display())
-                    })?;
-            Some(dir.display().to_string())
-        }
-        None => None,
-    };
+    let log_dir = log.as_ref().map(|l| l.dir().display().to_string());
     let summary = RunSummary::new(&args.stage, &s, &m, &report, link, log_dir)
         .with_provenance(&provenance)
         .with_approach(approach.clone());
+    // A log that cannot be finished is reported, and never hides a safety stop's status.
+    let mut log_failed = None;
+    if let Some(l) = &log {
+        let json = serde_json::to_string_pretty(&summary)?;
+        if let Err(e) = l.finish(&report.trace, &report.events, &json) {
+            log_failed = Some(format!(
+                "cannot write the run log in {}: {e}",
+                l.dir().display()
+            ));
+        }
+        if let Some(Err(e)) = &streamed {
+            eprintln!("xytune: warning: the log stream stopped early: {e}");
+        }
+        if report.log_dropped > 0 {
+            eprintln!(
+                "xytune: warning: the log stream had no room for {} rows and events (the final files have them all)",
+                report.log_dropped
+            );
+        }
+    }
     if args.json {
         report::print_json(&summary)?;
     } else {
         report::print_run(&s, &m, &report, &summary);
     }
     let _ = std::io::stdout().flush();
+    if let Some(e) = &log_failed {
+        eprintln!("xytune: {e}");
+    }
     match report.stop {
         Some(e) => {
             eprintln!("xytune: safety stop: {e}");
             Ok(ExitCode::from(EXIT_SAFETY_STOP))
         }
+        None if log_failed.is_some() => Ok(ExitCode::FAILURE),
         None => Ok(ExitCode::SUCCESS),
     }
 }

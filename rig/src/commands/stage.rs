@@ -117,8 +117,10 @@ pub(crate) fn move_stage<S: xytune_core::hw::Stage, C: xytune_rig::clock::Clock>
     let mut lp = xytune_core::supervised::SupervisedLoop::new(&mv, limits).map_err(setup_error)?;
     lp.enable()
         .map_err(|e| anyhow::anyhow!("cannot enable the supervisor: {e}"))?;
+    // The move is not the run: it is not streamed into the run's log.
     let opts = xytune_rig::stage_run::RunOptions {
         steps: mv.steps(),
+        log: None,
         ..opts.clone()
     };
     let r = xytune_rig::stage_run::run(&mut lp, stage, clock, &opts);
