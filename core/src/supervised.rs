@@ -49,6 +49,8 @@ pub struct SupervisedLoop {
     control: ControlLoop,
     supervisor: Supervisor,
     last_fresh: Option<Feedback>,
+    /// What the stage's last error said (its `Display`), for logs and stop messages.
+    last_error: Option<String>,
     last_velocity: [f64; AXES],
     stale: u32,
     freeze: bool,
@@ -63,6 +65,7 @@ impl SupervisedLoop {
             control,
             supervisor,
             last_fresh: None,
+            last_error: None,
             last_velocity: [0.0; AXES],
             stale: 0,
             freeze: false,
@@ -117,6 +120,12 @@ impl SupervisedLoop {
         self.supervisor.request_stop(category, reason);
     }
 
+    /// What the stage's last error said, with its detail (the link's message, the drive's
+    /// status), when there has been one.
+    pub fn last_stage_error(&self) -> Option<&str> {
+        self.last_error.as_deref()
+    }
+
     /// The e-stop input level.
     pub fn set_estop(&mut self, pressed: bool) {
         self.supervisor.set_estop(pressed);
@@ -139,6 +148,7 @@ impl SupervisedLoop {
             Ok(fb) => fb,
             Err(e) => {
                 stage_error = Some(e.kind());
+                self.last_error = Some(e.to_string());
                 self.supervisor
                     .request_stop(StopCategory::Cat0, StopReason::Stage { kind: e.kind() });
                 Feedback {
@@ -166,11 +176,13 @@ impl SupervisedLoop {
         if let Some(cat) = out.remove_force {
             if let Err(e) = stage.stop(cat) {
                 stage_error.get_or_insert(e.kind());
+                self.last_error = Some(e.to_string());
             }
         }
         let mut event = out.event;
         if let Err(e) = stage.write_command(&out.command) {
             stage_error.get_or_insert(e.kind());
+            self.last_error = Some(e.to_string());
             if out.state.applies_force() {
                 self.supervisor
                     .request_stop(StopCategory::Cat0, StopReason::Stage { kind: e.kind() });

@@ -446,7 +446,7 @@ impl<'a> RunSummary<'a> {
             metrics: MetricsReport::new(s, m, None),
             jitter: report.jitter,
             stop: report.stop,
-            stop_message: report.stop.map(|e| e.to_string()),
+            stop_message: report.stop_message.clone(),
             stage_stats: report.stage.into(),
             link,
             log,

@@ -76,6 +76,9 @@ pub struct RunReport {
     pub events: Vec<RunEvent>,
     /// The first safety stop, if any.
     pub stop: Option<StopEvent>,
+    /// The first stop in words, with the stage's own detail when a stage error caused it
+    /// (the link's message, the drive's status).
+    pub stop_message: Option<String>,
     /// Timing of the cycles.
     pub jitter: JitterStats,
     /// Cycles run.
@@ -104,6 +107,7 @@ pub fn run<S: Stage, C: Clock>(
     let extra_cap = (1.0 / period).ceil() as usize;
     let mut k: usize = 0;
     let mut last_error = None;
+    let mut stop_message: Option<String> = None;
     let mut log = Stream {
         tx: opts.log.as_ref(),
         dropped: 0,
@@ -158,21 +162,28 @@ pub fn run<S: Stage, C: Clock>(
                         cycle: k as u64,
                         t,
                         kind: "stage_error",
-                        detail: format!("{kind:?}"),
+                        detail: match lp.last_stage_error() {
+                            Some(m) => format!("{kind:?}: {m}"),
+                            None => format!("{kind:?}"),
+                        },
                     },
                 );
             }
         }
         last_error = out.stage_error;
         if let Some(e) = out.event {
-            stop.get_or_insert(e);
+            let detail = stop_detail(&e, lp.last_stage_error());
+            if stop.is_none() {
+                stop = Some(e);
+                stop_message = Some(detail.clone());
+            }
             log.event(
                 &mut events,
                 RunEvent {
                     cycle: e.cycle,
                     t: e.cycle as f64 * period,
                     kind: "stop",
-                    detail: e.to_string(),
+                    detail,
                 },
             );
         }
@@ -221,10 +232,19 @@ pub fn run<S: Stage, C: Clock>(
         trace,
         events,
         stop,
+        stop_message,
         jitter,
         cycles: k as u64,
         stage: stage.statistics(),
         log_dropped: log.dropped,
+    }
+}
+
+/// `e` in words; a stop the stage's error caused also says what the stage said.
+fn stop_detail(e: &StopEvent, stage_error: Option<&str>) -> String {
+    match (&e.reason, stage_error) {
+        (StopReason::Stage { .. }, Some(m)) => format!("{e} ({m})"),
+        _ => e.to_string(),
     }
 }
 

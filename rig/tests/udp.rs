@@ -271,6 +271,9 @@ fn killing_the_emulator_mid_run_ends_the_run_with_exit_3_within_a_few_cycles() {
     assert_eq!(v["stop"]["category"], "Cat0", "{}", v["stop_message"]);
     assert_eq!(v["stop"]["reason"]["reason"], "stage");
     assert_eq!(v["stop"]["reason"]["kind"], "link_lost");
+    // The stop says what the link said, not only its kind.
+    let message = v["stop_message"].as_str().unwrap();
+    assert!(message.contains("error counter reached"), "{message}");
     let cycles = v["cycles"].as_u64().unwrap();
     assert!(
         // At least 20 cycles before the kill: on this VM, starting both processes and the

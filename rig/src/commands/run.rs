@@ -146,12 +146,13 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     if let Some(e) = &log_failed {
         eprintln!("xytune: {e}");
     }
-    match report.stop {
-        Some(e) => {
-            eprintln!("xytune: safety stop: {e}");
+    match (report.stop, &report.stop_message) {
+        (Some(e), message) => {
+            let message = message.clone().unwrap_or_else(|| e.to_string());
+            eprintln!("xytune: safety stop: {message}");
             Ok(ExitCode::from(EXIT_SAFETY_STOP))
         }
-        None if log_failed.is_some() => Ok(ExitCode::FAILURE),
-        None => Ok(ExitCode::SUCCESS),
+        (None, _) if log_failed.is_some() => Ok(ExitCode::FAILURE),
+        (None, _) => Ok(ExitCode::SUCCESS),
     }
 }

@@ -135,6 +135,6 @@ pub(crate) fn move_stage<S: xytune_core::hw::Stage, C: xytune_rig::clock::Clock>
         distance_mm: (to[0] - from[0]).hypot(to[1] - from[1]) * 1e3,
         duration_s: mv.duration,
         final_error_um,
-        stop: r.stop.map(|e| e.to_string()),
+        stop: r.stop_message.clone(),
     }))
 }

@@ -207,7 +207,7 @@ fn report_series(
             ate_um: scored.ate * 1e6,
             contour_max_um: scored.contour_max * 1e6,
             after: t.step,
-            stop: t.report.stop.map(|e| e.to_string()),
+            stop: t.report.stop_message.clone(),
             log,
         });
     }
