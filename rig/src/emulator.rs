@@ -89,6 +89,8 @@ pub struct DriveStats {
     pub resets: u64,
     /// Enabling commands ignored because a fault or stop was latched.
     pub ignored_while_latched: u64,
+    /// Valid commands from another host refused while a session held the drive.
+    pub foreign_refused: u64,
 }
 
 /// The drive: a simulated stage behind the wire protocol.
@@ -140,6 +142,20 @@ impl Drive {
     /// number, so the new host's numbering is accepted. Latches are kept.
     pub fn new_session(&mut self) {
         self.applied_seq = None;
+    }
+
+    /// Whether a host's session holds the drive at `now`: the drive is enabled and its
+    /// watchdog has not expired. While it does, no other host may take it over.
+    pub fn session_held(&self, now: Duration) -> bool {
+        self.enable
+            && self
+                .last_valid
+                .is_some_and(|t| now.saturating_sub(t) <= self.config.watchdog)
+    }
+
+    /// Count a valid command refused because another host's session holds the drive.
+    pub fn refuse_foreign(&mut self) {
+        self.stats.foreign_refused += 1;
     }
 
     /// Keep the sequence number of every applied command (for tests).
@@ -370,6 +386,29 @@ impl Drive {
     }
 }
 
+/// What the drive does with a datagram from `src`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Admit {
+    /// The session's own host (or an invalid frame, which the drive rejects anyway).
+    Same,
+    /// A valid command from another host while no session holds the drive: a new session.
+    New,
+    /// A valid command from another host while a session holds the drive: refused.
+    Refused,
+}
+
+/// The session rule: the drive answers only `peer` while `held` (enabled, watchdog not
+/// expired); a valid command from another address starts a new session only once it is not.
+pub fn admit(peer: Option<SocketAddr>, src: SocketAddr, valid: bool, held: bool) -> Admit {
+    if peer == Some(src) || !valid {
+        Admit::Same
+    } else if held {
+        Admit::Refused
+    } else {
+        Admit::New
+    }
+}
+
 /// Serve `drive` on `socket` in real time until `stop` is set. Prints nothing; returns
 /// the drive for its statistics.
 pub fn serve<C: Clock>(
@@ -386,10 +425,18 @@ pub fn serve<C: Clock>(
         match socket.recv_from(&mut buf) {
             Ok((n, src)) => {
                 let now = clock.now();
-                if peer != Some(src) && CommandFrame::decode(&buf[..n]).is_ok() {
-                    // A valid frame from another address: a new host session.
-                    peer = Some(src);
-                    drive.new_session();
+                let valid = CommandFrame::decode(&buf[..n]).is_ok();
+                match admit(peer, src, valid, drive.session_held(now)) {
+                    Admit::Same => {}
+                    Admit::New => {
+                        peer = Some(src);
+                        drive.new_session();
+                    }
+                    Admit::Refused => {
+                        // One host per drive: no reply, nothing applied, counted.
+                        drive.refuse_foreign();
+                        continue;
+                    }
                 }
                 if let Some(reply) = drive.on_datagram(&buf[..n], now) {
                     // A host that went away is the watchdog's business, not an error here.
@@ -430,6 +477,33 @@ mod tests {
             DriveConfig::new(Duration::from_millis(1), 3.0),
             Duration::ZERO,
         )
+    }
+
+    #[test]
+    fn one_host_holds_an_enabled_drive_until_it_disables_or_its_watchdog_expires() {
+        let a: SocketAddr = "127.0.0.1:4000".parse().unwrap();
+        let b: SocketAddr = "127.0.0.1:4001".parse().unwrap();
+        assert_eq!(admit(None, a, true, false), Admit::New);
+        assert_eq!(admit(Some(a), a, true, true), Admit::Same);
+        assert_eq!(admit(Some(a), b, true, true), Admit::Refused);
+        assert_eq!(
+            admit(Some(a), b, false, true),
+            Admit::Same,
+            "garbage is rejected as such"
+        );
+        assert_eq!(admit(Some(a), b, true, false), Admit::New);
+        // The drive's side: enabled and fed, the session holds; past the watchdog it does not.
+        let mut d = drive();
+        let ms = Duration::from_millis;
+        assert!(!d.session_held(ms(0)), "not enabled");
+        d.on_datagram(&cmd(1, 0, CMD_ENABLE_X | CMD_ENABLE_Y), ms(1));
+        assert!(d.session_held(ms(2)));
+        assert!(d.session_held(ms(6)));
+        assert!(!d.session_held(ms(7)), "the watchdog (5 ms) has expired");
+        d.on_datagram(&cmd(2, 0, 0), ms(3));
+        assert!(!d.session_held(ms(4)), "disabled by its host");
+        d.refuse_foreign();
+        assert_eq!(d.stats().foreign_refused, 1);
     }
 
     fn cmd(seq: u32, ua: i32, flags: u16) -> [u8; wire::COMMAND_LEN] {

@@ -409,3 +409,44 @@ fn a_run_after_an_aborted_one_approaches_the_start_and_completes() {
     }
     panic!("three attempts stopped on real-time overruns: the host is too loaded");
 }
+
+#[test]
+fn a_second_host_cannot_take_over_an_enabled_drive() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = temp_dir("second-host");
+    let s = scenario_5ms();
+    let file = dir.join("scenario.json");
+    std::fs::write(&file, s.to_json()).unwrap();
+    let (_emu, addr) = emulator(&file);
+    let stage = format!("udp://{addr}");
+    let first = run_args(&stage, &file)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1000));
+    // While the first run holds the drive, a second host gets no answer at all.
+    let second = run_args(&stage, &file).output().unwrap();
+    let err = String::from_utf8_lossy(&second.stderr);
+    assert_ne!(second.status.code(), Some(0), "{err}");
+    assert!(err.contains("no drive answered"), "{err}");
+    let first = first.wait_with_output().unwrap();
+    let run = json_of(&first);
+    // The first run is not disturbed by the refused frames: it completes, unless this
+    // loaded VM missed its own periods (then the stop names them, not the other host).
+    if first.status.code() == Some(3) {
+        assert!(missed_periods(&run), "{}", run["stop_message"]);
+    } else {
+        assert_eq!(first.status.code(), Some(0), "{first:?}");
+        assert_eq!(run["completed"], true);
+        assert_eq!(run["link"]["bad"], 0, "{}", run["link"]);
+    }
+    // Once it has ended (drive disabled), another host may start a session.
+    let third = run_args(&stage, &file).output().unwrap();
+    let third_json = json_of(&third);
+    assert!(
+        third.status.code() == Some(0) || missed_periods(&third_json),
+        "{third:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
