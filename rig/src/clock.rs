@@ -26,6 +26,9 @@ pub trait Clock {
 #[derive(Debug, Clone, Copy)]
 pub struct MonotonicClock {
     epoch: Instant,
+    /// The epoch on CLOCK_MONOTONIC (what `Instant` reads on Linux), for absolute sleeps.
+    #[cfg(target_os = "linux")]
+    epoch_mono: Duration,
     spin: Duration,
 }
 
@@ -34,8 +37,51 @@ impl MonotonicClock {
     /// (the OS sleep overshoots by ~0.1 ms typically and more under load).
     pub fn new(spin: Duration) -> Self {
         MonotonicClock {
+            #[cfg(target_os = "linux")]
+            epoch_mono: monotonic_now(),
             epoch: Instant::now(),
             spin,
+        }
+    }
+}
+
+/// CLOCK_MONOTONIC now.
+#[cfg(target_os = "linux")]
+fn monotonic_now() -> Duration {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    #[allow(unsafe_code)]
+    // SAFETY: `ts` is a valid, writable timespec; CLOCK_MONOTONIC always exists on Linux.
+    unsafe {
+        libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts);
+    }
+    Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
+}
+
+/// Sleep until CLOCK_MONOTONIC reads `at`: an absolute deadline (TIMER_ABSTIME), so a late
+/// wake-up does not push every later deadline back, retried when a signal interrupts it.
+#[cfg(target_os = "linux")]
+fn sleep_until_monotonic(at: Duration) {
+    let ts = libc::timespec {
+        tv_sec: at.as_secs() as libc::time_t,
+        tv_nsec: at.subsec_nanos() as libc::c_long,
+    };
+    loop {
+        #[allow(unsafe_code)]
+        // SAFETY: `ts` is a valid timespec, the remainder pointer may be null with
+        // TIMER_ABSTIME.
+        let rc = unsafe {
+            libc::clock_nanosleep(
+                libc::CLOCK_MONOTONIC,
+                libc::TIMER_ABSTIME,
+                &ts,
+                std::ptr::null_mut(),
+            )
+        };
+        if rc != libc::EINTR {
+            return;
         }
     }
 }
@@ -52,6 +98,9 @@ impl Clock for MonotonicClock {
         }
         let left = deadline - now;
         if left > self.spin {
+            #[cfg(target_os = "linux")]
+            sleep_until_monotonic(self.epoch_mono + deadline - self.spin);
+            #[cfg(not(target_os = "linux"))]
             std::thread::sleep(left - self.spin);
         }
         while self.now() < deadline {

@@ -74,6 +74,13 @@ impl<C: Clock> Pacer<C> {
         }
     }
 
+    /// Room for `cycles` cycles' timing, so the run's cycles allocate nothing.
+    pub fn with_capacity(mut self, cycles: usize) -> Self {
+        self.period_errors.reserve(cycles);
+        self.lateness.reserve(cycles);
+        self
+    }
+
     /// The clock.
     pub fn clock(&self) -> &C {
         &self.clock

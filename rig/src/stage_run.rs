@@ -99,12 +99,15 @@ pub fn run<S: Stage, C: Clock>(
     opts: &RunOptions,
 ) -> RunReport {
     let period = lp.control().period();
-    let mut pacer = Pacer::new(clock, Duration::from_secs_f64(period));
-    let mut trace = Trace::with_capacity(opts.steps);
-    let mut events = Vec::new();
+    // Everything a run's cycles write is allocated here, for the steps and a category 1
+    // stop's braking beyond them: the cycles themselves allocate nothing (a test counts).
+    let extra_cap = (1.0 / period).ceil() as usize;
+    let mut pacer =
+        Pacer::new(clock, Duration::from_secs_f64(period)).with_capacity(opts.steps + extra_cap);
+    let mut trace = Trace::with_capacity(opts.steps + extra_cap);
+    let mut events = Vec::with_capacity(64);
     let mut stop: Option<StopEvent> = None;
     let mut seen_presses = 0;
-    let extra_cap = (1.0 / period).ceil() as usize;
     let mut k: usize = 0;
     let mut last_error = None;
     let mut stop_message: Option<String> = None;
