@@ -101,6 +101,8 @@ pub struct ControlLoop {
     period: f64,
     cycle: u64,
     stale: u32,
+    /// The drive's tick of the last fresh sample, where the stage reports one.
+    last_tick: Option<u32>,
     velocity: [f64; AXES],
     /// Cross-coupled contour control and each axis' nominal b = K_t/M, when it is on.
     coupling: Option<(CrossCoupling, [f64; AXES])>,
@@ -140,6 +142,7 @@ impl ControlLoop {
             period: ts,
             cycle: 0,
             stale: 0,
+            last_tick: None,
             velocity: [0.0; AXES],
             coupling: (!scenario.gains.ccc.is_off()).then(|| {
                 let b = |i: usize| scenario.plant.axis(i).gain();
@@ -197,7 +200,19 @@ impl ControlLoop {
         // A stale sample (lost frame) carries no new information about the velocity: hold
         // the estimate, and difference the next fresh sample over the whole gap, so a
         // few lost frames do not become a velocity spike.
-        let gap = self.period * (f64::from(self.stale) + 1.0);
+        let mut gap = self.period * (f64::from(self.stale) + 1.0);
+        // Where the drive counts its own servo ticks, the gap is what the drive saw between
+        // the two samples: a host that stalled for three periods differences over three
+        // ticks, not one. (A tick count that did not move keeps the host's gap.)
+        if let (true, Some(t), Some(l)) = (feedback.fresh, feedback.tick, self.last_tick) {
+            let ticks = t.wrapping_sub(l);
+            if (1..=1000).contains(&ticks) {
+                gap = self.period * f64::from(ticks);
+            }
+        }
+        if feedback.fresh && feedback.tick.is_some() {
+            self.last_tick = feedback.tick;
+        }
         for i in 0..AXES {
             velocity[i] = if feedback.fresh {
                 self.estimators[i].update(feedback.pos[i], gap)

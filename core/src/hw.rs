@@ -32,6 +32,11 @@ pub struct Feedback {
     /// Whether this feedback is new this cycle (false: a repeat of an older sample, e.g. a
     /// lost frame); controllers freeze adaptation on stale feedback.
     pub fresh: bool,
+    /// The drive's servo tick at which the position was sampled, where the stage has a
+    /// clock of its own (a drive over the wire); `None` for the in-process simulation, whose
+    /// samples are one control period apart by construction. The velocity estimate spans
+    /// the ticks between two fresh samples, so a host that stalled does not read speed.
+    pub tick: Option<u32>,
 }
 
 /// A current command for both axes.

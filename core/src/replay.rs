@@ -22,6 +22,7 @@ pub fn replay(
             enabled: true,
             faulted: false,
             fresh: true,
+            tick: None,
         });
         period(k, &lp);
     }

@@ -264,6 +264,7 @@ impl Stage for SimStage {
             enabled: self.enabled && !self.latched(),
             faulted: self.faulted,
             fresh: true,
+            tick: None,
         })
     }
 

@@ -269,6 +269,7 @@ impl<T: Transport, C: Clock> HostLink<T, C> {
             enabled: f.enabled(),
             faulted: f.faulted(),
             fresh: true,
+            tick: Some(f.tick),
         };
     }
 

@@ -607,3 +607,33 @@ fn a_late_command_is_applied_without_a_second_step_and_nothing_trips() {
         .fold(0.0, f64::max);
     assert!(v < 0.1, "no velocity spike: {v}");
 }
+
+#[test]
+fn a_host_stall_of_several_periods_is_not_read_as_speed() {
+    let mut rig = Rig::new(scenario(3.0, 3.0), FaultPlan::default());
+    let (before, _) = rig.run(AT as usize);
+    let v_before = before.last().unwrap().velocity[1];
+    // The host stalls three and a half periods: the drive steps on its own meanwhile, and
+    // the next fresh sample is three ticks after the last.
+    rig.clock.advance(Duration::from_micros(3500));
+    let (after, stop) = rig.run(5);
+    assert_eq!(stop, None, "no over-speed, no following error");
+    let steps = rig.drive(|d| d.stats()).self_steps;
+    assert!(steps >= 3, "the drive stepped {steps} periods on its own");
+    let jump = after
+        .windows(2)
+        .find(|w| w[1].feedback.tick.unwrap() - w[0].feedback.tick.unwrap() > 1)
+        .map(|w| w[1])
+        .expect("a sample several ticks after the one before");
+    let ticks = jump.feedback.tick.unwrap() - after[0].feedback.tick.unwrap();
+    println!(
+        "before the stall {v_before:.4} m/s; the sample {ticks} ticks later reads {:.4} m/s",
+        jump.velocity[1]
+    );
+    // Differenced over one host period it would read about three times the speed.
+    assert!(
+        jump.velocity[1].abs() < 1.5 * v_before.abs() + 1e-3,
+        "{} m/s against {v_before} m/s before the stall",
+        jump.velocity[1]
+    );
+}

@@ -27,6 +27,7 @@ fn input(pos: [f64; 2], current: [f64; 2]) -> SupervisorInput {
             enabled: true,
             faulted: false,
             fresh: true,
+            tick: None,
         },
         velocity: [0.0; 2],
         reference: pos,
@@ -235,7 +236,7 @@ mod properties {
                     _ => {}
                 }
                 let out = s.supervise(&SupervisorInput {
-                    feedback: Feedback { pos, enabled: true, faulted, fresh },
+                    feedback: Feedback { pos, enabled: true, faulted, fresh, tick: None },
                     velocity: vel,
                     reference,
                     reference_speed: speed,
