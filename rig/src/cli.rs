@@ -169,9 +169,16 @@ pub struct RunArgs {
     /// scenario's `plant.current_limit` exits with status 2).
     #[arg(long)]
     pub limits: Option<PathBuf>,
-    /// Ask for SCHED_FIFO and locked memory (ignored with a warning where not permitted).
-    #[arg(long)]
+    /// SCHED_FIFO and locked memory are asked for by default on a real clock (refused with
+    /// a warning where not permitted); this flag is accepted for older scripts.
+    #[arg(long, hide = true)]
     pub realtime: bool,
+    /// Run without SCHED_FIFO and locked memory.
+    #[arg(long, conflicts_with = "realtime")]
+    pub no_realtime: bool,
+    /// Pin the process to CPU N (refused with a warning where not permitted).
+    #[arg(long)]
+    pub cpu: Option<usize>,
     /// With `--stage sim`: run on a virtual clock, as fast as possible.
     #[arg(long)]
     pub lockstep: bool,

@@ -19,6 +19,19 @@ pub fn default_sigpipe() {
     }
 }
 
+/// What `xytune run` asks of the host before a run on a real clock: SCHED_FIFO and locked
+/// memory unless `off`, and CPU `cpu` when given; a warning for each part refused.
+pub fn prepare_realtime(off: bool, cpu: Option<usize>) {
+    if !off {
+        request_realtime();
+    }
+    if let Some(cpu) = cpu {
+        if let Err(e) = realtime::pin_to_cpu(cpu) {
+            eprintln!("xytune: warning: {e}");
+        }
+    }
+}
+
 /// Ask for SCHED_FIFO and locked memory; print a warning for each part refused.
 pub fn request_realtime() {
     let st = realtime::enable_realtime(80);

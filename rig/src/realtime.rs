@@ -205,6 +205,11 @@ pub fn enable_realtime(priority: i32) -> RealtimeStatus {
     status
 }
 
+/// Pin this process to CPU `cpu` (`sched_setaffinity`).
+pub fn pin_to_cpu(cpu: usize) -> Result<(), String> {
+    os::pin(cpu)
+}
+
 #[cfg(target_os = "linux")]
 mod os {
     use std::io;
@@ -235,6 +240,32 @@ mod os {
         };
         Ok((fifo, lock))
     }
+
+    /// `sched_setaffinity(0, …)` to the one CPU `cpu`.
+    #[allow(unsafe_code)]
+    pub fn pin(cpu: usize) -> Result<(), String> {
+        let online = std::thread::available_parallelism().map_or(1, |n| n.get());
+        if cpu >= online || cpu >= libc::CPU_SETSIZE as usize {
+            return Err(format!(
+                "CPU {cpu} does not exist here (CPUs 0 to {})",
+                online - 1
+            ));
+        }
+        // SAFETY: a zeroed cpu_set_t is a valid empty set; CPU_SET writes inside it for an
+        // index below CPU_SETSIZE (checked above); sched_setaffinity reads `size_of` bytes
+        // of it and reports failure through its return value.
+        unsafe {
+            let mut set: libc::cpu_set_t = std::mem::zeroed();
+            libc::CPU_SET(cpu, &mut set);
+            if libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set) != 0 {
+                return Err(format!(
+                    "pinning to CPU {cpu} refused ({})",
+                    io::Error::last_os_error()
+                ));
+            }
+        }
+        Ok(())
+    }
 }
 
 #[cfg(not(target_os = "linux"))]
@@ -243,6 +274,10 @@ mod os {
 
     pub fn set_fifo_and_lock(_priority: i32) -> Result<(io::Result<()>, io::Result<()>), String> {
         Err("real-time scheduling is only supported on Linux; running without".into())
+    }
+
+    pub fn pin(_cpu: usize) -> Result<(), String> {
+        Err("CPU pinning is only supported on Linux".into())
     }
 }
 

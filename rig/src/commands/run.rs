@@ -40,8 +40,8 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     if args.lockstep && !matches!(stage, StageArg::Sim) {
         return Err(InvalidInput("--lockstep needs --stage sim".into()).into());
     }
-    if args.realtime {
-        host::request_realtime();
+    if !args.lockstep {
+        host::prepare_realtime(args.no_realtime, args.cpu);
     }
     let period = Duration::from_secs_f64(s.control_period);
     let spin = (period / 4).min(Duration::from_micros(500));

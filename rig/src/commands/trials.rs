@@ -86,8 +86,8 @@ pub fn run_trials(args: &RunArgs, trials: u32) -> Result<ExitCode> {
         std::fs::create_dir_all(root)
             .with_context(|| format!("cannot create the log directory {}", root.display()))?;
     }
-    if args.realtime {
-        host::request_realtime();
+    if !args.lockstep {
+        host::prepare_realtime(args.no_realtime, args.cpu);
     }
     let period = Duration::from_secs_f64(s.control_period);
     let spin = (period / 4).min(Duration::from_micros(500));
