@@ -15,6 +15,7 @@ pub mod disturbance;
 pub mod feedforward;
 pub mod health;
 pub mod hw;
+pub mod ident;
 pub mod ilc;
 pub mod integrator;
 pub mod metrics;

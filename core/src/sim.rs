@@ -225,7 +225,7 @@ impl Trace {
         let mut t = Trace::default();
         for (n, line) in lines.enumerate() {
             let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-            for (col, idx) in t.columns_mut().into_iter().zip(&index) {
+            for ((col, idx), name) in t.columns_mut().into_iter().zip(&index).zip(Self::COLUMNS) {
                 let v = match idx {
                     Some(i) => {
                         let cell = cells
@@ -237,7 +237,7 @@ impl Trace {
                     None => 0.0,
                 };
                 if !v.is_finite() {
-                    return Err(format!("row {}: non-finite value", n + 2));
+                    return Err(format!("row {}: column {name:?}: non-finite value", n + 2));
                 }
                 col.push(v);
             }

@@ -43,10 +43,36 @@ pub struct CycleOutcome {
     pub saturated: bool,
 }
 
-/// Controller + supervisor, cycled on a stage.
+/// What the supervisor checks each cycle: a source of commands computed from feedback. The
+/// contour [`ControlLoop`] is the usual one; [`crate::ident::excite::Excitation`] (a
+/// position hold plus an identification signal) is the other. Whatever the source, the
+/// same supervisor, stop handling and stage error handling apply.
+pub trait CommandSource {
+    /// This cycle's record from `feedback`: the reference the supervisor checks the
+    /// following error against, the velocity estimate and the command it asks for.
+    fn compute(&mut self, feedback: Feedback) -> CycleRecord;
+    /// Freeze (or release) adaptation and integration.
+    fn set_frozen(&mut self, frozen: bool);
+    /// Control period, s.
+    fn period(&self) -> f64;
+}
+
+impl CommandSource for ControlLoop {
+    fn compute(&mut self, feedback: Feedback) -> CycleRecord {
+        ControlLoop::compute(self, feedback)
+    }
+    fn set_frozen(&mut self, frozen: bool) {
+        ControlLoop::set_frozen(self, frozen);
+    }
+    fn period(&self) -> f64 {
+        ControlLoop::period(self)
+    }
+}
+
+/// Command source + supervisor, cycled on a stage (the contour controller by default).
 #[derive(Debug, Clone)]
-pub struct SupervisedLoop {
-    control: ControlLoop,
+pub struct SupervisedLoop<C = ControlLoop> {
+    control: C,
     supervisor: Supervisor,
     last_fresh: Option<Feedback>,
     last_velocity: [f64; AXES],
@@ -57,16 +83,7 @@ pub struct SupervisedLoop {
 impl SupervisedLoop {
     /// A loop for `scenario` with `limits`; the supervisor starts disabled.
     pub fn new(scenario: &Scenario, limits: SafetyLimits) -> Result<Self, SetupError> {
-        let control = ControlLoop::new(scenario)?;
-        let supervisor = Supervisor::new(limits, scenario.control_period)?;
-        Ok(SupervisedLoop {
-            control,
-            supervisor,
-            last_fresh: None,
-            last_velocity: [0.0; AXES],
-            stale: 0,
-            freeze: false,
-        })
+        SupervisedLoop::with_source(ControlLoop::new(scenario)?, limits)
     }
 
     /// A loop with limits derived from the scenario ([`SafetyLimits::for_scenario`]).
@@ -81,9 +98,25 @@ impl SupervisedLoop {
     pub fn set_feedforward(&mut self, ff: crate::feedforward::FeedForward) {
         self.control.set_feedforward(ff);
     }
+}
 
-    /// The control loop.
-    pub fn control(&self) -> &ControlLoop {
+impl<C: CommandSource> SupervisedLoop<C> {
+    /// A loop checking the commands of `control` against `limits`, at its period; the
+    /// supervisor starts disabled.
+    pub fn with_source(control: C, limits: SafetyLimits) -> Result<Self, SetupError> {
+        let supervisor = Supervisor::new(limits, control.period())?;
+        Ok(SupervisedLoop {
+            control,
+            supervisor,
+            last_fresh: None,
+            last_velocity: [0.0; AXES],
+            stale: 0,
+            freeze: false,
+        })
+    }
+
+    /// The command source (the control loop).
+    pub fn control(&self) -> &C {
         &self.control
     }
 

@@ -1,4 +1,5 @@
-//! A stage run: the generic stage driver, a [`SupervisedLoop`] cycled on any [`Stage`] at
+//! A stage run: the generic stage driver, a [`SupervisedLoop`] (of any command source: the
+//! contour controller or an identification excitation) cycled on any [`Stage`] at
 //! absolute deadlines of any [`Clock`] — the monotonic clock for real runs, a mock clock
 //! for lockstep tests — with overrun and operator-stop handling, collecting the trace and
 //! the events.
@@ -11,7 +12,7 @@ use serde::Serialize;
 use xytune_core::hw::{Command, Stage, StageStats, StopCategory};
 use xytune_core::safety::{SafetyState, StopEvent, StopReason};
 use xytune_core::sim::Trace;
-use xytune_core::supervised::SupervisedLoop;
+use xytune_core::supervised::{CommandSource, SupervisedLoop};
 
 use crate::clock::Clock;
 use crate::realtime::{JitterStats, Pacer};
@@ -72,8 +73,8 @@ pub struct RunReport {
 /// Run `lp` on `stage` paced by `clock`. The supervisor must already be enabled. Returns
 /// after `opts.steps` cycles, or once a safety stop has removed force (a category 1 stop
 /// brakes first, beyond the last step if need be).
-pub fn run<S: Stage, C: Clock>(
-    lp: &mut SupervisedLoop,
+pub fn run<S: Stage, C: Clock, K: CommandSource>(
+    lp: &mut SupervisedLoop<K>,
     stage: &mut S,
     clock: C,
     opts: &RunOptions,

@@ -1,0 +1,168 @@
+//! The command source of an excitation run: a low-bandwidth PID position hold on both axes,
+//! designed from the nominal model, plus the excitation signal on one axis. The supervised
+//! loop ([`crate::supervised::SupervisedLoop::with_source`]) checks it like any controller.
+//!
+//! The hold point is the first fresh position the stage reports (the axis stays where it
+//! was enabled). In the cycle record the excitation is the `equivalent` term (the trace's
+//! `ux_eq` / `uy_eq`) and the hold, PID plus the nominal load's balancing current, the
+//! `feedback` term (`ux_fb` / `uy_fb`); the reference is the hold point at rest.
+
+use crate::control::ControlOutput;
+use crate::control_loop::CycleRecord;
+use crate::hw::{Command, Feedback, AXES};
+use crate::ident::signal::SignalSpec;
+use crate::plant::AxisParams;
+use crate::scenario::Scenario;
+use crate::sensor::VelocityEstimator;
+use crate::supervised::CommandSource;
+use crate::timelaw::Reference;
+use crate::Vec2;
+
+/// Closed-loop bandwidth of the position hold, Hz.
+pub const HOLD_BANDWIDTH: f64 = 3.0;
+
+/// A PID hold of one axis: u = k_p·e + k_i·∫e − k_d·ẋ + F_L/K_t with e = x₀ − x. The
+/// integral takes up what the nominal load balance misses, so the axis is not pushed to
+/// one side (where it would move one way only, and the load could not be told from the
+/// friction).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HoldGains {
+    /// Position gain, A/m.
+    pub kp: f64,
+    /// Integral gain, A/(m·s).
+    pub ki: f64,
+    /// Velocity gain, A·s/m.
+    pub kd: f64,
+    /// The nominal load's balancing current, A.
+    pub bias: f64,
+}
+
+impl HoldGains {
+    /// A triple pole at `bandwidth` Hz for the nominal axis `p` (ẍ = b·u).
+    pub fn from_nominal(p: &AxisParams, bandwidth: f64) -> Self {
+        let w = std::f64::consts::TAU * bandwidth;
+        let b = p.gain();
+        HoldGains {
+            kp: 3.0 * w * w / b,
+            ki: w * w * w / b,
+            kd: 3.0 * w / b,
+            bias: p.load / p.kt,
+        }
+    }
+}
+
+/// Hold on both axes plus an excitation on one.
+#[derive(Debug, Clone)]
+pub struct Excitation {
+    axis: usize,
+    signal: Vec<f64>,
+    hold: [HoldGains; AXES],
+    estimators: [VelocityEstimator; AXES],
+    centre: Option<[f64; AXES]>,
+    integral: [f64; AXES],
+    frozen: bool,
+    period: f64,
+    cycle: u64,
+    stale: u32,
+    velocity: [f64; AXES],
+}
+
+impl Excitation {
+    /// The excitation `spec` on axis `axis` (0 = X) of `scenario`, held by its nominal
+    /// model at [`HOLD_BANDWIDTH`].
+    pub fn new(scenario: &Scenario, axis: usize, spec: &SignalSpec) -> Self {
+        let ts = scenario.control_period;
+        let cutoff = scenario.sensing.velocity_cutoff;
+        Excitation {
+            axis: axis.min(AXES - 1),
+            signal: spec.samples(ts),
+            hold: [0, 1].map(|i| HoldGains::from_nominal(scenario.plant.axis(i), HOLD_BANDWIDTH)),
+            estimators: [VelocityEstimator::new(cutoff, ts); AXES],
+            centre: None,
+            integral: [0.0; AXES],
+            frozen: false,
+            period: ts,
+            cycle: 0,
+            stale: 0,
+            velocity: [0.0; AXES],
+        }
+    }
+
+    /// Cycles the excitation lasts.
+    pub fn steps(&self) -> usize {
+        self.signal.len()
+    }
+
+    /// The hold point, once the first fresh feedback has set it.
+    pub fn centre(&self) -> Option<[f64; AXES]> {
+        self.centre
+    }
+}
+
+impl CommandSource for Excitation {
+    fn compute(&mut self, feedback: Feedback) -> CycleRecord {
+        let t = self.cycle as f64 * self.period;
+        if self.centre.is_none() && feedback.fresh {
+            self.centre = Some(feedback.pos);
+        }
+        let centre = self.centre.unwrap_or(feedback.pos);
+        let gap = self.period * (f64::from(self.stale) + 1.0);
+        let mut velocity = [0.0; AXES];
+        let mut output = [ControlOutput::default(); AXES];
+        for i in 0..AXES {
+            velocity[i] = if feedback.fresh {
+                self.estimators[i].update(feedback.pos[i], gap)
+            } else {
+                self.velocity[i]
+            };
+            let h = self.hold[i];
+            let e = centre[i] - feedback.pos[i];
+            if !self.frozen {
+                self.integral[i] += e * self.period;
+            }
+            let hold = h.kp * e + h.ki * self.integral[i] - h.kd * velocity[i] + h.bias;
+            let excitation = if i == self.axis {
+                self.signal.get(self.cycle as usize).copied().unwrap_or(0.0)
+            } else {
+                0.0
+            };
+            output[i] = ControlOutput {
+                u: hold + excitation,
+                equivalent: excitation,
+                feedback: hold,
+                ..ControlOutput::default()
+            };
+        }
+        self.velocity = velocity;
+        self.stale = if feedback.fresh {
+            0
+        } else {
+            self.stale.saturating_add(1)
+        };
+        self.cycle += 1;
+        CycleRecord {
+            t,
+            reference: Reference {
+                pos: Vec2::new(centre[0], centre[1]),
+                vel: Vec2::zeros(),
+                acc: Vec2::zeros(),
+            },
+            param: 0.0,
+            feedback,
+            velocity,
+            output,
+            command: Command {
+                current: [output[0].u, output[1].u],
+                enable: true,
+            },
+        }
+    }
+
+    fn set_frozen(&mut self, frozen: bool) {
+        self.frozen = frozen;
+    }
+
+    fn period(&self) -> f64 {
+        self.period
+    }
+}
