@@ -114,6 +114,19 @@ pub enum Command {
     /// and the held-out validation contours. A progress bar with ETA and the best objective
     /// so far goes to stderr. Exit status 2 on invalid input.
     Tune(TuneArgs),
+    /// Identification: excite one axis through the safety supervisor (a low-bandwidth
+    /// position hold from the nominal model plus a multisine, chirp or steps in current)
+    /// and log it like `xytune run`. Exit status 0 when done, 3 on a safety stop, 2 on
+    /// invalid input. See docs/identification.md.
+    Excite(ExciteArgs),
+    /// Fit one axis's model (b = K_t/M, B/M, Coulomb, static, Stribeck velocity, load)
+    /// to an excitation log by output error; print each estimate with its standard error,
+    /// the fit on a held-out segment and the residual. Exit status 2 on a bad log.
+    Fit(FitArgs),
+    /// The frequency response from current to velocity of a multisine or chirp log
+    /// (Welch H1, Hann, 50 % overlap, coherence) beside the linear model's. Exit status 2
+    /// on a bad log.
+    Frf(FrfArgs),
     /// Monte-Carlo robustness studies and sweeps: plan one, run it (sharded, resumable),
     /// merge the results into statistics per contour and controller.
     #[command(subcommand)]
@@ -141,6 +154,114 @@ pub struct EmulateArgs {
     /// Ask for SCHED_FIFO and locked memory (ignored with a warning where not permitted).
     #[arg(long)]
     pub realtime: bool,
+}
+
+/// An axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum AxisArg {
+    /// The X axis.
+    X,
+    /// The Y axis.
+    Y,
+}
+
+impl AxisArg {
+    /// Index, 0 = X.
+    pub fn index(self) -> usize {
+        match self {
+            AxisArg::X => 0,
+            AxisArg::Y => 1,
+        }
+    }
+}
+
+/// An excitation signal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SignalArg {
+    /// Periodic multisine, random phases from the scenario's seed.
+    Multisine,
+    /// Logarithmic sweep over the band.
+    Chirp,
+    /// Random current levels held 1/(2·f_high) to 1/(2·f_low).
+    Steps,
+}
+
+#[derive(Debug, Args)]
+pub struct ExciteArgs {
+    /// `sim` (the scenario's true plant: its nominal plant with `plant.mismatch` applied)
+    /// or `udp://HOST:PORT`.
+    #[arg(long)]
+    pub stage: String,
+    /// A scenario JSON file or a share token (its plant is the nominal model the hold is
+    /// designed from; its seed draws the signal).
+    #[arg(long)]
+    pub scenario: String,
+    /// The axis to excite (the other one is held).
+    #[arg(long, value_enum)]
+    pub axis: AxisArg,
+    /// The signal.
+    #[arg(long, value_enum)]
+    pub signal: SignalArg,
+    /// Band F1-F2, Hz (e.g. 2-100).
+    #[arg(long)]
+    pub band: String,
+    /// Peak current of the signal, A.
+    #[arg(long)]
+    pub amplitude: f64,
+    /// Duration, s.
+    #[arg(long)]
+    pub duration: f64,
+    /// Write the log (scenario token, trace CSV, events, summary) into DIR (created; it
+    /// must be empty or absent).
+    #[arg(long)]
+    pub log: PathBuf,
+    /// Safety limits as in `xytune run --limits`.
+    #[arg(long)]
+    pub limits: Option<PathBuf>,
+    /// With `--stage sim`: run on a virtual clock, as fast as possible.
+    #[arg(long)]
+    pub lockstep: bool,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct FitArgs {
+    /// An excitation log directory (`xytune excite --log`).
+    #[arg(long)]
+    pub log: PathBuf,
+    /// The axis to fit (default: the excited one).
+    #[arg(long, value_enum)]
+    pub axis: Option<AxisArg>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Write the fitted axis as a scenario fragment `{"plant": {"x": {...}}}`, or with
+    /// --apply-to, a whole scenario.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// A scenario whose plant axis the fit replaces (mismatch reset to 1): --out then
+    /// holds that whole scenario, which `xytune sim` reads.
+    #[arg(long, requires = "out")]
+    pub apply_to: Option<String>,
+}
+
+#[derive(Debug, Args)]
+pub struct FrfArgs {
+    /// A multisine or chirp excitation log directory.
+    #[arg(long)]
+    pub log: PathBuf,
+    /// Print CSV (f_hz,mag_db,phase_deg,coherence,model_mag_db,model_phase_deg).
+    #[arg(long, conflicts_with = "json")]
+    pub csv: bool,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Beside the data: the linear part (b, B/M) of this fit instead of the nominal
+    /// model's; a `plant.json` written by `xytune fit --out`.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

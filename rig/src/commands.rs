@@ -1,7 +1,11 @@
 //! The subcommands, one file each, and the dispatch of a parsed command line to them.
 
 pub mod emulate;
+pub mod excite;
 pub mod fair;
+pub mod fit;
+pub mod frf;
+pub mod identlog;
 pub mod limits;
 pub mod preset;
 pub mod reproduce;
@@ -70,5 +74,8 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         Command::Limits { scenario, limits } => limits::limits(&scenario, limits.as_deref()),
         Command::Tune(args) => tune::tune(&args),
         Command::Study(c) => study::study(c),
+        Command::Excite(args) => excite::excite(&args),
+        Command::Fit(args) => fit::fit(&args),
+        Command::Frf(args) => frf::frf(&args),
     }
 }

@@ -95,11 +95,22 @@ pub fn write_run_log(
     summary_json: &str,
 ) -> io::Result<PathBuf> {
     let dir = create_run_dir(root)?;
+    write_log_into(&dir, token, trace, events, summary_json)?;
+    Ok(dir)
+}
+
+/// Write a run's files into the existing directory `dir` (as [`write_run_log`] does).
+pub fn write_log_into(
+    dir: &Path,
+    token: &str,
+    trace: &Trace,
+    events: &[RunEvent],
+    summary_json: &str,
+) -> io::Result<()> {
     write_atomic(&dir.join("scenario.token"), format!("{token}\n").as_bytes())?;
     write_atomic(&dir.join("trace.csv"), &trace_csv(trace)?)?;
     write_atomic(&dir.join("events.csv"), &events_csv(events)?)?;
-    write_atomic(&dir.join("summary.json"), summary_json.as_bytes())?;
-    Ok(dir)
+    write_atomic(&dir.join("summary.json"), summary_json.as_bytes())
 }
 
 #[cfg(test)]
