@@ -19,6 +19,10 @@ use crate::input::{load_scenario, read_capped, InvalidInput};
 /// The share of the log fitted; the rest is held out.
 pub const FIT_SHARE: f64 = 0.75;
 
+/// A standard error above this share of its estimate marks the estimate as not identified
+/// by the data (for V_s, say, when the excitation never reaches speeds near it).
+pub const POORLY_IDENTIFIED: f64 = 0.25;
+
 /// Periods of the lowest excited frequency a log must hold to be fitted.
 pub const MIN_PERIODS: f64 = 4.0;
 
@@ -76,6 +80,8 @@ struct Estimate {
     std_error: f64,
     unit: &'static str,
     nominal: f64,
+    /// Whether the data pin it down: a finite standard error under a quarter of the value.
+    identified: bool,
 }
 
 #[derive(Debug, Serialize)]
@@ -117,6 +123,8 @@ pub fn fit(args: &FitArgs) -> Result<ExitCode> {
             std_error: f.fit.std_error[i],
             unit: UNITS[i],
             nominal: nom[i],
+            identified: f.fit.std_error[i].is_finite()
+                && f.fit.std_error[i] < POORLY_IDENTIFIED * est[i].abs(),
         })
         .collect();
     let name = axis_name(f.axis);
@@ -164,8 +172,17 @@ pub fn fit(args: &FitArgs) -> Result<ExitCode> {
     );
     for e in &out.estimates {
         println!(
-            "{:<20} {:>14.6e} {:>12.3e} {:>14.6e}  {}",
-            e.name, e.value, e.std_error, e.nominal, e.unit
+            "{:<20} {:>14.6e} {:>12.3e} {:>14.6e}  {}{}",
+            e.name,
+            e.value,
+            e.std_error,
+            e.nominal,
+            e.unit,
+            if e.identified {
+                ""
+            } else {
+                "  (not identified by these data: the standard error is over a quarter of the value)"
+            }
         );
     }
     let p = &out.plant;
