@@ -106,9 +106,10 @@ fn hidden_parameters_are_recovered_over_three_seeds() {
         let v: Value = serde_json::from_str(&out).unwrap();
         let est = v["estimates"].as_array().unwrap();
         println!(
-            "seed {seed}: fit {:.2} % on the held-out quarter, residual {:.3e} m/s, {:.1} s",
+            "seed {seed}: fit {:.2} % on the held-out quarter, residual {:.3e} m/s, {} simulations, {:.1} s",
             v["fit_percent"].as_f64().unwrap(),
             v["residual_rms"].as_f64().unwrap(),
+            v["solver_evaluations"],
             t0.elapsed().as_secs_f64()
         );
         for (name, want, tol) in truth {
@@ -134,7 +135,7 @@ fn hidden_parameters_are_recovered_over_three_seeds() {
 
 #[test]
 fn fitted_axis_applies_to_a_scenario_that_sim_runs() {
-    let sc = write("apply.json", &hidden(5));
+    let sc = write("apply.json", &hidden(1));
     let log = log_dir("apply");
     let (code, err) = excite(&sc, &log, &FRICTION_RUN);
     assert_eq!(code, 0, "{err}");

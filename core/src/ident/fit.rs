@@ -377,7 +377,9 @@ pub fn fit_from(
         evaluations: std::cell::Cell::new(0),
     };
     let (problem, report) = LevenbergMarquardt::new()
-        .with_patience(60)
+        // At most 20·(n + 1) residual evaluations besides the Jacobians: the stick–slip
+        // optimum is reached in far fewer when the start is good, and a bad start is cut short.
+        .with_patience(20)
         .minimize(problem);
     if !report.objective_function.is_finite() {
         return Err(FitError(format!(

@@ -94,6 +94,8 @@ struct FitOut {
     residual_rms: f64,
     fitted_samples: usize,
     held_out_samples: usize,
+    /// Model simulations the solver ran (both starts, Jacobians included).
+    solver_evaluations: usize,
     notes: Vec<String>,
 }
 
@@ -156,6 +158,7 @@ pub fn fit(args: &FitArgs) -> Result<ExitCode> {
         residual_rms: f.fit.residual_rms,
         fitted_samples: f.fit.fitted,
         held_out_samples: f.fit.held_out,
+        solver_evaluations: f.fit.evaluations,
         notes: notes(&f),
     };
     if args.json {
@@ -163,8 +166,8 @@ pub fn fit(args: &FitArgs) -> Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     println!(
-        "axis {name}: output-error fit on {} samples, {} held out",
-        out.fitted_samples, out.held_out_samples
+        "axis {name}: output-error fit on {} samples, {} held out ({} model simulations)",
+        out.fitted_samples, out.held_out_samples, out.solver_evaluations
     );
     println!(
         "{:<20} {:>14} {:>12} {:>14}  unit",
