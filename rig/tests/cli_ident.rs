@@ -81,32 +81,30 @@ const FRICTION_RUN: [&str; 10] = [
     "4",
 ];
 
-#[test]
-fn hidden_parameters_are_recovered_over_three_seeds() {
-    // The true X axis: K_t 0.96 N/A, M 3.9 g, B 0.08 N·s/m, F_c 0.12 N, F_s 0.192 N,
-    // V_s 20 mm/s, F_L 0.07 N.
-    let m = 0.003 * 1.3;
-    let truth = [
-        ("b", 0.96 / m, 0.05),
-        ("viscous_per_mass", 0.1 * 0.8 / m, 0.05),
-        ("coulomb_per_mass", 0.15 * 0.8 / m, 0.10),
-        ("stiction_per_mass", 0.24 * 0.8 / m, 0.25),
-        ("stribeck_velocity", 0.02, 0.25),
-        ("load_per_mass", (0.1 - 0.03) / m, 0.10),
-    ];
+/// Excite `axis` of the scenarios `scenario(seed)` for seeds 1–3 with `run`, fit, print
+/// each estimate's error against `truth` (name, value, tolerance) and fail on any beyond
+/// its tolerance.
+fn recover(
+    axis: &str,
+    scenario: impl Fn(u64) -> Value,
+    run: &[&str],
+    truth: [(&str, f64, f64); 6],
+    mass: f64,
+) {
     let mut failures = Vec::new();
     for seed in [1u64, 2, 3] {
-        let sc = write(&format!("hidden-{seed}.json"), &hidden(seed));
-        let log = log_dir(&format!("hidden-{seed}"));
+        let sc = write(&format!("hidden-{axis}-{seed}.json"), &scenario(seed));
+        let log = log_dir(&format!("hidden-{axis}-{seed}"));
         let t0 = std::time::Instant::now();
-        let (code, err) = excite(&sc, &log, &FRICTION_RUN);
+        let (code, err) = excite(&sc, &log, run);
         assert_eq!(code, 0, "{err}");
         let (code, out, err) = xytune(&["fit", "--log", &log, "--json"]);
         assert_eq!(code, 0, "{err}");
         let v: Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(v["axis"], axis);
         let est = v["estimates"].as_array().unwrap();
         println!(
-            "seed {seed}: fit {:.2} % on the held-out quarter, residual {:.3e} m/s, {} simulations, {:.1} s",
+            "axis {axis}, seed {seed}: fit {:.2} % on the held-out quarter, residual {:.3e} m/s, {} simulations, {:.1} s",
             v["fit_percent"].as_f64().unwrap(),
             v["residual_rms"].as_f64().unwrap(),
             v["solver_evaluations"],
@@ -123,14 +121,69 @@ fn hidden_parameters_are_recovered_over_three_seeds() {
                 100.0 * tol
             );
             if rel.abs() > tol {
-                failures.push(format!("seed {seed}: {name} off by {:+.2} %", 100.0 * rel));
+                failures.push(format!(
+                    "axis {axis}, seed {seed}: {name} off by {:+.2} %",
+                    100.0 * rel
+                ));
             }
         }
         // M from the nominal K_t: the true mass, since K_t is not mismatched here.
-        let mass = v["plant"]["mass"].as_f64().unwrap();
-        println!("  mass (nominal K_t) {mass:.5e} kg, true {m:.5e} kg");
+        let m = v["plant"]["mass"].as_f64().unwrap();
+        println!("  mass (nominal K_t) {m:.5e} kg, true {mass:.5e} kg");
     }
     assert!(failures.is_empty(), "{failures:?}");
+}
+
+#[test]
+fn hidden_parameters_are_recovered_over_three_seeds() {
+    // The true X axis: K_t 0.96 N/A, M 3.9 g, B 0.08 N·s/m, F_c 0.12 N, F_s 0.192 N,
+    // V_s 20 mm/s, F_L 0.07 N.
+    let m = 0.003 * 1.3;
+    let truth = [
+        ("b", 0.96 / m, 0.05),
+        ("viscous_per_mass", 0.1 * 0.8 / m, 0.05),
+        ("coulomb_per_mass", 0.15 * 0.8 / m, 0.10),
+        ("stiction_per_mass", 0.24 * 0.8 / m, 0.25),
+        ("stribeck_velocity", 0.02, 0.25),
+        ("load_per_mass", (0.1 - 0.03) / m, 0.10),
+    ];
+    recover("x", hidden, &FRICTION_RUN, truth, m);
+}
+
+#[test]
+fn hidden_y_axis_with_other_plant_values_is_recovered() {
+    // Y's plant values changed outright (B 0.2 N·s/m, V_s 15 mm/s), then mass ×1.3 and
+    // friction ×0.8, and a 0.02 N pull making the true load 0.12 N: M 3.64 g, B 0.16 N·s/m,
+    // F_c 0.12 N, F_s 0.16 N.
+    let scenario = |seed| {
+        let mut v = hidden(seed);
+        v["plant"]["y"]["stribeck_velocity"] = json!(0.015);
+        v["plant"]["y"]["viscous"] = json!(0.2);
+        v["disturbance"]["step_force"] = json!([0.0, -0.02]);
+        v
+    };
+    let m = 0.0028 * 1.3;
+    let truth = [
+        ("b", 0.96 / m, 0.05),
+        ("viscous_per_mass", 0.2 * 0.8 / m, 0.05),
+        ("coulomb_per_mass", 0.15 * 0.8 / m, 0.10),
+        ("stiction_per_mass", 0.2 * 0.8 / m, 0.25),
+        ("stribeck_velocity", 0.015, 0.25),
+        ("load_per_mass", (0.1 + 0.02) / m, 0.10),
+    ];
+    let run = [
+        "--axis",
+        "y",
+        "--signal",
+        "multisine",
+        "--band",
+        "10-60",
+        "--amplitude",
+        "0.26",
+        "--duration",
+        "4",
+    ];
+    recover("y", scenario, &run, truth, m);
 }
 
 #[test]
@@ -209,6 +262,26 @@ fn mass_damper_frequency_response_matches_the_analytic_one() {
     let (code, out, _) = xytune(&["frf", "--log", &log, "--csv"]);
     assert_eq!(code, 0);
     assert!(out.starts_with("f_hz,mag_db,phase_deg,coherence,model_mag_db,model_phase_deg"));
+    // Beside the fitted model instead of the nominal: the fit of this log is linear too.
+    let plant = tmp("linear-plant.json");
+    let (code, _, err) = xytune(&["fit", "--log", &log, "--out", plant.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let (code, out, err) = xytune(&[
+        "frf",
+        "--log",
+        &log,
+        "--json",
+        "--model",
+        plant.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let r: Value = serde_json::from_str(&out).unwrap();
+    println!(
+        "fitted model: b = {:.4e} m/s²/A, B/M = {:.4e} 1/s (nominal 3.2e2, 3.333e1)",
+        r["b"].as_f64().unwrap(),
+        r["viscous_per_mass"].as_f64().unwrap()
+    );
+    assert!((r["b"].as_f64().unwrap() / 320.0 - 1.0).abs() < 0.01);
 }
 
 #[test]

@@ -166,3 +166,47 @@ impl CommandSource for Excitation {
         self.period
     }
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+    use crate::ident::signal::SignalKind;
+    use crate::safety::SafetyLimits;
+    use crate::sim_stage::SimStage;
+    use crate::supervised::SupervisedLoop;
+
+    #[test]
+    fn the_supervisor_runs_the_excitation_and_the_other_axis_holds() {
+        let s = crate::presets::reproduction();
+        let spec = SignalSpec::new(SignalKind::Multisine, (5.0, 50.0), 0.02, 0.5, 1e-3, 3).unwrap();
+        let source = Excitation::new(&s, 0, &spec);
+        let n = source.steps();
+        let plan = crate::control_loop::ControlLoop::new(&s).unwrap();
+        let mut limits = SafetyLimits::for_scenario(&s, plan.plan());
+        limits.following_error_min = 0.01;
+        let mut lp = SupervisedLoop::with_source(source, limits).unwrap();
+        let mut st = SimStage::new(
+            &s.plant,
+            s.disturbance,
+            s.sensing,
+            s.control_period,
+            s.substep,
+            s.seed,
+            [0.0, 0.0],
+        );
+        lp.enable().unwrap();
+        let signal = spec.samples(1e-3);
+        for (k, want) in signal.iter().enumerate().take(n) {
+            let out = lp.cycle(&mut st);
+            assert_eq!(out.event, None, "cycle {k}");
+            // The excitation is logged as its own term, the command is hold + excitation.
+            assert_eq!(out.record.output[0].equivalent, *want);
+            let o = out.record.output[0];
+            assert_eq!(out.requested.current[0], o.feedback + o.equivalent);
+            assert_eq!(out.record.output[1].equivalent, 0.0);
+            assert!(out.record.feedback.pos[1].abs() < 1e-5);
+        }
+        assert_eq!(lp.control().centre(), Some([0.0, 0.0]));
+    }
+}
