@@ -221,6 +221,12 @@ pub struct ExciteArgs {
     /// With `--stage sim`: run on a virtual clock, as fast as possible.
     #[arg(long)]
     pub lockstep: bool,
+    /// Real-time overruns in a row that stop the stage (category 0), 1 to 1000.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub max_overruns: u32,
+    /// Ask for SCHED_FIFO and locked memory (ignored with a warning where not permitted).
+    #[arg(long)]
+    pub realtime: bool,
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,

@@ -84,7 +84,11 @@ pub fn excite(args: &ExciteArgs) -> Result<ExitCode> {
     let mut lp = SupervisedLoop::with_source(source, limits).map_err(setup_error)?;
     let period = Duration::from_secs_f64(s.control_period);
     let spin = (period / 4).min(Duration::from_micros(500));
+    if args.realtime {
+        host::request_realtime();
+    }
     let mut opts = RunOptions::new(steps);
+    opts.max_overruns = args.max_overruns;
     opts.operator = Some(host::operator_presses());
     let enable = |lp: &mut SupervisedLoop<Excitation>| {
         lp.enable()
