@@ -116,6 +116,20 @@ impl Ratios {
     }
 }
 
+/// The fit's first starting point: the nominal axis `nominal`, except V_s, which starts at
+/// the RMS of the measured speed (the backward differences of `x` over `period`): a
+/// nominal Stribeck velocity far above any speed the excitation reaches (the paper's
+/// 10 m/s) would leave the solver on a flat curve.
+pub fn nominal_start(nominal: &AxisParams, x: &[f64], period: f64) -> Ratios {
+    let mut start = Ratios::of(nominal);
+    let v = velocity(x, period);
+    let rms = (v.iter().map(|a| a * a).sum::<f64>() / v.len().max(1) as f64).sqrt();
+    if rms > 0.0 && rms.is_finite() {
+        start.stribeck_velocity = rms;
+    }
+    start
+}
+
 /// How the model is sampled.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sampling {

@@ -9,7 +9,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context as _, Result};
 use serde::Serialize;
-use xytune_core::ident::fit::{fit_axis, velocity, AxisFit, Ratios, Sampling, NAMES};
+use xytune_core::ident::fit::{fit_axis, nominal_start, AxisFit, Ratios, Sampling, NAMES};
 use xytune_core::plant::{AxisParams, Mismatch};
 
 use super::identlog::{self, axis_name};
@@ -53,15 +53,7 @@ pub fn fit_log(dir: &Path, axis: Option<usize>) -> Result<LogFit> {
         substeps: s.integrator.substeps(s.control_period, s.substep),
         integrator: s.integrator,
     };
-    // V_s starts at the RMS of the measured speed, not the nominal: a nominal Stribeck
-    // velocity far above any speed the excitation reaches (the paper's 10 m/s) would leave
-    // the solver on a flat curve.
-    let mut start = Ratios::of(&nominal);
-    let v = velocity(&x, s.control_period);
-    let rms = (v.iter().map(|a| a * a).sum::<f64>() / v.len() as f64).sqrt();
-    if rms > 0.0 {
-        start.stribeck_velocity = rms;
-    }
+    let start = nominal_start(&nominal, &x, s.control_period);
     let fit = fit_axis(&u, &x, sampling, &start, FIT_SHARE)
         .map_err(|e| InvalidInput(format!("log {}: fit failed: {e}", dir.display())))?;
     let mass = nominal.kt / fit.estimate.b;
