@@ -11,7 +11,8 @@
 //! nominal K_t implies, M = K_t,nominal / b.
 //!
 //! The solver is the MINPACK-style Levenberg–Marquardt of the `levenberg-marquardt` crate
-//! over parameters scaled by their starting values; the Jacobian is by central differences.
+//! over parameters scaled by their starting values (logarithmically for the positive ones);
+//! the Jacobian is by central differences.
 //! Standard errors come from that Jacobian at the optimum: cov = σ²·(JᵀJ)⁻¹ with σ² the
 //! residual variance. They assume white residuals, which the closed-loop, quantised data
 //! do not quite give, so read them as a lower bound.
@@ -201,6 +202,11 @@ pub struct AxisFit {
 #[error("{0}")]
 pub struct FitError(pub String);
 
+/// Which parameters are positive and solved for as log(θ/θ₀): all but the load, whose
+/// sign depends on the axis's inclination. A non-physical optimum (a negative viscous
+/// coefficient trading off against a Stribeck curve) is then out of reach.
+const POSITIVE: [bool; 6] = [true, true, true, true, true, false];
+
 struct Problem<'a> {
     u: &'a [f64],
     v: &'a [f64],
@@ -213,7 +219,16 @@ struct Problem<'a> {
 
 impl Problem<'_> {
     fn ratios(&self, p: &DVector<f64>) -> Ratios {
-        let v: Vec<f64> = p.iter().zip(self.scale).map(|(a, s)| a * s).collect();
+        let v: Vec<f64> = (0..6)
+            .map(|i| {
+                if POSITIVE[i] {
+                    // Bounded, so that no trial step overflows: e^±40 spans any plant.
+                    self.scale[i] * libm::exp(p[i].clamp(-40.0, 40.0))
+                } else {
+                    self.scale[i] * p[i]
+                }
+            })
+            .collect();
         Ratios::from_vec(&v)
     }
 
@@ -248,7 +263,11 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
         let mut j = DMatrix::zeros(self.v.len(), n);
         for i in 0..n {
             // A relative step wide enough to average over the stick–slip switching.
-            let h = 1e-3 * self.p[i].abs().max(1e-2);
+            let h = if POSITIVE[i] {
+                1e-3
+            } else {
+                1e-3 * self.p[i].abs().max(1e-2)
+            };
             let mut hi = self.p.clone();
             let mut lo = self.p.clone();
             hi[i] += h;
@@ -265,7 +284,7 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
 /// periods, giving b, B/M, a Coulomb level and the load. F_s/M starts at the Coulomb level
 /// times the nominal F_s/F_c ratio (at least 1.2), V_s at `fallback.stribeck_velocity`.
 /// `None` when the data hold too little motion (fewer than 50 such samples), or the least
-/// squares give a non-physical b.
+/// squares give a non-physical b. A non-positive viscous estimate falls back to the nominal.
 pub fn equation_error_start(
     u: &[f64],
     x: &[f64],
@@ -307,7 +326,11 @@ pub fn equation_error_start(
     let fc = sol[2].abs();
     Some(Ratios {
         b: sol[0],
-        viscous: sol[1].max(1e-3 * fallback.viscous.abs().max(1e-9)),
+        viscous: if sol[1] > 0.0 {
+            sol[1]
+        } else {
+            fallback.viscous
+        },
         coulomb: fc,
         stiction: fc * ratio,
         stribeck_velocity: fallback.stribeck_velocity,
@@ -317,6 +340,31 @@ pub fn equation_error_start(
 
 fn x_mid(a: f64, b: f64) -> f64 {
     0.5 * (a + b)
+}
+
+/// √diag(σ²·(JᵀJ)⁻¹) in the parameters θ, from the Jacobian `j` in the solver's p, with
+/// dθ/dp = `slope(i)`. A parameter the residual does not depend on (its column vanishes:
+/// a friction level driven to zero, say) gets an infinite error and is left out of the
+/// inverse, so that it does not take the others' errors with it.
+fn std_errors(j: &DMatrix<f64>, sigma2: f64, slope: impl Fn(usize) -> f64) -> [f64; 6] {
+    let norms: Vec<f64> = (0..6).map(|i| j.column(i).norm()).collect();
+    let top = norms.iter().cloned().fold(0.0, f64::max);
+    let keep: Vec<usize> = (0..6).filter(|&i| norms[i] > 1e-9 * top).collect();
+    let mut out = [f64::INFINITY; 6];
+    if keep.is_empty() {
+        return out;
+    }
+    let sub = DMatrix::from_fn(j.nrows(), keep.len(), |r, c| j[(r, keep[c])]);
+    let Some(inv) = (sub.transpose() * &sub).try_inverse() else {
+        return out;
+    };
+    for (c, &i) in keep.iter().enumerate() {
+        let var = sigma2 * inv[(c, c)];
+        if var.is_finite() && var >= 0.0 {
+            out[i] = var.sqrt() * slope(i);
+        }
+    }
+    out
 }
 
 /// Fit the model to current `u` and encoder positions `x` (one axis, one row per period),
@@ -378,16 +426,27 @@ pub fn fit_from(
     }
     let n_fit = ((u.len() as f64 * fit_share.clamp(0.1, 1.0)) as usize).max(50);
     let v_all = velocity(x, sampling.period);
-    let scale = start
-        .to_vec()
-        .map(|s| if s.abs() > 1e-12 { s } else { 1.0 });
+    let first = start.to_vec();
+    let scale: [f64; 6] = std::array::from_fn(|i| match (POSITIVE[i], first[i].abs() > 1e-12) {
+        (true, true) => first[i].abs(),
+        (true, false) => 1e-6,
+        (false, true) => first[i],
+        (false, false) => 1.0,
+    });
+    let p0 = DVector::from_fn(6, |i, _| {
+        if POSITIVE[i] {
+            0.0
+        } else {
+            first[i] / scale[i]
+        }
+    });
     let problem = Problem {
         u: &u[..n_fit],
         v: &v_all[..n_fit],
         x0: x[0],
         sampling,
         scale,
-        p: DVector::from_element(6, 1.0),
+        p: p0,
         evaluations: std::cell::Cell::new(0),
     };
     let (problem, report) = LevenbergMarquardt::new()
@@ -416,21 +475,16 @@ pub fn fit_from(
         )));
     }
     let sigma2 = ssr / (m.saturating_sub(6).max(1)) as f64;
+    let est_vec = estimate.to_vec();
     let std_error = match problem.jacobian() {
-        Some(j) => {
-            let jtj = j.transpose() * &j;
-            match jtj.try_inverse() {
-                Some(inv) => std::array::from_fn(|i| {
-                    let var = sigma2 * inv[(i, i)];
-                    if var.is_finite() && var >= 0.0 {
-                        var.sqrt() * scale[i].abs()
-                    } else {
-                        f64::INFINITY
-                    }
-                }),
-                None => [f64::INFINITY; 6],
+        Some(j) => std_errors(&j, sigma2, |i| {
+            // dθ/dp: θ for a log-scaled parameter, the scale for the load.
+            if POSITIVE[i] {
+                est_vec[i].abs()
+            } else {
+                scale[i].abs()
             }
-        }
+        }),
         None => [f64::INFINITY; 6],
     };
     let xm = simulate(&estimate, u, x[0], sampling);
