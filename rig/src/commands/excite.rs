@@ -132,6 +132,7 @@ pub fn excite(args: &ExciteArgs) -> Result<ExitCode> {
         cycles: report.cycles,
         stop: report.stop.map(|e| e.to_string()),
         current_limit: limits.current_limit,
+        limits,
     };
     let json = serde_json::to_string_pretty(&summary)?;
     runlog::write_log_into(

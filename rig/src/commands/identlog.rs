@@ -7,6 +7,7 @@ use std::path::Path;
 use anyhow::Result;
 use serde::{Deserialize, Serialize};
 use xytune_core::ident::signal::SignalSpec;
+use xytune_core::safety::SafetyLimits;
 use xytune_core::scenario::Scenario;
 use xytune_core::sim::Trace;
 
@@ -39,6 +40,8 @@ pub struct ExciteSummary {
     pub stop: Option<String>,
     /// The supervisor's current limit per axis, A.
     pub current_limit: [f64; 2],
+    /// The limits the supervisor enforced (as `xytune limits` prints them).
+    pub limits: SafetyLimits,
 }
 
 /// An excitation log read back.
