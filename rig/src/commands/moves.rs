@@ -41,8 +41,8 @@ pub fn move_to(args: &MoveArgs) -> Result<ExitCode> {
         return Err(InvalidInput("--lockstep needs --stage sim".into()).into());
     }
     let limits = super::limits::for_run(&s, args.limits.as_deref())?;
-    if args.realtime {
-        host::request_realtime();
+    if !args.lockstep {
+        host::prepare_realtime(args.no_realtime, None);
     }
     let period = Duration::from_secs_f64(s.control_period);
     let spin = (period / 4).min(Duration::from_micros(500));
