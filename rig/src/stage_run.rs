@@ -62,7 +62,9 @@ pub struct RunEvent {
     pub cycle: u64,
     /// Time of the cycle, s.
     pub t: f64,
-    /// `start`, `stop`, `overrun`, `operator`, `stage_error`, `end`.
+    /// `start`, `status` (the drive's enabled and fault flags changed), `bad_cycles` (a run
+    /// of cycles without fresh feedback ended), `stop`, `overrun`, `operator`,
+    /// `stage_error`, `end`.
     pub kind: &'static str,
     /// Human-readable details.
     pub detail: String,
@@ -112,6 +114,8 @@ pub fn run<S: Stage, C: Clock, K: CommandSource>(
     let mut k: usize = 0;
     let mut last_error = None;
     let mut stop_message: Option<String> = None;
+    let mut bad_run: u32 = 0;
+    let mut last_status: Option<(bool, bool)> = None;
     let mut log = Stream {
         tx: opts.log.as_ref(),
         dropped: 0,
@@ -158,6 +162,42 @@ pub fn run<S: Stage, C: Clock, K: CommandSource>(
         let out = lp.cycle(stage);
         trace.push(&out.record);
         log.row(Trace::row_of(&out.record));
+        // Bad cycles (no fresh feedback) as runs: where each starts and how long it was;
+        // and every change of the drive's reported status.
+        let fb = out.record.feedback;
+        if !fb.fresh {
+            bad_run += 1;
+        } else {
+            if bad_run > 0 {
+                log.event(
+                    &mut events,
+                    RunEvent {
+                        cycle: k as u64,
+                        t,
+                        kind: "bad_cycles",
+                        detail: format!("{bad_run} cycle(s) without fresh feedback, ending here"),
+                    },
+                );
+                bad_run = 0;
+            }
+            let status = (fb.enabled, fb.faulted);
+            if last_status != Some(status) {
+                log.event(
+                    &mut events,
+                    RunEvent {
+                        cycle: k as u64,
+                        t,
+                        kind: "status",
+                        detail: format!(
+                            "drive {}{}",
+                            if fb.enabled { "enabled" } else { "disabled" },
+                            if fb.faulted { ", fault latched" } else { "" }
+                        ),
+                    },
+                );
+                last_status = Some(status);
+            }
+        }
         if let Some(kind) = out.stage_error {
             if last_error != Some(kind) {
                 log.event(

@@ -637,3 +637,42 @@ fn a_host_stall_of_several_periods_is_not_read_as_speed() {
         jump.velocity[1]
     );
 }
+
+#[test]
+fn the_event_log_records_bad_cycles_and_status_changes() {
+    let s = scenario(3.0, 3.0);
+    let mut rig = Rig::new(s.clone(), burst_rig_plan(3));
+    let report = stage_run::run(
+        &mut rig.lp,
+        &mut rig.stage,
+        rig.clock.clone(),
+        &RunOptions::new(2000),
+    );
+    assert_eq!(report.stop, None);
+    let kinds: Vec<(&str, &str)> = report
+        .events
+        .iter()
+        .map(|e| (e.kind, e.detail.as_str()))
+        .collect();
+    assert!(
+        kinds.contains(&(
+            "bad_cycles",
+            "3 cycle(s) without fresh feedback, ending here"
+        )),
+        "{kinds:?}"
+    );
+    assert!(
+        kinds
+            .iter()
+            .any(|(k, d)| *k == "status" && d.starts_with("drive enabled")),
+        "{kinds:?}"
+    );
+}
+
+/// Lose `len` commands from cycle AT on.
+fn burst_rig_plan(len: u64) -> FaultPlan {
+    loss(DirectionFaults {
+        bursts: vec![(frame_of_cycle(AT), len)],
+        ..Default::default()
+    })
+}
