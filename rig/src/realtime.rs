@@ -21,6 +21,8 @@ pub struct JitterStats {
     pub median_us: f64,
     /// 99th percentile of |actual period − T|, µs.
     pub p99_us: f64,
+    /// 99.9th percentile of |actual period − T|, µs.
+    pub p999_us: f64,
     /// Largest |actual period − T|, µs.
     pub worst_us: f64,
     /// Median lateness of a cycle start after its deadline, µs.
@@ -138,11 +140,13 @@ impl<C: Clock> Pacer<C> {
     /// Statistics so far.
     pub fn stats(&self) -> JitterStats {
         let (median_us, p99_us, worst_us) = summary(&self.period_errors);
+        let p999_us = percentile(&self.period_errors, 0.999);
         let (lateness_median_us, _, lateness_worst_us) = summary(&self.lateness);
         JitterStats {
             cycles: self.k,
             median_us,
             p99_us,
+            p999_us,
             worst_us,
             lateness_median_us,
             lateness_worst_us,
@@ -150,6 +154,17 @@ impl<C: Clock> Pacer<C> {
             max_overrun_run: self.max_run,
         }
     }
+}
+
+/// The `q` quantile of `v` (nearest rank; 0 for none).
+pub fn percentile(v: &[f64], q: f64) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let i = ((q * s.len() as f64).ceil() as usize).clamp(1, s.len()) - 1;
+    s[i]
 }
 
 /// Median, 99th percentile (nearest rank) and maximum of `v`.
@@ -292,6 +307,9 @@ mod tests {
         let v: Vec<f64> = (1..=100).map(f64::from).collect();
         assert_eq!(summary(&v), (50.0, 99.0, 100.0));
         assert_eq!(summary(&[]), (0.0, 0.0, 0.0));
+        let w: Vec<f64> = (1..=1000).map(f64::from).collect();
+        assert_eq!(percentile(&w, 0.999), 999.0);
+        assert_eq!(percentile(&w, 0.5), 500.0);
     }
 
     #[test]
