@@ -320,6 +320,12 @@ impl Simulation {
 /// The simulated stage of `scenario`, at rest at the start of `plan` (its reference).
 pub fn stage_at_start(scenario: &Scenario, plan: &ReferencePlan) -> SimStage {
     let start = plan.sample(0.0).pos;
+    stage_at(scenario, [start[0], start[1]])
+}
+
+/// The simulated stage of `scenario` (its true plant: the nominal one with the mismatch
+/// applied, its disturbances, encoder, integrator and loop delay), at rest at `pos`, m.
+pub fn stage_at(scenario: &Scenario, pos: [f64; 2]) -> SimStage {
     SimStage::new(
         &scenario.plant,
         scenario.disturbance,
@@ -327,7 +333,7 @@ pub fn stage_at_start(scenario: &Scenario, plan: &ReferencePlan) -> SimStage {
         scenario.control_period,
         scenario.substep,
         scenario.seed,
-        [start[0], start[1]],
+        pos,
     )
     .with_integrator(scenario.integrator)
     .with_loop_delay(scenario.loop_delay)

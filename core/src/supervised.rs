@@ -279,18 +279,7 @@ mod tests {
     }
 
     fn stage(s: &Scenario, lp: &SupervisedLoop) -> SimStage {
-        let start = lp.control().plan().sample(0.0).pos;
-        SimStage::new(
-            &s.plant,
-            s.disturbance,
-            s.sensing,
-            s.control_period,
-            s.substep,
-            s.seed,
-            [start[0], start[1]],
-        )
-        .with_integrator(s.integrator)
-        .with_loop_delay(s.loop_delay)
+        crate::sim::stage_at_start(s, lp.control().plan())
     }
 
     #[test]

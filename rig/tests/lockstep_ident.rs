@@ -13,7 +13,6 @@ use xytune_core::ident::signal::{SignalKind, SignalSpec};
 use xytune_core::plant::Mismatch;
 use xytune_core::presets;
 use xytune_core::safety::SafetyLimits;
-use xytune_core::sim_stage::SimStage;
 use xytune_core::supervised::SupervisedLoop;
 use xytune_core::timelaw::TimeLaw;
 use xytune_rig::clock::MockClock;
@@ -45,16 +44,7 @@ fn excitation_over_the_wire_is_fitted_like_the_in_process_one() {
 
     let clock = MockClock::new();
     let period = Duration::from_secs_f64(s.control_period);
-    let stage = SimStage::new(
-        &s.plant,
-        s.disturbance,
-        s.sensing,
-        s.control_period,
-        s.substep,
-        s.seed,
-        centre,
-    )
-    .with_integrator(s.integrator);
+    let stage = xytune_core::sim::stage_at(&s, centre);
     let drive = Drive::new(
         stage,
         DriveConfig::new(period, s.plant.current_limit),

@@ -173,7 +173,6 @@ mod tests {
     use super::*;
     use crate::ident::signal::SignalKind;
     use crate::safety::SafetyLimits;
-    use crate::sim_stage::SimStage;
     use crate::supervised::SupervisedLoop;
 
     #[test]
@@ -186,15 +185,7 @@ mod tests {
         let mut limits = SafetyLimits::for_scenario(&s, plan.plan());
         limits.following_error_min = 0.01;
         let mut lp = SupervisedLoop::with_source(source, limits).unwrap();
-        let mut st = SimStage::new(
-            &s.plant,
-            s.disturbance,
-            s.sensing,
-            s.control_period,
-            s.substep,
-            s.seed,
-            [0.0, 0.0],
-        );
+        let mut st = crate::sim::stage_at(&s, [0.0, 0.0]);
         lp.enable().unwrap();
         let signal = spec.samples(1e-3);
         for (k, want) in signal.iter().enumerate().take(n) {

@@ -16,7 +16,6 @@ use anyhow::{Context as _, Result};
 use xytune_core::ident::excite::{Excitation, HOLD_BANDWIDTH};
 use xytune_core::ident::signal::{SignalKind, SignalSpec};
 use xytune_core::safety::SafetyLimits;
-use xytune_core::sim_stage::SimStage;
 use xytune_core::supervised::SupervisedLoop;
 use xytune_rig::clock::{MockClock, MonotonicClock};
 use xytune_rig::runlog;
@@ -97,17 +96,7 @@ pub fn excite(args: &ExciteArgs) -> Result<ExitCode> {
     let report: RunReport = match &stage {
         StageArg::Sim => {
             let centre = [0, 1].map(|i| 0.5 * (limits.soft_min[i] + limits.soft_max[i]));
-            let mut st = SimStage::new(
-                &s.plant,
-                s.disturbance,
-                s.sensing,
-                s.control_period,
-                s.substep,
-                s.seed,
-                centre,
-            )
-            .with_integrator(s.integrator)
-            .with_loop_delay(s.loop_delay);
+            let mut st = xytune_core::sim::stage_at(&s, centre);
             enable(&mut lp)?;
             if args.lockstep {
                 stage_run::run(&mut lp, &mut st, MockClock::new(), &opts)

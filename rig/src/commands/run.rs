@@ -3,7 +3,6 @@
 
 use std::io::Write as _;
 use std::process::ExitCode;
-use std::time::Duration;
 
 use anyhow::Result;
 use xytune_core::ilc::trials::Learner;
@@ -13,13 +12,13 @@ use xytune_rig::clock::{MockClock, MonotonicClock};
 use xytune_rig::link::LinkStats;
 use xytune_rig::runlog::RunLog;
 use xytune_rig::simulated_stage;
-use xytune_rig::stage_run::{self, RunOptions, RunReport};
+use xytune_rig::stage_run::{self, RunReport};
 
 use super::stage::{
-    connect_udp, move_stage, parse_stage, resume, setup_error, with_ilc, StageArg, EXIT_SAFETY_STOP,
+    connect_udp, move_stage, parse_stage, resume, run_options, setup_error, with_ilc, StageArg,
+    EXIT_SAFETY_STOP,
 };
 use crate::cli::RunArgs;
-use crate::host;
 use crate::input::{load_scenario, InvalidInput};
 use crate::report::{self, Provenance, RunSummary};
 
@@ -40,14 +39,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     if args.lockstep && !matches!(stage, StageArg::Sim) {
         return Err(InvalidInput("--lockstep needs --stage sim".into()).into());
     }
-    if !args.lockstep {
-        host::prepare_realtime(args.no_realtime, args.cpu);
-    }
-    let period = Duration::from_secs_f64(s.control_period);
-    let spin = (period / 4).min(Duration::from_micros(500));
-    let mut opts = RunOptions::new(s.steps());
-    opts.max_overruns = args.max_overruns;
-    opts.operator = Some(host::operator_presses());
+    let (mut opts, spin) = run_options(args, &s);
     // The log directory is made before anything moves: a path that cannot be written is
     // refused here (exit 2), not found after the run. The run streams into it as it goes.
     let log = match &args.log {

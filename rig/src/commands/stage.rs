@@ -138,3 +138,22 @@ pub(crate) fn move_stage<S: xytune_core::hw::Stage, C: xytune_rig::clock::Clock>
         stop: r.stop_message.clone(),
     }))
 }
+
+/// What `xytune run` (and `run --trials`) asks of the host and the run: SCHED_FIFO, locked
+/// memory and the CPU on a real clock, as the flags say; options for a run of `s` (its
+/// steps, the overrun policy, Ctrl-C/SIGTERM/SIGHUP as operator stops); and how long the
+/// clock spins before each deadline.
+pub(crate) fn run_options(
+    args: &crate::cli::RunArgs,
+    s: &Scenario,
+) -> (xytune_rig::stage_run::RunOptions, Duration) {
+    if !args.lockstep {
+        crate::host::prepare_realtime(args.no_realtime, args.cpu);
+    }
+    let period = Duration::from_secs_f64(s.control_period);
+    let spin = (period / 4).min(Duration::from_micros(500));
+    let mut opts = xytune_rig::stage_run::RunOptions::new(s.steps());
+    opts.max_overruns = args.max_overruns;
+    opts.operator = Some(crate::host::operator_presses());
+    (opts, spin)
+}

@@ -3,7 +3,6 @@
 //! ([`xytune_rig::stage_trials`]).
 
 use std::process::ExitCode;
-use std::time::Duration;
 
 use std::cell::RefCell;
 
@@ -15,15 +14,14 @@ use xytune_core::ilc::FeedForward;
 use xytune_core::metrics::ScoringWindow;
 use xytune_core::scenario::Scenario;
 use xytune_rig::clock::{MockClock, MonotonicClock};
-use xytune_rig::stage_run::RunOptions;
 use xytune_rig::stage_trials::{self, Borrowed, SavedFeedForward, Series, SeriesError};
 use xytune_rig::{runlog, simulated_stage};
 
 use super::stage::{
-    connect_udp, move_stage, parse_stage, resume, setup_error, StageArg, EXIT_SAFETY_STOP,
+    connect_udp, move_stage, parse_stage, resume, run_options, setup_error, StageArg,
+    EXIT_SAFETY_STOP,
 };
 use crate::cli::RunArgs;
-use crate::host;
 use crate::input::{load_scenario, InvalidInput};
 use crate::report::{self, MoveReport, Provenance, RunSummary};
 
@@ -86,14 +84,7 @@ pub fn run_trials(args: &RunArgs, trials: u32) -> Result<ExitCode> {
         std::fs::create_dir_all(root)
             .with_context(|| format!("cannot create the log directory {}", root.display()))?;
     }
-    if !args.lockstep {
-        host::prepare_realtime(args.no_realtime, args.cpu);
-    }
-    let period = Duration::from_secs_f64(s.control_period);
-    let spin = (period / 4).min(Duration::from_micros(500));
-    let mut opts = RunOptions::new(s.steps());
-    opts.max_overruns = args.max_overruns;
-    opts.operator = Some(host::operator_presses());
+    let (opts, spin) = run_options(args, &s);
     let mut completed = 0;
     let save = |trial: u32, ff: &FeedForward| -> Result<(), String> {
         completed = trial + 1;
