@@ -156,6 +156,11 @@ pub struct EmulateArgs {
     /// Command watchdog, ms (default: 5 ms, or 5.5 periods when longer).
     #[arg(long)]
     pub watchdog_ms: Option<f64>,
+    /// Extra latency of the emulated drive, servo periods (0 to 4): a command acts on the
+    /// plant this many periods after the position it answers was sampled, as the scenario's
+    /// `loop_delay` does in simulation (default: the scenario's own).
+    #[arg(long)]
+    pub loop_delay: Option<u32>,
     /// Ask for SCHED_FIFO and locked memory (ignored with a warning where not permitted).
     #[arg(long)]
     pub realtime: bool,

@@ -450,3 +450,45 @@ fn a_second_host_cannot_take_over_an_enabled_drive() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_emulators_loop_delay_is_checked_and_reported() {
+    let out = Command::new(BIN)
+        .args(["emulate", "--listen", "127.0.0.1:0", "--loop-delay", "9"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--loop-delay 9") && err.contains("[0, 4]"),
+        "{err}"
+    );
+    // A valid delay is served (it sets the emulated stage's `loop_delay`, whose effect on
+    // each controller lockstep_controllers.rs measures).
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = temp_dir("loop-delay");
+    let s = common::scenario(3.0, 3.0).with_controller(xytune_core::scenario::ControllerKind::Smc);
+    let file = dir.join("scenario.json");
+    std::fs::write(&file, s.to_json()).unwrap();
+    let mut child = Command::new(BIN)
+        .args([
+            "emulate",
+            "--listen",
+            "127.0.0.1:0",
+            "--loop-delay",
+            "1",
+            "--scenario",
+        ])
+        .arg(&file)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let _emu = Killed(child);
+    assert!(line.starts_with("listening on "), "{line:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -26,6 +26,11 @@ pub fn emulate(args: &EmulateArgs) -> Result<ExitCode> {
         s.substep = s.substep.min(s.control_period);
         s.validate()?;
     }
+    if let Some(n) = args.loop_delay {
+        s.loop_delay = n;
+        s.validate()
+            .map_err(|e| InvalidInput(format!("--loop-delay {n}: {}", e.message)))?;
+    }
     let period = Duration::from_secs_f64(s.control_period);
     let watchdog = match args.watchdog_ms {
         Some(ms) if ms.is_finite() && ms > 0.0 && ms < 1e6 => Duration::from_secs_f64(ms * 1e-3),
