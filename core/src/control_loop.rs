@@ -11,7 +11,7 @@ use crate::cross_coupling::{ContourState, CrossCoupling};
 use crate::feedforward::FeedForward;
 use crate::hw::{Command, Feedback, Stage, AXES};
 use crate::scenario::{ControllerKind, Scenario, ScenarioError};
-use crate::sensor::VelocityEstimator;
+use crate::sensor::VelocityTracker;
 use crate::timelaw::{Reference, ReferencePlan};
 
 /// Any of the per-axis controllers (an enum rather than a trait object keeps the loop
@@ -97,13 +97,9 @@ pub struct CycleRecord {
 pub struct ControlLoop {
     plan: ReferencePlan,
     controllers: [AxisController; AXES],
-    estimators: [VelocityEstimator; AXES],
+    velocity: VelocityTracker,
     period: f64,
     cycle: u64,
-    stale: u32,
-    /// The drive's tick of the last fresh sample, where the stage reports one.
-    last_tick: Option<u32>,
-    velocity: [f64; AXES],
     /// Cross-coupled contour control and each axis' nominal b = K_t/M, when it is on.
     coupling: Option<(CrossCoupling, [f64; AXES])>,
     /// A learned feed-forward ([`crate::ilc`]), added to the command period by period.
@@ -135,15 +131,9 @@ impl ControlLoop {
                 AxisController::for_axis(scenario, 0),
                 AxisController::for_axis(scenario, 1),
             ],
-            estimators: [
-                VelocityEstimator::new(cutoff, ts),
-                VelocityEstimator::new(cutoff, ts),
-            ],
+            velocity: VelocityTracker::new(cutoff, ts),
             period: ts,
             cycle: 0,
-            stale: 0,
-            last_tick: None,
-            velocity: [0.0; AXES],
             coupling: (!scenario.gains.ccc.is_off()).then(|| {
                 let b = |i: usize| scenario.plant.axis(i).gain();
                 (scenario.gains.ccc, [b(0), b(1)])
@@ -195,30 +185,10 @@ impl ControlLoop {
     pub fn compute(&mut self, feedback: Feedback) -> CycleRecord {
         let t = self.cycle as f64 * self.period;
         let reference = self.plan.sample(t);
-        let mut velocity = [0.0; AXES];
         let mut output = [ControlOutput::default(); AXES];
-        // A stale sample (lost frame) carries no new information about the velocity: hold
-        // the estimate, and difference the next fresh sample over the whole gap, so a
-        // few lost frames do not become a velocity spike.
-        let mut gap = self.period * (f64::from(self.stale) + 1.0);
-        // Where the drive counts its own servo ticks, the gap is what the drive saw between
-        // the two samples: a host that stalled for three periods differences over three
-        // ticks, not one. (A tick count that did not move keeps the host's gap.)
-        if let (true, Some(t), Some(l)) = (feedback.fresh, feedback.tick, self.last_tick) {
-            let ticks = t.wrapping_sub(l);
-            if (1..=1000).contains(&ticks) {
-                gap = self.period * f64::from(ticks);
-            }
-        }
-        if feedback.fresh && feedback.tick.is_some() {
-            self.last_tick = feedback.tick;
-        }
+        // A stale sample (lost frame) holds the estimate; see [`VelocityTracker`].
+        let velocity = self.velocity.update(&feedback);
         for i in 0..AXES {
-            velocity[i] = if feedback.fresh {
-                self.estimators[i].update(feedback.pos[i], gap)
-            } else {
-                self.velocity[i]
-            };
             let r = AxisReference {
                 pos: reference.pos[i],
                 vel: reference.vel[i],
@@ -255,12 +225,6 @@ impl ControlLoop {
                 o.u += v;
             }
         }
-        self.velocity = velocity;
-        self.stale = if feedback.fresh {
-            0
-        } else {
-            self.stale.saturating_add(1)
-        };
         self.cycle += 1;
         CycleRecord {
             t,

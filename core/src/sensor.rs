@@ -130,3 +130,59 @@ mod tests {
         assert!((last - 0.01).abs() < 1e-9);
     }
 }
+
+/// Both axes' velocity estimates from the feedback of each control cycle, as a loop keeps
+/// them: a stale sample (a lost frame) holds the estimate, the next fresh one is
+/// differenced over the whole gap, and where the stage counts its own servo ticks
+/// ([`Feedback::tick`](crate::hw::Feedback::tick)) the gap is the ticks between the two
+/// samples, so a host that stalled for three periods differences over three ticks, not
+/// one. The contour loop and the identification's excitation share it.
+#[derive(Debug, Clone)]
+pub struct VelocityTracker {
+    estimators: [VelocityEstimator; 2],
+    period: f64,
+    stale: u32,
+    last_tick: Option<u32>,
+    velocity: [f64; 2],
+}
+
+impl VelocityTracker {
+    /// Estimates at period `period`, s, low-passed at `cutoff` Hz (0 = none).
+    pub fn new(cutoff: f64, period: f64) -> Self {
+        VelocityTracker {
+            estimators: [VelocityEstimator::new(cutoff, period); 2],
+            period,
+            stale: 0,
+            last_tick: None,
+            velocity: [0.0; 2],
+        }
+    }
+
+    /// This cycle's estimates from `feedback`.
+    pub fn update(&mut self, feedback: &crate::hw::Feedback) -> [f64; 2] {
+        let mut gap = self.period * (f64::from(self.stale) + 1.0);
+        // A tick count that did not move keeps the host's gap.
+        if let (true, Some(t), Some(l)) = (feedback.fresh, feedback.tick, self.last_tick) {
+            let ticks = t.wrapping_sub(l);
+            if (1..=1000).contains(&ticks) {
+                gap = self.period * f64::from(ticks);
+            }
+        }
+        if feedback.fresh {
+            if feedback.tick.is_some() {
+                self.last_tick = feedback.tick;
+            }
+            for (v, (e, p)) in self
+                .velocity
+                .iter_mut()
+                .zip(self.estimators.iter_mut().zip(feedback.pos))
+            {
+                *v = e.update(p, gap);
+            }
+            self.stale = 0;
+        } else {
+            self.stale = self.stale.saturating_add(1);
+        }
+        self.velocity
+    }
+}

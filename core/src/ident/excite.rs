@@ -13,7 +13,7 @@ use crate::hw::{Command, Feedback, AXES};
 use crate::ident::signal::SignalSpec;
 use crate::plant::AxisParams;
 use crate::scenario::Scenario;
-use crate::sensor::VelocityEstimator;
+use crate::sensor::VelocityTracker;
 use crate::supervised::CommandSource;
 use crate::timelaw::Reference;
 use crate::Vec2;
@@ -57,14 +57,12 @@ pub struct Excitation {
     axis: usize,
     signal: Vec<f64>,
     hold: [HoldGains; AXES],
-    estimators: [VelocityEstimator; AXES],
+    velocity: VelocityTracker,
     centre: Option<[f64; AXES]>,
     integral: [f64; AXES],
     frozen: bool,
     period: f64,
     cycle: u64,
-    stale: u32,
-    velocity: [f64; AXES],
 }
 
 impl Excitation {
@@ -77,14 +75,12 @@ impl Excitation {
             axis: axis.min(AXES - 1),
             signal: spec.samples(ts),
             hold: [0, 1].map(|i| HoldGains::from_nominal(scenario.plant.axis(i), HOLD_BANDWIDTH)),
-            estimators: [VelocityEstimator::new(cutoff, ts); AXES],
+            velocity: VelocityTracker::new(cutoff, ts),
             centre: None,
             integral: [0.0; AXES],
             frozen: false,
             period: ts,
             cycle: 0,
-            stale: 0,
-            velocity: [0.0; AXES],
         }
     }
 
@@ -106,15 +102,9 @@ impl CommandSource for Excitation {
             self.centre = Some(feedback.pos);
         }
         let centre = self.centre.unwrap_or(feedback.pos);
-        let gap = self.period * (f64::from(self.stale) + 1.0);
-        let mut velocity = [0.0; AXES];
+        let velocity = self.velocity.update(&feedback);
         let mut output = [ControlOutput::default(); AXES];
         for i in 0..AXES {
-            velocity[i] = if feedback.fresh {
-                self.estimators[i].update(feedback.pos[i], gap)
-            } else {
-                self.velocity[i]
-            };
             let h = self.hold[i];
             let e = centre[i] - feedback.pos[i];
             if !self.frozen {
@@ -133,12 +123,6 @@ impl CommandSource for Excitation {
                 ..ControlOutput::default()
             };
         }
-        self.velocity = velocity;
-        self.stale = if feedback.fresh {
-            0
-        } else {
-            self.stale.saturating_add(1)
-        };
         self.cycle += 1;
         CycleRecord {
             t,
