@@ -115,10 +115,7 @@ impl ControlLoop {
     /// A loop for `scenario` (validated here).
     pub fn new(scenario: &Scenario) -> Result<Self, ScenarioError> {
         scenario.validate()?;
-        let curve = scenario.contour.build().map_err(|e| ScenarioError {
-            field: "contour".into(),
-            message: e.to_string(),
-        })?;
+        let curve = scenario.curve()?;
         let plan = ReferencePlan::new(curve, &scenario.time_law).map_err(|e| ScenarioError {
             field: "time_law".into(),
             message: e.to_string(),

@@ -217,9 +217,7 @@ impl Scenario {
         if self.name.len() > 200 {
             return Err(ScenarioError::new("name", "longer than 200 characters"));
         }
-        self.contour
-            .build()
-            .map_err(|e| ScenarioError::new("contour", e.to_string()))?;
+        self.curve()?;
         let mut c = Check { first: None };
         match self.time_law {
             TimeLaw::Paper { period } => c.range(&ranges::TIME_LAW_PERIOD, period),
@@ -328,10 +326,7 @@ impl Scenario {
         let last = self.steps().saturating_sub(1) as f64 * self.control_period;
         let mut end = last;
         if self.scoring.to_path_end {
-            let curve = self
-                .contour
-                .build()
-                .map_err(|e| ScenarioError::new("contour", e.to_string()))?;
+            let curve = self.curve()?;
             let plan = ReferencePlan::new(curve, &self.time_law)
                 .map_err(|e| ScenarioError::new("time_law", e.to_string()))?;
             window = window.until(plan.duration());
@@ -435,6 +430,13 @@ impl Scenario {
     pub fn with_controller(mut self, kind: ControllerKind) -> Self {
         self.controller = kind;
         self
+    }
+
+    /// The contour as a curve, or why it cannot be built (named `contour`).
+    pub fn curve(&self) -> Result<crate::nurbs::Nurbs, ScenarioError> {
+        self.contour
+            .build()
+            .map_err(|e| ScenarioError::new("contour", e.to_string()))
     }
 
     /// Number of control periods in the run.

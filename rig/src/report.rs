@@ -9,7 +9,7 @@ use xytune_core::hw::StageStats;
 use xytune_core::metrics::{Metrics, ScoringWindow};
 use xytune_core::nurbs::ContourPreset;
 use xytune_core::safety::{SafetyLimits, StopEvent};
-use xytune_core::scenario::{Scenario, ScenarioError};
+use xytune_core::scenario::Scenario;
 use xytune_core::sim::Trace;
 use xytune_core::study::Indices;
 use xytune_rig::link::LinkStats;
@@ -29,10 +29,7 @@ pub fn print_json<T: Serialize + ?Sized>(value: &T) -> Result<()> {
 
 /// The metrics of `trace` against the scenario's contour, over the samples in `window`.
 pub fn metrics(s: &Scenario, trace: &Trace, window: ScoringWindow) -> Result<Metrics> {
-    let curve = s.contour.build().map_err(|e| ScenarioError {
-        field: "contour".into(),
-        message: e.to_string(),
-    })?;
+    let curve = s.curve()?;
     Ok(Metrics::of_window(trace, &curve, window))
 }
 

@@ -46,10 +46,7 @@ impl Learner {
     /// with no feed-forward.
     pub fn new(scenario: &Scenario) -> Result<Self, ScenarioError> {
         scenario.validate()?;
-        let curve = scenario.contour.build().map_err(|e| ScenarioError {
-            field: "contour".into(),
-            message: e.to_string(),
-        })?;
+        let curve = scenario.curve()?;
         let spec = scenario.ilc.unwrap_or(IlcSpec {
             trials: 1,
             ..IlcSpec::default()
