@@ -64,6 +64,11 @@ impl Drop for Killed {
 }
 
 fn emulator(scenario: &Path) -> (Killed, String) {
+    emulator_with(scenario, &[])
+}
+
+/// `xytune emulate` of `scenario` with `extra` arguments; the process and its address.
+fn emulator_with(scenario: &Path, extra: &[&str]) -> (Killed, String) {
     let mut child = Command::new(BIN)
         .args([
             "emulate",
@@ -73,6 +78,7 @@ fn emulator(scenario: &Path) -> (Killed, String) {
             "--scenario",
         ])
         .arg(scenario)
+        .args(extra)
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn()
@@ -470,25 +476,8 @@ fn the_emulators_loop_delay_is_checked_and_reported() {
     let s = common::scenario(3.0, 3.0).with_controller(xytune_core::scenario::ControllerKind::Smc);
     let file = dir.join("scenario.json");
     std::fs::write(&file, s.to_json()).unwrap();
-    let mut child = Command::new(BIN)
-        .args([
-            "emulate",
-            "--listen",
-            "127.0.0.1:0",
-            "--loop-delay",
-            "1",
-            "--scenario",
-        ])
-        .arg(&file)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(child.stdout.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    let _emu = Killed(child);
-    assert!(line.starts_with("listening on "), "{line:?}");
+    // `emulator_with` panics unless the emulator prints the address it listens on.
+    let (_emu, addr) = emulator_with(&file, &["--loop-delay", "1"]);
+    assert!(addr.starts_with("127.0.0.1:"), "{addr}");
     let _ = std::fs::remove_dir_all(&dir);
 }

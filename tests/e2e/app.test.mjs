@@ -3,7 +3,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
-import { inkedPixels, prepareHeavyEdit, axeViolations, ARTIFACTS, servedDist } from './browser.mjs';
+import { inkedPixels, prepareHeavyEdit, axeViolations, ARTIFACTS, nativeXytune, servedDist } from './browser.mjs';
 import { decodeToken, encodeToken, tokenOf } from './token.mjs';
 
 const UM = /^\d+\.\d{2} µm$/;
@@ -832,13 +832,6 @@ test('axe-core finds no accessibility violations in either theme, any tab, a com
 });
 
 /** The native `xytune` binary built by `make test`'s native stage (or a release build). */
-function nativeXytune() {
-  for (const p of ['target/release/xytune', 'target/debug/xytune']) {
-    if (fs.existsSync(p)) return path.resolve(p);
-  }
-  throw new Error('no native xytune binary: build it with `cargo build -p xytune-rig` first');
-}
-
 test('the browser and the native command give bit-identical metrics for the same link', async () => {
   const { execFileSync } = await import('node:child_process');
   const bin = nativeXytune();

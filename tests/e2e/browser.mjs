@@ -21,6 +21,14 @@ export async function launch() {
 }
 
 export const ARTIFACTS = path.resolve('tests/e2e/artifacts');
+
+/** The native `xytune` binary the end-to-end tests compare the browser with. */
+export function nativeXytune() {
+  for (const p of ['target/release/xytune', 'target/debug/xytune']) {
+    if (fs.existsSync(p)) return path.resolve(p);
+  }
+  throw new Error('no native xytune binary: build it with `cargo build -p xytune-rig` first');
+}
 fs.mkdirSync(ARTIFACTS, { recursive: true });
 
 /** Count non-background pixels of a canvas (proves something was drawn). */

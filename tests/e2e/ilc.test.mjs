@@ -7,16 +7,9 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { execFileSync } from 'node:child_process';
-import { ARTIFACTS, settled, steadyFragment, pageWithErrors, servedDist, axeViolations } from './browser.mjs';
+import { ARTIFACTS, nativeXytune, settled, steadyFragment, pageWithErrors, servedDist, axeViolations } from './browser.mjs';
 
 const env = servedDist(before, after);
-
-function nativeXytune() {
-  for (const p of ['target/release/xytune', 'target/debug/xytune']) {
-    if (fs.existsSync(p)) return path.resolve(p);
-  }
-  throw new Error('no native xytune binary: build it with `cargo build -p xytune-rig` first');
-}
 
 /** The robustness-ilc preset, 3 s of a 3 s circle with `trials` trials, as a file and a token. */
 function shortPreset(bin, trials) {
